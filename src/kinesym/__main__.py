@@ -1,0 +1,7 @@
+"""``python -m kinesym``."""
+
+import sys
+
+from kinesym.cli import main
+
+sys.exit(main())

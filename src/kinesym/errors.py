@@ -1,0 +1,81 @@
+"""The exceptions kinesym raises: one class per kind of bad input or failure.
+
+Every error kinesym raises on purpose is a :class:`KinesymError`, so callers can catch
+one base class; the CLI turns any of them into a one-line message and exit code 2.
+Subclasses name *what* was wrong; the message says *where* (which demo, step, argument).
+"""
+
+from __future__ import annotations
+
+
+class KinesymError(Exception):
+    """Base class of every error kinesym raises deliberately."""
+
+
+class InvalidParameterError(KinesymError, ValueError):
+    """A constructor or function argument is out of its valid range (e.g. ``n_basis < 1``)."""
+
+
+class DependencyError(KinesymError, ImportError):
+    """An optional native library (Open3D, PyBullet, a planner binary) cannot be loaded."""
+
+
+class ModelFileError(KinesymError):
+    """A model or data file is missing, truncated, foreign, pickled or of another version."""
+
+
+# --- motion (promp) -------------------------------------------------------------------
+class DemonstrationError(KinesymError, ValueError):
+    """Demonstrations are unusable: NaN/inf, ragged dimensions, too few demos or steps."""
+
+
+class ConditioningError(KinesymError, ValueError):
+    """A conditioning request is malformed: dims out of range, wrong value shapes, bad noise."""
+
+
+# --- grasp ----------------------------------------------------------------------------
+class ContourError(KinesymError, ValueError):
+    """A contour is degenerate: too few points, zero area, collinear, non-finite, absurd size."""
+
+
+class NoGraspFound(KinesymError):
+    """No contact pair satisfies the width limits and quality threshold."""
+
+
+# --- perception -----------------------------------------------------------------------
+class FrameError(KinesymError, ValueError):
+    """An RGB-D frame is malformed: shape mismatch, wrong dtype, non-finite intrinsics, no depth."""
+
+
+class ObjectNotFound(KinesymError):
+    """No pixel of the requested colour (or no valid depth on the object) in the frame."""
+
+
+class RecognitionError(KinesymError):
+    """Correspondence grouping could not register the model to the scene."""
+
+
+# --- simulation -----------------------------------------------------------------------
+class SimulationError(KinesymError):
+    """The physics world could not be built or stepped (missing URDF, bad placement)."""
+
+
+class UnreachableTarget(KinesymError):
+    """Inverse kinematics cannot bring the end effector to the requested pose."""
+
+
+# --- symbols and planning -------------------------------------------------------------
+class DomainError(KinesymError, ValueError):
+    """An unknown domain, an unavailable option, or a state of the wrong shape."""
+
+
+class DataSetError(KinesymError, ValueError):
+    """An option data set is malformed: NaN, shape mismatch, unknown domain or options."""
+
+
+class PlanningError(KinesymError):
+    """A planner failed to run or the goal is unreachable in the learned model."""
+
+
+class UnsolvableGoal(PlanningError):
+    """The goal cannot be reached from the initial abstract state under the learned model."""

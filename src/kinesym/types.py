@@ -1,0 +1,289 @@
+"""Small frozen dataclasses that cross stage boundaries.
+
+Stages never import each other sideways; what one stage hands the next is one of these.
+Arrays are numpy; 3D quantities are in metres; angles in radians; times in seconds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from kinesym.errors import DemonstrationError, FrameError
+
+# --- perception ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class RGBDFrame:
+    """One registered colour + depth image from a pinhole RGB-D sensor.
+
+    Attributes
+    ----------
+    rgb : ndarray, shape (H, W, 3), uint8
+    depth : ndarray, shape (H, W), float32
+        Metres along the optical axis; 0 or NaN marks a hole (no return).
+    K : ndarray, shape (3, 3)
+        Intrinsics ``[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]`` in pixels.
+    T_world_camera : ndarray, shape (4, 4)
+        Pose of the camera's optical frame (x right, y down, z forward) in the world.
+    """
+
+    rgb: np.ndarray
+    depth: np.ndarray
+    K: np.ndarray
+    T_world_camera: np.ndarray = field(default_factory=lambda: np.eye(4))
+
+    def __post_init__(self) -> None:
+        rgb, depth = np.asarray(self.rgb), np.asarray(self.depth)
+        if rgb.ndim != 3 or rgb.shape[2] != 3:
+            raise FrameError(f"rgb must have shape (H, W, 3), got {rgb.shape}")
+        if rgb.dtype != np.uint8:
+            raise FrameError(f"rgb must be uint8, got {rgb.dtype}")
+        if depth.ndim != 2 or depth.shape != rgb.shape[:2]:
+            raise FrameError(f"depth shape {depth.shape} does not match rgb {rgb.shape[:2]}")
+        if not np.issubdtype(depth.dtype, np.floating):
+            raise FrameError(f"depth must be float metres, got {depth.dtype}")
+        K = np.asarray(self.K, dtype=float)
+        if K.shape != (3, 3) or not np.all(np.isfinite(K)) or K[0, 0] <= 0 or K[1, 1] <= 0:
+            raise FrameError("K must be a finite (3, 3) intrinsics matrix with fx, fy > 0")
+        T = np.asarray(self.T_world_camera, dtype=float)
+        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+            raise FrameError("T_world_camera must be a finite (4, 4) matrix")
+        object.__setattr__(self, "rgb", rgb)
+        object.__setattr__(self, "depth", depth.astype(np.float32, copy=False))
+        object.__setattr__(self, "K", K)
+        object.__setattr__(self, "T_world_camera", T)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(H, W) in pixels."""
+        return self.depth.shape  # type: ignore[return-value]
+
+
+# --- grasp -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class GraspPair:
+    """A two-finger contact pair on a planar contour, in the contour's own coordinates.
+
+    Attributes
+    ----------
+    i, j : int
+        Indices of the contacts among the planner's M samples on the EFD model.
+    p1, p2 : ndarray, shape (2,)
+        Contact points.
+    n1, n2 : ndarray, shape (2,)
+        Outward unit normals at the contacts.
+    t1, t2 : float
+        Contour parameters of the contacts, in [0, 1).
+    curvature1, curvature2 : float
+        Signed curvature at the contacts (positive on convex parts), 1 / contour units.
+    score : float
+        Antipodality cost ``A² + (π − B)²`` of Algorithm 1 (lower is better), radians².
+    force_closure : bool
+        Whether the pair is force-closure under the planner's Coulomb friction.
+    margin_rad : float
+        Friction-cone margin: ``atan(μ)`` minus the larger angle between the joining line
+        and an inward normal; positive iff force-closure.
+    width : float
+        Distance between the contacts.
+    """
+
+    i: int
+    j: int
+    p1: np.ndarray
+    p2: np.ndarray
+    n1: np.ndarray
+    n2: np.ndarray
+    t1: float
+    t2: float
+    curvature1: float
+    curvature2: float
+    score: float
+    force_closure: bool
+    margin_rad: float = float("nan")
+    width: float = float("nan")
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary of all fields."""
+        return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in self.__dict__.items()}
+
+
+@dataclass(frozen=True, eq=False)
+class ObjectObservation:
+    """What perception reports about one object in one frame.
+
+    Attributes
+    ----------
+    color : str
+        Colour preset name (or ``"custom"``).
+    centroid : ndarray, shape (3,)
+        The 3D point seen at the mask's pixel centroid (the paper's definition).
+    mask : ndarray, shape (H, W), bool
+    contour_px : ndarray, shape (N, 2)
+        Outer contour in pixels (x = column, y = row).
+    grasp : GraspPair or None
+        The planned grasp in pixel coordinates.
+    grasp_points : ndarray, shape (2, 3)
+        The two contacts lifted to 3D.
+    pose : ndarray, shape (4, 4) or None
+        Model pose from correspondence grouping, if a model was given.
+    frame : str
+        ``"camera"`` (optical frame: x right, y down, z forward) or ``"world"``.
+    extra : dict
+        Diagnostics (e.g. ``cloud_centroid``, ``n_components``, ``fitness``).
+    """
+
+    color: str
+    centroid: np.ndarray
+    mask: np.ndarray
+    contour_px: np.ndarray
+    grasp: GraspPair | None
+    grasp_points: np.ndarray
+    pose: np.ndarray | None = None
+    frame: str = "camera"
+    T_world_camera: np.ndarray = field(default_factory=lambda: np.eye(4))
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def state9(self) -> np.ndarray:
+        """The object part of the paper's eq. 4: ``[centroid, grasp_point_1, grasp_point_2]``, shape (9,)."""
+        return np.concatenate([np.asarray(self.centroid, float), np.asarray(self.grasp_points, float).ravel()])
+
+    def to_world(self) -> ObjectObservation:
+        """Return this observation with 3D quantities mapped to the world by ``T_world_camera``."""
+        if self.frame == "world":
+            return self
+        T = np.asarray(self.T_world_camera, float)
+        R, t = T[:3, :3], T[:3, 3]
+        extra = dict(self.extra)
+        if "cloud_centroid" in extra and extra["cloud_centroid"] is not None:
+            extra["cloud_centroid"] = R @ np.asarray(extra["cloud_centroid"], float) + t
+        return replace(
+            self,
+            centroid=R @ np.asarray(self.centroid, float) + t,
+            grasp_points=np.asarray(self.grasp_points, float) @ R.T + t,
+            pose=None if self.pose is None else T @ self.pose,
+            frame="world",
+            extra=extra,
+        )
+
+
+# --- motion ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class Demonstration:
+    """One kinesthetic demonstration: the paper's y_t = [y^O_1..9, y^R_1..7] over time.
+
+    Attributes
+    ----------
+    t : ndarray, shape (T,)
+        Time stamps in seconds, strictly increasing.
+    object_state : ndarray, shape (9,) or (T, 9)
+        Object centroid and two grasp points (constant or per step).
+    joints : ndarray, shape (T, 7)
+        Arm joint angles in radians.
+    extra : dict of str to ndarray (T, k)
+        Further recorded signals (end-effector position, gripper, ...).
+    meta : dict
+        JSON-serializable description (object, pose, seed, ...).
+    """
+
+    t: np.ndarray
+    object_state: np.ndarray
+    joints: np.ndarray
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.t, float)
+        joints = np.asarray(self.joints, float)
+        obj = np.asarray(self.object_state, float)
+        if t.ndim != 1 or joints.ndim != 2 or joints.shape[0] != t.shape[0]:
+            raise DemonstrationError(f"t {t.shape} and joints {joints.shape} disagree on the number of steps")
+        if obj.shape not in ((9,), (t.shape[0], 9)):
+            raise DemonstrationError(f"object_state must have shape (9,) or ({t.shape[0]}, 9), got {obj.shape}")
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "joints", joints)
+        object.__setattr__(self, "object_state", obj)
+
+    @property
+    def duration(self) -> float:
+        """Seconds from the first to the last sample."""
+        return float(self.t[-1] - self.t[0])
+
+    def as_array(self) -> np.ndarray:
+        """The state trajectory y_t stacked as shape (T, 9 + n_joints) (paper eq. 4)."""
+        obj = self.object_state
+        if obj.ndim == 1:
+            obj = np.broadcast_to(obj, (self.t.shape[0], obj.shape[0]))
+        return np.hstack([obj, self.joints])
+
+
+# --- symbols and planning --------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class Transition:
+    """One option execution (s, o, r, s′) in a continuous-state option domain.
+
+    Attributes
+    ----------
+    s, s_next : ndarray, shape (n,)
+        State before and after the option.
+    option : str
+    reward : float
+        Sum of primitive rewards while the option ran.
+    done : bool
+        Whether s_next is terminal (goal reached).
+    """
+
+    s: np.ndarray
+    option: str
+    reward: float
+    s_next: np.ndarray
+    done: bool
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One probabilistic outcome of an abstract operator.
+
+    ``add`` symbols become true, ``delete`` symbols become false; probabilities of an
+    operator's outcomes sum to at most 1 (the remainder is "nothing happens"/failure).
+    """
+
+    probability: float
+    add: frozenset[str]
+    delete: frozenset[str]
+    reward: float = 0.0
+
+
+@dataclass(frozen=True)
+class Operator:
+    """An abstract (propositional) operator learned for one partitioned option.
+
+    ``precondition`` is a conjunction of symbols that must hold; applying the operator
+    draws one of ``outcomes``.
+    """
+
+    name: str
+    option: str
+    precondition: frozenset[str]
+    outcomes: tuple[Outcome, ...]
+    partition: int = -1
+
+
+@dataclass(frozen=True)
+class PlanningProblem:
+    """A propositional planning task: symbols, operators, initial state and goal conjunction."""
+
+    name: str
+    predicates: tuple[str, ...]
+    operators: tuple[Operator, ...]
+    init: frozenset[str]
+    goal: frozenset[str]

@@ -1,0 +1,31 @@
+"""The console script: version, help, and JSON from ``info``."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+from kinesym import __version__
+from kinesym.cli import main
+
+
+def test_version_flag_prints_the_package_version(capsys):
+    try:
+        main(["--version"])
+    except SystemExit as exc:
+        assert exc.code == 0
+    assert __version__ in capsys.readouterr().out
+
+
+def test_info_prints_one_json_line(capsys):
+    assert main(["info"]) == 0
+    payload = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert payload["kinesym"] == __version__
+    assert payload["libraries"]["numpy"]
+
+
+def test_console_script_runs_as_a_module():
+    out = subprocess.run([sys.executable, "-m", "kinesym.cli", "--help"], capture_output=True, text=True)
+    assert out.returncode == 0
+    assert "usage: kinesym" in out.stdout
