@@ -33,6 +33,10 @@ class ConditioningError(KinesymError, ValueError):
     """A conditioning request is malformed: dims out of range, wrong value shapes, bad noise."""
 
 
+class ModelNotFittedError(KinesymError):
+    """A model method that needs learned parameters was called before ``fit``/``load``."""
+
+
 # --- grasp ----------------------------------------------------------------------------
 class ContourError(KinesymError, ValueError):
     """A contour is degenerate: too few points, zero area, collinear, non-finite, absurd size."""
@@ -40,6 +44,10 @@ class ContourError(KinesymError, ValueError):
 
 class NoGraspFound(KinesymError):
     """No contact pair satisfies the width limits and quality threshold."""
+
+
+class ContourFileError(ContourError):
+    """A contour CSV or mask image is missing, unreadable, malformed or has no foreground."""
 
 
 # --- perception -----------------------------------------------------------------------

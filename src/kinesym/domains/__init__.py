@@ -1,1 +1,37 @@
-"""kinesym.domains."""
+"""Option domains for symbol learning: a registry of gymnasium-like option simulators.
+
+>>> from kinesym.domains import make_domain
+>>> env = make_domain("playroom")
+>>> s = env.reset(seed=0)
+>>> s_next, reward, done, info = env.step("move_hand_light")
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from kinesym.domains.base import OptionDomain
+from kinesym.domains.playroom import Playroom
+from kinesym.domains.treasure import TreasureGame
+from kinesym.errors import DomainError
+
+#: Registry of domain names to their classes.
+DOMAINS: dict[str, type[OptionDomain]] = {"playroom": Playroom, "treasure": TreasureGame}
+
+
+def make_domain(name: str, **kwargs: Any) -> OptionDomain:
+    """Build the option domain registered as ``name`` (``"playroom"`` or ``"treasure"``).
+
+    Raises
+    ------
+    DomainError
+        If ``name`` is not registered.
+    """
+    try:
+        cls = DOMAINS[name]
+    except KeyError:
+        raise DomainError(f"unknown domain {name!r}; known domains: {', '.join(sorted(DOMAINS))}") from None
+    return cls(**kwargs)
+
+
+__all__ = ["DOMAINS", "OptionDomain", "Playroom", "TreasureGame", "make_domain"]

@@ -1,1 +1,63 @@
-"""kinesym.promp."""
+"""kinesym.promp — demonstrations → Interaction ProMP → conditioned robot trajectory.
+
+The paper's §II-A (eq. 4–6): a multi-dimensional ProMP over the 16-D object–robot state
+``y_t = [obj_c_xyz, obj_g1_xyz, obj_g2_xyz, q1..q7]``; conditioning the weight distribution on
+a perceived object gives the arm's trajectory distribution.
+
+Typical use (names are stable; other stages rely on them)::
+
+    from kinesym.promp import ProMP, load_demonstrations
+
+    demos = load_demonstrations("demos.npz")            # list[Demonstration]
+    model = ProMP(n_basis=10).fit(demos)                 # or (T_i, 16) arrays + durations=
+    post = model.condition(range(9), state9, phases=0.0, noise=1e-6)
+    z = np.linspace(0, 1, 200)
+    joints = post.mean_trajectory(z)[:, 9:]              # (200, 7) rad
+    band = post.std_trajectory(z)[:, 9:]                 # predictive std (Sigma_y included)
+    seconds = model.duration_mean_                       # ± model.duration_std_
+
+**Default conditioning for a perceived (static) object:** observe its 9 dims once, at phase 0
+(``condition(range(9), state9, phases=0.0)``). Measured leave-one-out on synthetic
+reach-to-grasp data (``benchmarks/promp_bench.py``, 18 demos, 4 seeds) with the default
+``prior_strength=2``: ±2σ coverage of held-out joints 0.95 (nominal 0.954) versus 0.92 for the
+static-context mode :meth:`ProMP.condition_context` and 0.91 when the same state is
+observed at 100 phases with independent noise (which over-counts one observation); the
+static-context mode has a ~6 % lower joint RMSE, so prefer it when accuracy matters more
+than calibrated bands.
+"""
+
+from collections.abc import Sequence
+from typing import Any
+
+from kinesym.promp.basis import RBFBasis
+from kinesym.promp.dataset import (
+    OBJECT_ROBOT_DIM_NAMES,
+    default_dim_names,
+    load_demonstrations,
+    save_demonstrations,
+)
+from kinesym.promp.model import DEFAULT_NOISE, ProMP
+from kinesym.promp.phase import phases_from_times
+from kinesym.types import Demonstration
+
+
+def fit_demonstrations(demos: Sequence[Demonstration], n_basis: int = 10, **kwargs: Any) -> ProMP:
+    """Fit a :class:`ProMP` to a list of :class:`~kinesym.types.Demonstration`.
+
+    Uses ``Demonstration.as_array()`` (T, 9 + J) and the demos' time stamps ``t`` (seconds);
+    extra keyword arguments go to the :class:`ProMP` constructor.
+    """
+    return ProMP(n_basis, **kwargs).fit(demos)
+
+
+__all__ = [
+    "DEFAULT_NOISE",
+    "OBJECT_ROBOT_DIM_NAMES",
+    "ProMP",
+    "RBFBasis",
+    "default_dim_names",
+    "fit_demonstrations",
+    "load_demonstrations",
+    "phases_from_times",
+    "save_demonstrations",
+]

@@ -1,0 +1,109 @@
+"""``kinesym perceive``: locate a coloured object in an RGB image + depth map."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+
+from kinesym.cli._common import console, emit_json
+from kinesym.errors import FrameError, InvalidParameterError
+from kinesym.perception.camera import intrinsics
+from kinesym.perception.locate import locate
+from kinesym.perception.segment import PRESETS
+from kinesym.types import RGBDFrame
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "perceive",
+        help="find a coloured object in an RGB-D frame: 3D centroid and grasp points",
+        description="Segment the object by colour, lift its pixel centroid to 3D and plan a two-finger grasp "
+        "on its contour (camera optical frame: x right, y down, z forward, metres).",
+    )
+    parser.add_argument("rgb", type=Path, help="colour image (PNG/JPEG)")
+    parser.add_argument("depth", type=Path, help="depth: .npy (float metres or integer units) or 16-bit .png")
+    parser.add_argument("--intrinsics", required=True, metavar="FX,FY,CX,CY", help="pinhole intrinsics in pixels")
+    parser.add_argument("--color", default="green", choices=sorted(PRESETS), help="colour preset (default green)")
+    parser.add_argument("--depth-scale", type=float, default=None, metavar="M",
+                        help="metres per depth unit (default: 0.001 for integer depth, e.g. a 16-bit PNG in mm; "
+                             "1 for float depth)")
+    parser.add_argument("--max-width", type=float, default=None, metavar="M", help="gripper opening in metres")
+    parser.add_argument("--no-grasp", action="store_true", help="skip grasp planning")
+    parser.add_argument("--json", action="store_true", help="print the observation as one JSON line on stdout")
+    parser.add_argument("--plot", type=Path, default=None, metavar="PNG", help="write the overlay figure here")
+    parser.set_defaults(handler=_run)
+
+
+def _parse_intrinsics(text: str) -> np.ndarray:
+    try:
+        fx, fy, cx, cy = (float(x) for x in text.split(","))
+    except ValueError:
+        raise InvalidParameterError(f"--intrinsics must be four comma-separated numbers FX,FY,CX,CY, got {text!r}") from None
+    return intrinsics(fx, fy, cx, cy)
+
+
+def _read_rgb(path: Path) -> np.ndarray:
+    bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    if bgr is None:
+        raise FrameError(f"cannot read the colour image {str(path)!r}")
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+
+
+def _read_depth(path: Path, scale: float | None) -> np.ndarray:
+    if path.suffix.lower() == ".npy":
+        try:
+            raw = np.load(path, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            raise FrameError(f"cannot read the depth array {str(path)!r}: {exc}") from None
+    else:
+        raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        if raw is None:
+            raise FrameError(f"cannot read the depth image {str(path)!r}")
+    if raw.ndim == 3:
+        raise FrameError(f"depth {str(path)!r} must be single-channel, got shape {raw.shape}")
+    if not (np.issubdtype(raw.dtype, np.integer) or np.issubdtype(raw.dtype, np.floating)):
+        raise FrameError(f"depth {str(path)!r} has unsupported dtype {raw.dtype}")
+    if scale is None:
+        scale = 0.001 if np.issubdtype(raw.dtype, np.integer) else 1.0
+    if not scale > 0:
+        raise InvalidParameterError(f"--depth-scale must be positive, got {scale}")
+    return (raw.astype(np.float64) * scale).astype(np.float32)
+
+
+def observation_payload(obs: Any) -> dict[str, Any]:
+    """JSON-ready summary of an :class:`~kinesym.types.ObjectObservation`."""
+    extra = {k: v for k, v in obs.extra.items() if k != "mask"}
+    return {
+        "color": obs.color,
+        "frame": obs.frame,
+        "centroid_m": obs.centroid,
+        "grasp_points_m": obs.grasp_points,
+        "state9": obs.state9(),
+        "pose": obs.pose,
+        "grasp": None if obs.grasp is None else obs.grasp.to_dict(),
+        "n_contour_px": int(len(obs.contour_px)),
+        **extra,
+    }
+
+
+def _run(args: argparse.Namespace) -> int:
+    frame = RGBDFrame(rgb=_read_rgb(args.rgb), depth=_read_depth(args.depth, args.depth_scale),
+                      K=_parse_intrinsics(args.intrinsics))
+    obs = locate(frame, args.color, plan=not args.no_grasp, max_width_m=args.max_width)
+    if args.plot is not None:
+        from kinesym.plots.perception import plot_observation
+
+        plot_observation(frame, obs, args.plot)
+    x, y, z = obs.centroid
+    msg = f"{obs.color}: {obs.extra['area_px']} px, centroid ({x:.3f}, {y:.3f}, {z:.3f}) m"
+    if obs.grasp is not None:
+        w = float(np.linalg.norm(obs.grasp_points[0] - obs.grasp_points[1]))
+        msg += f", grasp width {w * 100:.1f} cm, force closure {'yes' if obs.grasp.force_closure else 'no'}"
+    console.print(msg)
+    if args.json:
+        emit_json(observation_payload(obs))
+    return 0

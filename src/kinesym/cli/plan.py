@@ -1,0 +1,134 @@
+"""``kinesym plan DIR``: plan on a learned model's problem, optionally execute it in the simulator.
+
+DIR is what ``kinesym symbols learn --out DIR`` wrote (``problem.json`` plus the model).
+The last stdout line (with ``--json``) is ``{"plan": [...], "success_probability": p,
+"success_rate": r, "trials": K, ...}``; ``success_rate`` and ``trials`` are null without
+``--execute``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from kinesym.cli._common import add_seed, console, emit_json
+from kinesym.errors import InvalidParameterError, ModelFileError
+from kinesym.planning import execute
+from kinesym.planning.planfile import read_plan_file, write_plan_file
+from kinesym.planning.planner import (
+    PLANNERS,
+    OpenLoopController,
+    make_controller,
+    plan,
+    plan_success_probability,
+)
+from kinesym.planning.problem_io import load_problem
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``plan`` subcommand."""
+    p = subparsers.add_parser("plan", help="plan on a learned symbolic model and execute the plan")
+    p.add_argument(
+        "dir", type=Path, help="model directory written by `kinesym symbols learn --out`"
+    )
+    p.add_argument(
+        "--planner",
+        choices=PLANNERS,
+        default="vi",
+        help="vi (exact), fd (Fast Downward), pyperplan",
+    )
+    p.add_argument(
+        "--plan", type=Path, default=None, metavar="FILE", help="execute this plan file open loop"
+    )
+    p.add_argument(
+        "--save-plan", type=Path, default=None, metavar="FILE", help="write the plan (FD format)"
+    )
+    p.add_argument(
+        "--execute", action="store_true", help="run the plan/policy in the domain simulator"
+    )
+    p.add_argument(
+        "--open-loop", action="store_true", help="execute the plan without re-estimating the state"
+    )
+    p.add_argument("--trials", type=int, default=50, help="episodes to execute (default 50)")
+    p.add_argument(
+        "--max-options", type=int, default=200, help="option budget per episode (default 200)"
+    )
+    add_seed(p)
+    p.add_argument("--json", action="store_true", help="print one JSON line on stdout")
+    p.add_argument(
+        "--plot", type=Path, default=None, metavar="PNG", help="draw the plan/policy graph"
+    )
+    p.set_defaults(handler=run)
+
+
+def _execution_glue(directory: Path, meta: dict[str, Any]) -> tuple[Any, Any]:
+    """The domain simulator and the abstraction of the model stored in ``directory``."""
+    from kinesym.domains import make_domain
+    from kinesym.symbols import SymbolicModel
+    from kinesym.symbols.ppddl import abstraction
+
+    if not meta.get("domain"):
+        raise ModelFileError(f"{directory}/problem.json names no domain to execute in")
+    model = SymbolicModel.load(directory)
+    names = {model_name: pddl for pddl, model_name in dict(meta.get("symbols") or {}).items()}
+    return make_domain(meta["domain"]), abstraction(model, names)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handler of ``kinesym plan``."""
+    directory: Path = args.dir
+    if not directory.is_dir():
+        raise ModelFileError(f"{directory}: no such model directory")
+    if args.trials < 1:
+        raise InvalidParameterError(f"--trials must be >= 1, got {args.trials}")
+    problem, meta = load_problem(directory / "problem.json")
+    payload: dict[str, Any] = {"planner": args.planner, "domain": meta.get("domain")}
+    if args.plan is not None:
+        operators = read_plan_file(args.plan, problem)
+        names = [op.name for op in operators]
+        actions = names
+        success_p = plan_success_probability(problem, operators, problem.init)
+        payload["planner"] = "plan-file"
+    else:
+        result = plan(problem, args.planner)
+        names, actions, success_p = result.plan, result.actions, result.success_probability
+        operators = [next(op for op in problem.operators if op.name == n) for n in names]
+        payload.update(
+            expected_reward=result.expected_reward, planning_seconds=result.seconds, **result.extra
+        )
+    payload.update(
+        plan=names,
+        plan_length=len(names),
+        success_probability=success_p,
+        success_rate=None,
+        trials=None,
+    )
+    if args.save_plan is not None:
+        write_plan_file(args.save_plan, problem, actions)
+    console.print(
+        f"[bold]{payload['planner']}[/]: {len(names)} options, model success probability {success_p:.3f}"
+    )
+    if args.execute:
+        domain, abstract = _execution_glue(directory, meta)
+        open_loop = args.open_loop or args.plan is not None
+        controller = (
+            OpenLoopController(operators) if open_loop else make_controller(problem, args.planner)
+        )
+        report = execute.evaluate(
+            domain, controller, abstract, args.trials, args.seed, args.max_options
+        )
+        payload.update(report.to_dict(), closed_loop=not open_loop, seed=args.seed)
+        console.print(f"executed {args.trials} episodes: success rate {report.success_rate:.2%}")
+    if args.plot is not None:
+        from kinesym.plots.planning import plot_plan_graph
+
+        plot_plan_graph(
+            problem, args.plot, planner=args.planner, plan=operators if args.plan else None
+        )
+        payload["plot"] = str(args.plot)
+    if args.json:
+        emit_json(payload)
+    else:
+        print(" ".join(names) if names else "(empty plan: the start state satisfies the goal)")
+    return 0

@@ -1,0 +1,228 @@
+"""Contour input at the grasp boundary: normalisation and the checks that reject bad shapes.
+
+Everything :mod:`kinesym.grasp` accepts as a contour goes through :func:`as_contour`:
+OpenCV's ``(N, 1, 2)`` arrays or plain ``(N, 2)`` point lists, closed (last point repeats
+the first) or open, either orientation, any rigid placement, pixels (image y down) or
+metres. Degenerate input raises :class:`~kinesym.errors.ContourError` naming what is wrong.
+
+Files: :func:`load_contour` reads a CSV of ``x, y`` rows or a mask image, whose largest
+outer contour is traced with OpenCV (:func:`contour_from_mask`).
+
+Self-intersection is checked on a *sampled closed polyline* with :func:`self_crossings`;
+the planner runs it on the EFD model it actually uses (see :mod:`kinesym.grasp.planner`).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from kinesym.errors import ContourError, ContourFileError
+
+#: Fewest distinct points a contour may have.
+MIN_POINTS = 5
+#: Most points a contour may have (a 4K image's longest plausible outline is ~10⁵).
+MAX_POINTS = 1_000_000
+#: Largest coordinate magnitude / extent accepted, in the contour's own units.
+MAX_EXTENT = 1e6
+#: Smallest extent (bounding-box diagonal) accepted, in the contour's own units.
+MIN_EXTENT = 1e-6
+#: Relative tolerance for "collinear" (singular-value ratio) and "zero area" (area / extent²).
+DEGENERACY_RTOL = 1e-9
+
+
+def as_contour(contour: object, *, name: str = "contour") -> np.ndarray:
+    """Validate a planar contour and return it as distinct points, shape (N, 2), float.
+
+    Consecutive duplicate points (including a closing point equal to the first) are
+    dropped; order, orientation and coordinates are otherwise kept as given.
+
+    Parameters
+    ----------
+    contour : array_like, shape (N, 2) or (N, 1, 2)
+        Contour vertices in order. Closed or open; the closing edge is implied.
+    name : str
+        Argument name used in error messages.
+
+    Returns
+    -------
+    ndarray, shape (N', 2)
+        The contour without consecutive duplicates, ``N' >= MIN_POINTS``.
+
+    Raises
+    ------
+    ContourError
+        Wrong shape or dtype, NaN/inf, fewer than 5 distinct points, absurd size,
+        collinear points or zero enclosed area.
+    """
+    try:
+        pts = np.asarray(contour, dtype=float)
+    except (TypeError, ValueError):
+        raise ContourError(f"{name} must be a numeric array of (x, y) points") from None
+    if pts.ndim == 3 and pts.shape[1:] == (1, 2):
+        pts = pts[:, 0, :]
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ContourError(f"{name} must have shape (N, 2) or (N, 1, 2), got {np.shape(contour)}")
+    if pts.shape[0] > MAX_POINTS:
+        raise ContourError(f"{name} has {pts.shape[0]} points, more than the {MAX_POINTS} accepted")
+    bad = ~np.isfinite(pts).all(axis=1)
+    if bad.any():
+        raise ContourError(f"{name} has NaN/inf at point {int(np.flatnonzero(bad)[0])}")
+    if pts.shape[0]:
+        keep = np.any(pts != np.roll(pts, 1, axis=0), axis=1)  # vs the previous point, cyclically
+        keep[0] = True
+        pts = pts[keep]
+        if pts.shape[0] > 1 and np.all(pts[-1] == pts[0]):  # closing point(s) repeating the first
+            pts = pts[:-1]
+    if pts.shape[0] < MIN_POINTS:
+        raise ContourError(f"{name} has {pts.shape[0]} distinct points; at least {MIN_POINTS} are needed")
+    extent = float(np.hypot(*np.ptp(pts, axis=0)))
+    if np.abs(pts).max() > MAX_EXTENT or extent > MAX_EXTENT:
+        raise ContourError(f"{name} coordinates exceed {MAX_EXTENT:g}: absurd size (wrong units?)")
+    if extent < MIN_EXTENT:
+        raise ContourError(f"{name} spans only {extent:.3g} units, below {MIN_EXTENT:g}: absurd size")
+    centred = pts - pts.mean(axis=0)
+    sv = np.linalg.svd(centred, compute_uv=False)
+    if sv[1] <= DEGENERACY_RTOL * sv[0]:
+        raise ContourError(f"{name} points are collinear: the contour encloses no area")
+    area = signed_area(pts)
+    if abs(area) <= DEGENERACY_RTOL * extent**2:
+        raise ContourError(
+            f"{name} encloses zero net area ({area:.3g}): degenerate or a self-intersecting figure-eight"
+        )
+    return pts
+
+
+def signed_area(points: np.ndarray) -> float:
+    """Shoelace signed area of the closed polygon through ``points``, shape (N, 2).
+
+    Positive when the vertices run counter-clockwise in a right-handed (x right, y up)
+    frame — equivalently clockwise as *seen* in an image with y pointing down.
+    """
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def self_crossings(points: np.ndarray, *, chunk: int = 512) -> np.ndarray:
+    """Proper crossings between non-adjacent edges of the closed polyline through ``points``.
+
+    Vectorized orientation test, O(N²) time and O(chunk · N) memory: edges
+    ``(p_i, p_{i+1})`` and ``(p_j, p_{j+1})`` cross when each one's endpoints lie strictly on
+    opposite sides of the other's line. Touching or overlapping edges (a pixel contour
+    doubling back along a one-pixel-wide protrusion) do not count.
+
+    Parameters
+    ----------
+    points : ndarray, shape (N, 2)
+    chunk : int
+        Rows of the N × N test evaluated at once.
+
+    Returns
+    -------
+    ndarray, shape (K, 2), int
+        Index pairs ``(i, j)``, ``i < j``, of crossing edges (edge i runs from point i to i+1).
+    """
+    a = np.asarray(points, dtype=float)
+    n = a.shape[0]
+    b = np.roll(a, -1, axis=0)
+    d = b - a
+    if n <= chunk:
+        s_a = _side(a, d, a)  # s_a[i, j]: side of edge i's line that point j lies on
+        straddle = s_a * np.roll(s_a, -1, axis=1) < 0  # edge j = (p_j, p_{j+1}) straddles line i
+        hit = np.triu(straddle & straddle.T, k=2)
+        hit[0, n - 1] = False  # the first and last edges share point 0
+        return np.argwhere(hit)
+    found = []
+    for start in range(0, n, chunk):
+        rows = slice(start, min(start + chunk, n))
+        # j's endpoints on opposite sides of edge i's line, and i's endpoints of edge j's line
+        j_straddles_i = _side(a[rows], d[rows], a) * _side(a[rows], d[rows], b) < 0
+        i_straddles_j = (_side(a, d, a[rows]) * _side(a, d, b[rows]) < 0).T
+        idx_i = np.arange(rows.start, rows.stop)[:, None]
+        idx_j = np.arange(n)[None, :]
+        hit = j_straddles_i & i_straddles_j & (idx_j >= idx_i + 2) & ~((idx_i == 0) & (idx_j == n - 1))
+        found.append(np.argwhere(hit) + [rows.start, 0])
+    return np.concatenate(found).astype(int) if found else np.zeros((0, 2), int)
+
+
+def _side(a: np.ndarray, d: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """``cross(d_i, p_j − a_i)`` for every edge i (start a_i, direction d_i) and point p_j, shape (I, J)."""
+    perp = np.column_stack([-d[:, 1], d[:, 0]])  # cross(d, v) = perp(d) · v
+    return perp @ p.T - np.sum(perp * a, axis=1)[:, None]
+
+
+#: Image suffixes read as masks by :func:`load_contour`; anything else is read as CSV.
+MASK_SUFFIXES = (".png", ".bmp", ".tif", ".tiff", ".jpg", ".jpeg")
+
+
+def contour_from_mask(mask: np.ndarray) -> np.ndarray:
+    """Largest outer contour of a binary mask, every boundary pixel (CHAIN_APPROX_NONE).
+
+    Parameters
+    ----------
+    mask : ndarray, shape (H, W)
+        Nonzero pixels are the object.
+
+    Returns
+    -------
+    ndarray, shape (N, 2), float
+        Pixel coordinates ``(x = column, y = row)``, image y down.
+    """
+    import cv2
+
+    m = np.asarray(mask)
+    if m.ndim != 2:
+        raise ContourError(f"mask must be 2-D (H, W), got shape {m.shape}")
+    contours, _ = cv2.findContours((m != 0).astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    if not contours:
+        raise ContourError("mask has no foreground pixels")
+    largest = max(contours, key=cv2.contourArea)
+    return largest[:, 0, :].astype(float)
+
+
+def load_contour(path: str | os.PathLike[str]) -> tuple[np.ndarray, bool]:
+    """Read a contour from a CSV file (``x, y`` per row, optional header) or a mask image.
+
+    Returns
+    -------
+    points : ndarray, shape (N, 2)
+    image_coords : bool
+        True for a mask (pixel coordinates, y down).
+
+    Raises
+    ------
+    ContourFileError
+        Missing or unreadable file, non-numeric or wrong-width rows, or an empty mask.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ContourFileError(f"{p}: no such file")
+    if p.suffix.lower() in MASK_SUFFIXES:
+        import cv2
+
+        image = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
+        if image is None:
+            raise ContourFileError(f"{p}: not a readable image")
+        try:
+            return contour_from_mask(image), True
+        except ContourError as exc:
+            raise ContourFileError(f"{p}: {exc}") from None
+    rows = []
+    for number, line in enumerate(p.read_text(encoding="utf-8", errors="replace").splitlines(), start=1):
+        fields = [f for f in line.replace(",", " ").replace(";", " ").split() if f]
+        if not fields or line.lstrip().startswith("#"):
+            continue
+        try:
+            values = [float(f) for f in fields]
+        except ValueError:
+            if not rows:  # a header line
+                continue
+            raise ContourFileError(f"{p}:{number}: non-numeric value in {line.strip()!r}") from None
+        if len(values) != 2:
+            raise ContourFileError(f"{p}:{number}: expected 2 columns (x, y), got {len(values)}")
+        rows.append(values)
+    if not rows:
+        raise ContourFileError(f"{p}: no (x, y) rows")
+    return np.asarray(rows, dtype=float), False

@@ -1,0 +1,157 @@
+"""Execute plans and policies in an option-domain simulator and measure how often they succeed.
+
+The domain is anything with the gymnasium-like option API of :mod:`kinesym.domains`
+(``reset(seed)``, ``options``, ``available(s)``, ``step(option)``, ``is_goal(s)``); the
+abstraction is a function from a real state to the abstract state (the learned symbols that
+hold in it, named as in the planning problem). Closed loop: the controller sees the
+re-estimated abstract state before every option.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from kinesym.errors import InvalidParameterError
+from kinesym.planning.space import State
+from kinesym.types import Operator
+
+
+class OptionDomain(Protocol):
+    """The option-simulator interface execution relies on."""
+
+    options: Any
+
+    def reset(self, seed: int) -> np.ndarray: ...
+    def available(self, s: np.ndarray) -> Any: ...
+    def step(self, option: str) -> tuple[np.ndarray, float, bool, dict]: ...
+    def is_goal(self, s: np.ndarray) -> bool: ...
+
+
+class Controller(Protocol):
+    """Chooses the next operator from the current abstract state (None = stop)."""
+
+    replans: int
+
+    def reset(self) -> None: ...
+    def act(self, state: State) -> Operator | None: ...
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One execution: whether it reached the goal, the options run and why it stopped."""
+
+    seed: int
+    success: bool
+    options: list[str]
+    reward: float
+    reason: str
+
+
+@dataclass(frozen=True)
+class ExecutionReport:
+    """Success statistics over ``trials`` episodes.
+
+    Attributes
+    ----------
+    success_rate : float
+        Fraction of episodes whose real state satisfied the domain's goal.
+    trials : int
+    mean_options : float
+        Mean number of options run per episode.
+    reasons : dict of str to int
+        How many episodes stopped for each reason (``"goal"``, ``"option unavailable: x"``, ...).
+    """
+
+    success_rate: float
+    trials: int
+    mean_options: float
+    mean_reward: float
+    replans: int
+    reasons: dict[str, int]
+    episodes: list[Episode] = field(repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (episodes reduced to seed, success and length)."""
+        return {
+            "success_rate": self.success_rate,
+            "trials": self.trials,
+            "mean_options": self.mean_options,
+            "mean_reward": self.mean_reward,
+            "replans": self.replans,
+            "reasons": self.reasons,
+        }
+
+
+def run_episode(
+    domain: OptionDomain,
+    controller: Controller,
+    abstract: Callable[[np.ndarray], State],
+    seed: int,
+    max_options: int = 200,
+) -> Episode:
+    """Run one episode from ``domain.reset(seed)`` until the goal, a stop, or ``max_options``."""
+    s = domain.reset(seed)
+    controller.reset()
+    names = list(domain.options)
+    ran: list[str] = []
+    total = 0.0
+    for _ in range(max_options):
+        if domain.is_goal(s):
+            return Episode(seed, True, ran, total, "goal")
+        op = controller.act(abstract(s))
+        if op is None:
+            return Episode(seed, False, ran, total, "no plan from the observed state")
+        if op.option not in names:
+            return Episode(
+                seed, False, ran, total, f"operator {op.name} names unknown option {op.option}"
+            )
+        if not bool(np.asarray(domain.available(s))[names.index(op.option)]):
+            return Episode(seed, False, ran, total, f"option unavailable: {op.option}")
+        s, r, done, _ = domain.step(op.option)
+        ran.append(op.option)
+        total += float(r)
+        if done and not domain.is_goal(s):
+            return Episode(seed, False, ran, total, "episode ended off the goal")
+    ok = bool(domain.is_goal(s))
+    return Episode(seed, ok, ran, total, "goal" if ok else "option budget exhausted")
+
+
+def evaluate(
+    domain: OptionDomain,
+    controller: Controller,
+    abstract: Callable[[np.ndarray], State],
+    trials: int,
+    seed: int = 0,
+    max_options: int = 200,
+) -> ExecutionReport:
+    """Success rate of ``controller`` over episodes seeded ``seed, seed + 1, ..., seed + trials − 1``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``trials < 1`` or ``max_options < 1``.
+    """
+    if trials < 1:
+        raise InvalidParameterError(f"trials must be >= 1, got {trials}")
+    if max_options < 1:
+        raise InvalidParameterError(f"max_options must be >= 1, got {max_options}")
+    start_replans = controller.replans
+    episodes = [
+        run_episode(domain, controller, abstract, seed + i, max_options) for i in range(trials)
+    ]
+    reasons: dict[str, int] = {}
+    for e in episodes:
+        reasons[e.reason] = reasons.get(e.reason, 0) + 1
+    return ExecutionReport(
+        success_rate=sum(e.success for e in episodes) / trials,
+        trials=trials,
+        mean_options=float(np.mean([len(e.options) for e in episodes])),
+        mean_reward=float(np.mean([e.reward for e in episodes])),
+        replans=controller.replans - start_replans,
+        reasons=reasons,
+        episodes=episodes,
+    )

@@ -1,0 +1,73 @@
+"""Plans in Fast Downward's plan-file format: one ``(action)`` per line, then ``; cost = N``."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+from kinesym.errors import ModelFileError, PlanningError
+from kinesym.io import atomic_write_text
+from kinesym.planning.determinize import COST_SCALE, outcome_cost
+from kinesym.types import Operator, PlanningProblem
+
+
+def format_plan(actions: Sequence[str], cost: int | None = None) -> str:
+    """Plan text: ``(name)`` lines and a ``; cost = N (general cost)`` trailer."""
+    lines = [f"({name})" for name in actions]
+    if cost is not None:
+        lines.append(f"; cost = {int(cost)} (general cost)")
+    return "\n".join(lines) + "\n"
+
+
+def write_plan_file(
+    path: str | os.PathLike[str], problem: PlanningProblem, actions: Sequence[str]
+) -> Path:
+    """Write determinized action names as a plan file, with their eq.-(1) total cost."""
+    ops = {op.name.lower(): op for op in problem.operators}
+    cost = 0
+    for name in actions:
+        op, k = _split(name, ops)
+        cost += outcome_cost(op.outcomes[k].probability, COST_SCALE) if k is not None else 1
+    atomic_write_text(path, format_plan(actions, cost))
+    return Path(path)
+
+
+def read_plan_file(path: str | os.PathLike[str], problem: PlanningProblem) -> list[Operator]:
+    """Operators of a plan file; lines may name operators or determinized ``<op>__o<k>`` actions.
+
+    Raises
+    ------
+    ModelFileError
+        If the file is missing or unreadable.
+    PlanningError
+        If a line names no operator of ``problem``.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ModelFileError(f"{p}: cannot read plan file ({type(exc).__name__})") from None
+    ops = {op.name.lower(): op for op in problem.operators}
+    plan = []
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split(";", 1)[0].strip()
+        if not line:
+            continue
+        words = line.strip("()").split()
+        if not words:
+            raise PlanningError(f"{p}:{number}: empty action")
+        op, _ = _split(words[0], ops)
+        plan.append(op)
+    return plan
+
+
+def _split(name: str, ops: dict[str, Operator]) -> tuple[Operator, int | None]:
+    """Operator (and outcome index, for determinized names) of a plan step; ``ops`` keyed lower-case."""
+    key = name.lower()
+    if key in ops:
+        return ops[key], None
+    base, sep, k = key.rpartition("__o")
+    if sep and k.isdigit() and base in ops and int(k) < len(ops[base].outcomes):
+        return ops[base], int(k)
+    raise PlanningError(f"plan names unknown action {name!r}")

@@ -1,0 +1,128 @@
+"""Gaussian conditioning of the weight distribution on partial observations (pure functions).
+
+Observing ``y = H w + eps`` with ``eps ~ N(0, R)``, ``R = diag(noise)``, turns the prior
+``N(mu, Sigma)`` into the posterior (Paraschos et al. 2013, eq. 5–6; Bishop 2006, eq. 2.113–2.117)
+
+    S      = H Sigma H^T + R = L L^T              (Cholesky)
+    P      = L^-1 H Sigma
+    mu'    = mu + P^T L^-1 (y - H mu)
+    Sigma' = Sigma - P^T P                        (symmetric by construction)
+
+Only triangular solves are used — no explicit inverse. ``H`` touches only the weight blocks
+of the observed DOFs, so only its per-DOF part ``A_dof`` is passed and H is never formed.
+
+**Information form for many phases.** Observing DOF d at n phases with ``Phi`` (n, K) gives a
+likelihood that depends on the data only through ``G = Phi^T Phi`` and ``Phi^T y_d``. With
+``G = V E V^T`` (eigendecomposition, null directions dropped) the r <= K compressed
+observation ``y~_d = E^-1/2 V^T Phi^T y_d = (E^1/2 V^T) w_d + eps~``, ``eps~ ~ N(0, noise_d I)``,
+has exactly the same likelihood in ``w`` — so the update above costs O(n K^2) to compress plus
+a solve whose size no longer grows with n.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as sla
+
+from kinesym.errors import ConditioningError
+
+
+def gaussian_update(
+    mean: np.ndarray,
+    cov: np.ndarray,
+    dims: np.ndarray,
+    A_dof: np.ndarray,
+    y: np.ndarray,
+    noise: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Posterior of ``w ~ N(mean, cov)`` after observing ``A_dof w_d`` for each DOF d in ``dims``.
+
+    The observation matrix is ``H = blockdiag_{d in dims}(A_dof)`` placed in the dim-major
+    weight blocks of the observed DOFs; it is never formed.
+
+    Parameters
+    ----------
+    mean : ndarray, shape (D*K,)
+    cov : ndarray, shape (D*K, D*K)
+    dims : ndarray of int, shape (q,)
+        Observed DOFs.
+    A_dof : ndarray, shape (r, K)
+        Per-DOF observation matrix (basis rows, or their compressed form).
+    y : ndarray, shape (q*r,)
+        Observations, dim-major (all r rows of ``dims[0]`` first).
+    noise : ndarray, shape (q*r,)
+        Observation noise variances (> 0).
+
+    Returns
+    -------
+    mean_post : ndarray, shape (D*K,)
+    cov_post : ndarray, shape (D*K, D*K)
+    """
+    p = mean.shape[0]
+    r, k = A_dof.shape
+    q = dims.shape[0]
+    n_dims = p // k
+    # H Sigma, shape (q*r, p): rows of the observed blocks of Sigma mapped through A_dof
+    h_sigma = np.matmul(A_dof, cov.reshape(n_dims, k, p)[dims]).reshape(q * r, p)
+    # S = H Sigma H^T + R, shape (q*r, q*r)
+    s = np.matmul(h_sigma.reshape(q * r, n_dims, k)[:, dims, :], A_dof.T).reshape(q * r, q * r)
+    s[np.diag_indices_from(s)] += noise
+    try:
+        chol = np.linalg.cholesky(0.5 * (s + s.T))
+    except np.linalg.LinAlgError:
+        raise ConditioningError(
+            "the observations' covariance H Sigma H^T + noise is not positive definite; "
+            "increase noise"
+        ) from None
+    innovation = y - np.matmul(mean.reshape(n_dims, k)[dims], A_dof.T).reshape(q * r)
+    rhs = np.concatenate([h_sigma, innovation[:, None]], axis=1)
+    solved = sla.solve_triangular(chol, rhs, lower=True, check_finite=False)
+    gain_t = np.ascontiguousarray(solved[:, :p])  # L^-1 H Sigma
+    white = solved[:, p]  # L^-1 (y - H mu)
+    return mean + white @ gain_t, cov - gain_t.T @ gain_t  # G^T G is a SYRK: exactly symmetric
+
+
+def compress_observations(phi: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Information-form compression of observations at many phases (module docstring).
+
+    Parameters
+    ----------
+    phi : ndarray, shape (n, K)
+        Basis at the observed phases.
+    values : ndarray, shape (n, q)
+        Observed values of q DOFs at those phases.
+
+    Returns
+    -------
+    A : ndarray, shape (r, K)
+        Compressed per-DOF observation matrix ``E^1/2 V^T``, r <= min(n, K).
+    y : ndarray, shape (r, q)
+        Compressed observations; noise on them keeps the original per-DOF variance.
+    """
+    gram = phi.T @ phi
+    e, v = np.linalg.eigh(gram)
+    keep = e > 1e-12 * max(float(e[-1]), 1e-300)
+    e, v = e[keep], v[:, keep]
+    root = np.sqrt(e)
+    A = root[:, None] * v.T
+    y = (v.T @ (phi.T @ values)) / root[:, None]
+    return A, y
+
+
+def stack_observations(y_dof: np.ndarray, noise_dof: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Dim-major observation vector and noise for :func:`gaussian_update`.
+
+    Parameters
+    ----------
+    y_dof : ndarray, shape (r, q)
+        Observed (or compressed) values, one column per observed DOF.
+    noise_dof : ndarray, shape (q,)
+        Noise variance per observed DOF.
+
+    Returns
+    -------
+    y : ndarray, shape (q*r,)
+    noise : ndarray, shape (q*r,)
+    """
+    r, q = y_dof.shape
+    return y_dof.T.reshape(q * r), np.repeat(noise_dof, r)

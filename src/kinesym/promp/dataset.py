@@ -1,0 +1,142 @@
+"""The demonstrations file: a list of :class:`~kinesym.types.Demonstration` in one ``.npz``.
+
+Format (``kinesym.io`` kind ``"demonstrations"``, version 1). Ragged demos are concatenated
+along time; ``offsets`` (N+1,) delimits them (demo i is rows ``offsets[i]:offsets[i+1]``):
+
+    t              (sum T_i,)       seconds, each demo's own clock
+    joints         (sum T_i, J)     radians
+    object_state   (sum T_i, 9)     per step; demos recorded with a constant (9,) state are
+                                    flagged in ``object_constant`` and restored as (9,)
+    object_constant (N,) bool
+    offsets        (N+1,) int64
+    extra__<key>   (sum T_i, k)     one array per key of ``Demonstration.extra`` (every demo
+                                    must carry the same keys)
+
+Metadata: ``{"n_demos", "dim_names", "extra_keys", "demo_meta": [per-demo meta dicts], ...}``
+plus whatever the caller passes as ``meta``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from kinesym.errors import DemonstrationError, ModelFileError
+from kinesym.io import load_npz, save_npz
+from kinesym.types import Demonstration
+
+KIND = "demonstrations"
+VERSION = 1
+
+#: Names of the paper's 16-D object–robot state (eq. 4): centroid, grasp point 1, grasp point 2, 7 joints.
+OBJECT_ROBOT_DIM_NAMES: tuple[str, ...] = (
+    *(f"obj_{part}_{axis}" for part in ("c", "g1", "g2") for axis in "xyz"),
+    *(f"q{j}" for j in range(1, 8)),
+)
+
+
+def default_dim_names(n_dims: int) -> tuple[str, ...]:
+    """The paper's names for D = 16 (``obj_c_x .. obj_g2_z, q1 .. q7``), else ``y0 .. y{D-1}``."""
+    if n_dims == len(OBJECT_ROBOT_DIM_NAMES):
+        return OBJECT_ROBOT_DIM_NAMES
+    return tuple(f"y{d}" for d in range(n_dims))
+
+
+def save_demonstrations(
+    path: str | os.PathLike[str], demos: Sequence[Demonstration], meta: Mapping[str, Any] | None = None
+) -> Path:
+    """Write demonstrations to a versioned ``.npz`` (format in the module docstring), atomically.
+
+    Raises
+    ------
+    DemonstrationError
+        If ``demos`` is empty, holds non-Demonstration items, or the demos disagree on the
+        number of joints or on the keys of ``extra``.
+    """
+    if len(demos) == 0:
+        raise DemonstrationError("no demonstrations to save")
+    for i, demo in enumerate(demos):
+        if not isinstance(demo, Demonstration):
+            raise DemonstrationError(f"demo {i} is a {type(demo).__name__}, not a Demonstration")
+    n_joints = demos[0].joints.shape[1]
+    keys = sorted(demos[0].extra)
+    for i, demo in enumerate(demos):
+        if demo.joints.shape[1] != n_joints:
+            raise DemonstrationError(f"demo {i} has {demo.joints.shape[1]} joints, demo 0 has {n_joints}")
+        if sorted(demo.extra) != keys:
+            raise DemonstrationError(f"demo {i} has extra keys {sorted(demo.extra)}, demo 0 has {keys}")
+    lengths = [d.t.shape[0] for d in demos]
+    arrays: dict[str, np.ndarray] = {
+        "t": np.concatenate([d.t for d in demos]),
+        "joints": np.concatenate([d.joints for d in demos]),
+        "object_state": np.concatenate(
+            [np.broadcast_to(d.object_state, (d.t.shape[0], 9)) for d in demos]
+        ),
+        "object_constant": np.array([d.object_state.ndim == 1 for d in demos]),
+        "offsets": np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64),
+    }
+    for key in keys:
+        parts = []
+        for i, demo in enumerate(demos):
+            value = np.asarray(demo.extra[key], dtype=float)
+            value = value.reshape(value.shape[0], -1) if value.ndim >= 1 else value.reshape(1, 1)
+            if value.shape[0] != demo.t.shape[0]:
+                raise DemonstrationError(f"demo {i}: extra[{key!r}] has {value.shape[0]} rows for {demo.t.shape[0]} steps")
+            parts.append(value)
+        arrays[f"extra__{key}"] = np.concatenate(parts)
+    header = {
+        **dict(meta or {}),
+        "n_demos": len(demos),
+        "dim_names": list(default_dim_names(9 + n_joints)),
+        "extra_keys": keys,
+        "demo_meta": [dict(d.meta) for d in demos],
+    }
+    return save_npz(path, KIND, arrays, header, version=VERSION)
+
+
+def load_demonstrations(path: str | os.PathLike[str]) -> list[Demonstration]:
+    """Read a file written by :func:`save_demonstrations`.
+
+    Raises
+    ------
+    ModelFileError
+        If the file is missing, foreign, of another version or internally inconsistent.
+    DemonstrationError
+        If a stored demonstration is itself invalid (e.g. non-increasing time stamps).
+    """
+    arrays, meta = load_npz(path, KIND, versions=(VERSION,))
+    try:
+        t, joints, obj = arrays["t"], arrays["joints"], arrays["object_state"]
+        offsets, constant = arrays["offsets"], arrays["object_constant"]
+        extra_keys = list(meta.get("extra_keys", []))
+        extras = {key: arrays[f"extra__{key}"] for key in extra_keys}
+    except KeyError as exc:
+        raise ModelFileError(f"{path}: demonstrations file lacks array {exc}") from None
+    n = constant.shape[0]
+    total = t.shape[0]
+    ok = (
+        offsets.shape == (n + 1,) and n >= 1 and offsets[0] == 0 and offsets[-1] == total
+        and np.all(np.diff(offsets) > 0) and joints.ndim == 2 and joints.shape[0] == total
+        and obj.shape == (total, 9) and all(v.shape[0] == total for v in extras.values())
+    )
+    if not ok:
+        raise ModelFileError(f"{path}: demonstrations file has inconsistent array shapes")
+    demo_meta = list(meta.get("demo_meta", [{}] * n))
+    demos = []
+    for i in range(n):
+        lo, hi = int(offsets[i]), int(offsets[i + 1])
+        state = obj[lo] if constant[i] else obj[lo:hi]
+        demos.append(
+            Demonstration(
+                t=t[lo:hi],
+                object_state=state,
+                joints=joints[lo:hi],
+                extra={key: v[lo:hi] for key, v in extras.items()},
+                meta=dict(demo_meta[i]) if i < len(demo_meta) else {},
+            )
+        )
+    return demos

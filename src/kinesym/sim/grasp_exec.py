@@ -1,0 +1,200 @@
+"""Close, lift, hold and judge a grasp from physics alone.
+
+Success (issue 7): the object rose at least ``min_lift_m`` (5 cm) above where it rested and
+stayed there for ``hold_s`` (1 s) of simulated time, with *both* fingers touching it and both
+finger joints within their limits at every check of the hold. Nothing of the plan enters the
+judgement: a too-wide object that wedges the fingers past their limits, an object that slips
+out, or one held by a single finger all fail.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pybullet as p
+
+from kinesym.errors import InvalidParameterError, UnreachableTarget
+from kinesym.sim.robot import quaternion_from_matrix
+from kinesym.sim.world import TABLE_TOP_Z, World
+
+#: Finger-joint tolerance beyond the (widened) limits before the grasp counts as wedged (m).
+LIMIT_TOL_M = 0.001
+
+
+@dataclass(frozen=True)
+class GraspResult:
+    """Outcome of one close–lift–hold.
+
+    Attributes
+    ----------
+    success : bool
+    reason : str
+        ``""`` on success, else why it failed (``"no contact"``, ``"one finger"``,
+        ``"dropped"``, ``"not lifted"``, ``"finger past limit"``, ``"lift unreachable"``).
+    lift_m : float
+        Height gained by the object at the end of the hold (m).
+    contacts : tuple of bool
+        Left and right finger touching the object at the end of the hold.
+    finger_q : tuple of float
+        Finger joint positions at the end of the hold (m).
+    """
+
+    success: bool
+    reason: str
+    lift_m: float
+    contacts: tuple[bool, bool]
+    finger_q: tuple[float, float]
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def grasp_pose_from_points(points: np.ndarray, *, eye: np.ndarray | None = None, table_z: float = TABLE_TOP_Z,
+                           clearance_m: float = 0.015) -> tuple[np.ndarray, float]:
+    """Top-down gripper pose that closes the fingers on two perceived grasp points.
+
+    The fingers close along the horizontal projection of ``p2 − p1``. A parallel gripper is
+    symmetric under a half turn, so the yaw is wrapped into [π/2, 3π/2): centred on π, where
+    Baxter's last wrist joint (``right_w2``, ±3.059 rad) sits mid-range over the table (around
+    yaw 0 it saturates).
+
+    Perceived contacts are points of the *visible* surface (one RGB-D view), so their midpoint
+    lies in front of the object's centre as seen from the camera, by about half the grasp
+    width ``w``. With ``eye`` (the camera position) the midpoint is moved back by ``w / 2``
+    along the horizontal viewing direction *across* the fingers (along the fingers, closing
+    centres the object anyway) and lowered by ``w / 2``; the grasp point is then kept at least
+    ``clearance_m`` above the table so the fingertips clear it.
+
+    Parameters
+    ----------
+    points : array, shape (2, 3)
+        Grasp points in the world frame (m).
+    eye : array, shape (3,), optional
+        Camera position in the world (m); without it the plain midpoint is used.
+    table_z : float
+        Table height (m).
+    clearance_m : float
+
+    Returns
+    -------
+    position : ndarray, shape (3,)
+        Grasp-point target (between the fingertips), world frame.
+    yaw : float
+        Gripper yaw for :func:`~kinesym.sim.robot.top_down_quaternion` (rad).
+    """
+    pts = np.asarray(points, dtype=float)
+    if pts.shape != (2, 3) or not np.all(np.isfinite(pts)):
+        raise InvalidParameterError(f"grasp points must be a finite (2, 3) array, got shape {pts.shape}")
+    axis = pts[1] - pts[0]
+    across = np.array([axis[0], axis[1], 0.0])
+    if np.linalg.norm(across) < 1e-6:
+        raise InvalidParameterError("grasp points coincide in the horizontal plane; no finger direction")
+    across /= np.linalg.norm(across)
+    # Fingers close along (sin ψ, −cos ψ): solve for ψ, then wrap by the half-turn symmetry.
+    yaw = float(np.arctan2(axis[0], -axis[1]))
+    yaw = (yaw - np.pi / 2) % np.pi + np.pi / 2
+    position = pts.mean(axis=0)
+    if eye is not None:
+        half_w = 0.5 * float(np.linalg.norm(axis))
+        view = position - np.asarray(eye, dtype=float)
+        view[2] = 0.0
+        view -= (view @ across) * across
+        if np.linalg.norm(view) > 1e-9:
+            position[:2] += half_w * view[:2] / np.linalg.norm(view)
+        position[2] -= half_w
+    position[2] = max(position[2], table_z + clearance_m)
+    return position, yaw
+
+
+def finger_contacts(world: World, body: int) -> tuple[bool, bool]:
+    """Whether the left and the right finger (finger or tip link) touch ``body``."""
+    robot = world.robot
+    touching = set()
+    for c in p.getContactPoints(bodyA=robot.body, bodyB=body, physicsClientId=world.client):
+        touching.add(c[3])
+    left = {robot.fingers[0], robot.fingers[0] + 1}
+    right = {robot.fingers[1], robot.fingers[1] + 1}
+    return bool(touching & left), bool(touching & right)
+
+
+def close_gripper(world: World, *, seconds: float = 0.6) -> None:
+    """Drive both fingers towards closed with their force limit for ``seconds``."""
+    world.robot.command_gripper(0.0)
+    world.settle(seconds)
+
+
+def lift(world: World, *, height_m: float = 0.10, seconds: float = 1.0, n_waypoints: int = 12) -> None:
+    """Raise the grasp point straight up by ``height_m`` keeping the gripper's orientation.
+
+    Raises
+    ------
+    UnreachableTarget
+        If IK cannot follow the vertical line.
+    """
+    robot = world.robot
+    pos, R = robot.grasp_pose()
+    orn = quaternion_from_matrix(R)
+    q = robot.joint_positions()
+    path = [q]
+    for s in np.linspace(0.0, 1.0, n_waypoints)[1:]:
+        path.append(robot.ik(pos + np.array([0.0, 0.0, height_m * _min_jerk(s)]), orn, seed=path[-1], tol_m=2e-3))
+    t = np.linspace(0.0, seconds, n_waypoints)
+    robot.track(t, np.array(path), world.step, world.dt)
+
+
+def judge_hold(world: World, body: int, rest_z: float, *, min_lift_m: float = 0.05, hold_s: float = 1.0,
+               n_checks: int = 5) -> GraspResult:
+    """Hold the current motor targets for ``hold_s`` and judge the grasp at ``n_checks`` instants.
+
+    Parameters
+    ----------
+    world : World
+    body : int
+        The object's body id.
+    rest_z : float
+        The object's centre height before the grasp (m).
+    min_lift_m, hold_s : float
+    n_checks : int
+        Checks spread evenly over the hold (the last at its end).
+    """
+    robot = world.robot
+    lim = robot.finger_limit_m
+    steps = max(1, int(round(hold_s / world.dt / n_checks)))
+    reason = ""
+    rise, contacts, fq = 0.0, (False, False), robot.finger_positions()
+    for _ in range(n_checks):
+        world.step(steps)
+        rise = float(world.object_pose(body)[0][2] - rest_z)
+        contacts = finger_contacts(world, body)
+        fq = robot.finger_positions()
+        if not reason:
+            if not (-LIMIT_TOL_M <= fq[0] <= lim + LIMIT_TOL_M and -lim - LIMIT_TOL_M <= fq[1] <= LIMIT_TOL_M):
+                reason = "finger past limit"
+            elif rise < min_lift_m:
+                reason = "dropped" if any(contacts) or rise > 0.01 else "not lifted"
+            elif not all(contacts):
+                reason = "one finger" if any(contacts) else "no contact"
+    return GraspResult(success=not reason, reason=reason, lift_m=rise, contacts=contacts,
+                       finger_q=(float(fq[0]), float(fq[1])))
+
+
+def grasp_lift_hold(world: World, body: int, *, lift_m: float = 0.10, min_lift_m: float = 0.05,
+                    hold_s: float = 1.0) -> GraspResult:
+    """Close the gripper where the arm is, lift by ``lift_m``, hold ``hold_s`` and judge.
+
+    The arm must already be at the grasp pose with the fingers open around the object.
+    """
+    rest_z = float(world.object_pose(body)[0][2])
+    close_gripper(world)
+    try:
+        lift(world, height_m=lift_m)
+    except UnreachableTarget:
+        fq = world.robot.finger_positions()
+        return GraspResult(False, "lift unreachable", 0.0, finger_contacts(world, body), (float(fq[0]), float(fq[1])))
+    return judge_hold(world, body, rest_z, min_lift_m=min_lift_m, hold_s=hold_s)
+
+
+def _min_jerk(s: float | np.ndarray) -> float | np.ndarray:
+    """Minimum-jerk time scaling ``10 s³ − 15 s⁴ + 6 s⁵`` (Flash & Hogan 1985), s in [0, 1]."""
+    return 10 * s**3 - 15 * s**4 + 6 * s**5

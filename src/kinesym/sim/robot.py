@@ -1,0 +1,370 @@
+"""Baxter's right arm and electric gripper in PyBullet: limits, IK, tracking, fingers.
+
+The model is the ``example-robot-data`` Baxter URDF (shipped in the wheel under
+``cmeel.prefix/share/example-robot-data/robots/baxter_description``; nothing is downloaded).
+Facts used here were measured for this URDF (see ``SIM-NOTES.md``):
+
+* the right arm is ``right_s0, s1, e0, e1, w0, w1, w2``; joints are looked up by name;
+* the grasp point is link ``right_gripper`` (``right_endpoint`` joint), 0.1327 m along the
+  gripper's z axis, exactly between the fingertips; the gripper approaches along its z axis
+  and the fingers close along its y axis; top-down is Euler ``(π, 0, yaw)``;
+* IK solves PyBullet's damped least squares for all movable joints, keeps the 7 arm values,
+  and iterates (reset, re-solve) until the position error is below tolerance;
+* joint values are wrapped by ±2π into their limits (``right_w2`` otherwise stalls);
+* arm motors: position control with ``arm_force_n`` (300 by default: the URDF efforts of
+  50/15 N·m let the uncompensated arm sag ~8 mm; the real Baxter runs gravity compensation);
+* fingers: prismatic ``r_gripper_l/r_finger_joint``, position control with 20 N, limits widened
+  at run time from ±0.0208 m to ±``finger_limit_m`` so 5–6 cm objects fit.
+"""
+
+from __future__ import annotations
+
+import site
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+
+from kinesym.errors import InvalidParameterError, SimulationError, UnreachableTarget
+
+ARM_JOINTS = ("right_s0", "right_s1", "right_e0", "right_e1", "right_w0", "right_w1", "right_w2")
+FINGER_JOINTS = ("r_gripper_l_finger_joint", "r_gripper_r_finger_joint")
+GRASP_LINK = "right_gripper"
+#: Distance between the fingertip pads when the finger joints are at 0 (m).
+TIP_GAP_CLOSED_M = 0.0045
+
+
+def baxter_urdf() -> tuple[Path, Path]:
+    """Paths of Baxter's URDF and of the ``share`` directory its meshes resolve against.
+
+    Raises
+    ------
+    SimulationError
+        If the ``example-robot-data`` wheel's files are not installed.
+    """
+    roots = [Path(s) for s in site.getsitepackages()] + [Path(site.getusersitepackages())]
+    for root in roots:
+        share = root / "cmeel.prefix" / "share"
+        urdf = share / "example-robot-data" / "robots" / "baxter_description" / "urdf" / "baxter.urdf"
+        if urdf.is_file():
+            return urdf, share
+    raise SimulationError("Baxter's URDF not found: install the 'example-robot-data' package")
+
+
+def top_down_quaternion(yaw_rad: float) -> tuple[float, float, float, float]:
+    """Gripper orientation pointing straight down, fingers closing along ``(sin ψ, −cos ψ, 0)``."""
+    return p.getQuaternionFromEuler([np.pi, 0.0, float(yaw_rad)])
+
+
+def forward_quaternion(roll_rad: float = 0.0) -> tuple[float, float, float, float]:
+    """Gripper orientation pointing along world +x (a reach towards a person in front)."""
+    return p.getQuaternionFromEuler([float(roll_rad), np.pi / 2, 0.0])
+
+
+class Baxter:
+    """Baxter loaded into a PyBullet client; the right arm and gripper are controlled.
+
+    Parameters
+    ----------
+    client : int
+        PyBullet physics client id.
+    arm_force_n : float
+        Maximum motor force/torque of each arm joint in position control (N·m).
+    finger_force_n : float
+        Maximum force of each finger motor (N).
+    finger_limit_m : float
+        Widened travel of each finger (m); the gap opens to ``0.0045 + 2 finger_limit_m``.
+    position_gain, velocity_gain : float
+        PyBullet position-control gains of the arm motors.
+
+    Attributes
+    ----------
+    lower, upper : ndarray, shape (7,)
+        Arm joint limits in radians.
+    """
+
+    def __init__(
+        self,
+        client: int,
+        *,
+        arm_force_n: float = 300.0,
+        finger_force_n: float = 20.0,
+        finger_limit_m: float = 0.03,
+        position_gain: float = 0.3,
+        velocity_gain: float = 1.0,
+    ) -> None:
+        if not 0.0 < finger_limit_m <= 0.04:
+            raise InvalidParameterError(f"finger_limit_m must be in (0, 0.04], got {finger_limit_m}")
+        self.client = client
+        urdf, share = baxter_urdf()
+        p.setAdditionalSearchPath(str(share), physicsClientId=client)
+        try:
+            self.body = p.loadURDF(str(urdf), useFixedBase=True, flags=0, physicsClientId=client)
+        except p.error as exc:  # pragma: no cover - depends on the installation
+            raise SimulationError(f"PyBullet could not load {urdf}: {exc}") from None
+        names = {}
+        self._movable: list[int] = []
+        for j in range(p.getNumJoints(self.body, physicsClientId=client)):
+            info = p.getJointInfo(self.body, j, physicsClientId=client)
+            names[info[1].decode()] = j
+            names[info[12].decode()] = names.get(info[12].decode(), j)
+            if info[2] != p.JOINT_FIXED:
+                self._movable.append(j)
+        self.arm = [names[n] for n in ARM_JOINTS]
+        self.fingers = [names[n] for n in FINGER_JOINTS]
+        self.grasp_link = names[GRASP_LINK]
+        self.finger_links = list(self.fingers) + [j + 1 for j in self.fingers]
+        self._arm_in_movable = [self._movable.index(j) for j in self.arm]
+        info = [p.getJointInfo(self.body, j, physicsClientId=client) for j in self.arm]
+        self.lower = np.array([i[8] for i in info])
+        self.upper = np.array([i[9] for i in info])
+        self.arm_force_n, self.finger_force_n = float(arm_force_n), float(finger_force_n)
+        self.finger_limit_m = float(finger_limit_m)
+        self.position_gain, self.velocity_gain = float(position_gain), float(velocity_gain)
+        p.changeDynamics(self.body, self.fingers[0], jointLowerLimit=0.0, jointUpperLimit=finger_limit_m,
+                         physicsClientId=client)
+        p.changeDynamics(self.body, self.fingers[1], jointLowerLimit=-finger_limit_m, jointUpperLimit=0.0,
+                         physicsClientId=client)
+        for link in self.finger_links:
+            p.changeDynamics(self.body, link, lateralFriction=1.0, physicsClientId=client)
+
+    # --- state ---------------------------------------------------------------------------
+
+    def joint_positions(self) -> np.ndarray:
+        """Measured arm joint angles, shape (7,), radians."""
+        states = p.getJointStates(self.body, self.arm, physicsClientId=self.client)
+        return np.array([s[0] for s in states])
+
+    def finger_positions(self) -> np.ndarray:
+        """Measured finger joint positions ``[left, right]``, shape (2,), metres."""
+        states = p.getJointStates(self.body, self.fingers, physicsClientId=self.client)
+        return np.array([s[0] for s in states])
+
+    def reset_arm(self, q: np.ndarray, *, hold: bool = True) -> None:
+        """Teleport the arm to ``q`` (7,) with zero velocity; keep the motors there if ``hold``."""
+        q = self._check_q(q, "q")
+        for j, v in zip(self.arm, q, strict=True):
+            p.resetJointState(self.body, j, float(v), 0.0, physicsClientId=self.client)
+        if hold:
+            self.command_arm(q)
+
+    def reset_gripper(self, opening_m: float | None = None) -> None:
+        """Teleport the fingers to ``opening_m`` per finger (default fully open) and hold them."""
+        q = self.finger_limit_m if opening_m is None else float(opening_m)
+        p.resetJointState(self.body, self.fingers[0], q, 0.0, physicsClientId=self.client)
+        p.resetJointState(self.body, self.fingers[1], -q, 0.0, physicsClientId=self.client)
+        self.command_gripper(q)
+
+    def grasp_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """World position (3,) and rotation (3, 3) of the grasp point between the fingertips."""
+        s = p.getLinkState(self.body, self.grasp_link, computeForwardKinematics=True, physicsClientId=self.client)
+        return np.array(s[4]), np.array(p.getMatrixFromQuaternion(s[5])).reshape(3, 3)
+
+    def fk(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Grasp-point pose for arm angles ``q`` (7,), leaving the simulation state unchanged."""
+        saved = self._save()
+        try:
+            for j, v in zip(self.arm, self._check_q(q, "q"), strict=True):
+                p.resetJointState(self.body, j, float(v), 0.0, physicsClientId=self.client)
+            return self.grasp_pose()
+        finally:
+            self._restore(saved)
+
+    # --- inverse kinematics --------------------------------------------------------------
+
+    def ik(
+        self,
+        position: np.ndarray,
+        orientation: tuple[float, float, float, float],
+        *,
+        seed: np.ndarray | None = None,
+        tol_m: float = 1e-3,
+        tol_rad: float = 0.035,
+        max_rounds: int = 30,
+    ) -> np.ndarray:
+        """Arm angles that put the grasp point at ``position`` with ``orientation``.
+
+        Parameters
+        ----------
+        position : array, shape (3,)
+            World position of the grasp point (m).
+        orientation : quaternion (x, y, z, w)
+            World orientation of the gripper (e.g. :func:`top_down_quaternion`).
+        seed : array, shape (7,), optional
+            Initial guess (default: the current arm state); successive calls seeded with the
+            previous answer give continuous joint paths.
+        tol_m, tol_rad : float
+            Accepted position and orientation errors.
+        max_rounds : int
+            Reset-and-resolve rounds of PyBullet's solver.
+
+        Returns
+        -------
+        q : ndarray, shape (7,)
+            Within the joint limits. The simulation state is left unchanged.
+
+        Raises
+        ------
+        UnreachableTarget
+            If no solution within the limits reaches the tolerances.
+        """
+        target = np.asarray(position, dtype=float)
+        if target.shape != (3,) or not np.all(np.isfinite(target)):
+            raise InvalidParameterError(f"ik: position must be 3 finite numbers, got {position!r}")
+        goal_R = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+        seeds = [None if seed is None else self._check_q(seed, "seed"), np.zeros(7), (self.lower + self.upper) / 2]
+        saved = self._save()
+        best = (np.inf, np.inf)
+        try:
+            for start in seeds:
+                if start is not None:
+                    for j, v in zip(self.arm, start, strict=True):
+                        p.resetJointState(self.body, j, float(v), 0.0, physicsClientId=self.client)
+                for _ in range(max_rounds):
+                    sol = p.calculateInverseKinematics(self.body, self.grasp_link, target.tolist(), orientation,
+                                                       maxNumIterations=100, residualThreshold=1e-6,
+                                                       physicsClientId=self.client)
+                    q = self.wrap(np.asarray(sol)[self._arm_in_movable])
+                    for j, v in zip(self.arm, q, strict=True):
+                        p.resetJointState(self.body, j, float(v), 0.0, physicsClientId=self.client)
+                    pos, R = self.grasp_pose()
+                    err = (float(np.linalg.norm(pos - target)), _rotation_angle(R, goal_R))
+                    best = min(best, err)
+                    if err[0] < tol_m and err[1] < tol_rad:
+                        return q
+        finally:
+            self._restore(saved)
+        err_m, err_rad = best
+        raise UnreachableTarget(
+            f"ik: no arm configuration within the joint limits reaches {np.round(target, 3).tolist()} "
+            f"(best error {1000 * err_m:.1f} mm, {np.degrees(err_rad):.1f} deg)"
+        )
+
+    def wrap(self, q: np.ndarray) -> np.ndarray:
+        """Shift each angle by ±2π into its joint range where possible, then clip, shape (7,)."""
+        q = np.array(q, dtype=float)
+        for k in range(q.size):
+            for shift in (0.0, 2 * np.pi, -2 * np.pi):
+                if self.lower[k] <= q[k] + shift <= self.upper[k]:
+                    q[k] += shift
+                    break
+        return np.clip(q, self.lower, self.upper)
+
+    # --- motors --------------------------------------------------------------------------
+
+    def command_arm(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
+        """Position-control targets for the arm (7,) with optional velocity feed-forward (7,)."""
+        kwargs = {}
+        if qd is not None:
+            kwargs["targetVelocities"] = np.asarray(qd, float).tolist()
+        p.setJointMotorControlArray(
+            self.body, self.arm, p.POSITION_CONTROL, targetPositions=np.asarray(q, float).tolist(),
+            forces=[self.arm_force_n] * 7, positionGains=[self.position_gain] * 7,
+            velocityGains=[self.velocity_gain] * 7, physicsClientId=self.client, **kwargs,
+        )
+
+    def command_gripper(self, opening_m: float) -> None:
+        """Finger position targets: each finger at ``opening_m`` from closed (0 = closed)."""
+        q = float(np.clip(opening_m, 0.0, self.finger_limit_m))
+        p.setJointMotorControlArray(
+            self.body, self.fingers, p.POSITION_CONTROL, targetPositions=[q, -q],
+            forces=[self.finger_force_n] * 2, physicsClientId=self.client,
+        )
+
+    def track(
+        self,
+        t: np.ndarray,
+        q: np.ndarray,
+        step: Callable[[], None],
+        dt: float,
+        *,
+        record_every: int = 4,
+        settle_s: float = 0.0,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Follow a joint trajectory with the position controllers, stepping the world.
+
+        Targets are linearly interpolated at every physics step; the finite-difference
+        velocity of the reference is fed forward.
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+            Reference time stamps (s), increasing, starting anywhere.
+        q : ndarray, shape (n, 7)
+            Reference joint angles (rad).
+        step : callable
+            Advances the physics by ``dt``.
+        dt : float
+            Physics time step (s).
+        record_every : int
+            Record the measured joints every this many steps.
+        settle_s : float
+            Extra time holding the last target (s).
+
+        Returns
+        -------
+        times : ndarray, shape (m,)
+            Recording times from the start (s).
+        joints : ndarray, shape (m, 7)
+            Measured joint angles (rad).
+        """
+        t = np.asarray(t, float)
+        q = np.asarray(q, float)
+        if t.ndim != 1 or q.shape != (t.size, 7) or t.size < 2 or np.any(np.diff(t) <= 0):
+            raise InvalidParameterError(f"track: need increasing t (n,) and q (n, 7), got {t.shape}, {q.shape}")
+        qd = np.gradient(q, t, axis=0)
+        t0 = t[0]
+        n_steps = int(np.ceil((t[-1] - t0 + settle_s) / dt))
+        times, joints = [0.0], [self.joint_positions()]
+        for k in range(1, n_steps + 1):
+            tk = min(t0 + k * dt, t[-1])
+            ref = np.array([np.interp(tk, t, q[:, i]) for i in range(7)])
+            vel = np.zeros(7) if tk >= t[-1] else np.array([np.interp(tk, t, qd[:, i]) for i in range(7)])
+            self.command_arm(ref, vel)
+            step()
+            if k % record_every == 0 or k == n_steps:
+                times.append(k * dt)
+                joints.append(self.joint_positions())
+        return np.array(times), np.array(joints)
+
+    # --- helpers -------------------------------------------------------------------------
+
+    def _check_q(self, q: np.ndarray, name: str) -> np.ndarray:
+        arr = np.asarray(q, dtype=float)
+        if arr.shape != (7,) or not np.all(np.isfinite(arr)):
+            raise InvalidParameterError(f"{name} must be 7 finite joint angles, got shape {arr.shape}")
+        return arr
+
+    def _save(self) -> list[tuple[float, float]]:
+        states = p.getJointStates(self.body, self.arm, physicsClientId=self.client)
+        return [(s[0], s[1]) for s in states]
+
+    def _restore(self, saved: list[tuple[float, float]]) -> None:
+        for j, (pos, vel) in zip(self.arm, saved, strict=True):
+            p.resetJointState(self.body, j, pos, vel, physicsClientId=self.client)
+
+
+def _rotation_angle(Ra: np.ndarray, Rb: np.ndarray) -> float:
+    """Angle of the relative rotation ``Raᵀ Rb`` (rad)."""
+    c = (np.trace(Ra.T @ Rb) - 1.0) / 2.0
+    return float(np.arccos(np.clip(c, -1.0, 1.0)))
+
+
+def quaternion_from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
+    """Quaternion (x, y, z, w) of a rotation matrix, Shepperd's method (largest-term branch)."""
+    m = np.asarray(R, float)
+    tr = np.trace(m)
+    if tr > 0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        w, x, y, z = 0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        w, x, y, z = (m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s
+    elif m[1, 1] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+        w, x, y, z = (m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s
+    else:
+        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+        w, x, y, z = (m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s
+    return (float(x), float(y), float(z), float(w))

@@ -1,0 +1,279 @@
+"""The tabletop scene: floor, table, Baxter, pure-coloured objects, stepping.
+
+World frame = Baxter's base frame (x forward, y left, z up); the floor is at z = −0.926.
+The table top is at :data:`TABLE_TOP_Z` in front of the robot. Objects are boxes or
+cylinders, *standing* (``"vertical"``: long axis up) or *lying* (``"horizontal"``: long
+axis along the yaw direction on the table), at any yaw. Physics settings follow the
+measured ones in ``SIM-NOTES.md`` (dt 1/240 s, 50 solver iterations, friction 1.0,
+mass 0.1 kg, self-collision off). PyBullet in DIRECT mode is deterministic: the same
+sequence of calls gives the same result; random choices (placements) take a seed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from kinesym.errors import InvalidParameterError, SimulationError
+from kinesym.sim.robot import Baxter, top_down_quaternion
+
+FLOOR_Z = -0.926
+TABLE_TOP_Z = -0.20
+#: Table extent in x and y (m); the robot's base is at the origin.
+TABLE_X = (0.44, 1.10)
+TABLE_Y = (-0.85, 0.45)
+#: Where the grasp point waits between reaches: high and to the side, out of the chest camera's
+#: view, gripper pointing down with yaw :data:`READY_YAW` (keeps ``right_w2`` mid-range).
+READY_POSITION = (0.30, -0.80, 0.25)
+READY_YAW = float(np.pi)
+ORIENTATIONS = ("vertical", "horizontal")
+SHAPES = ("box", "cylinder")
+
+#: Pure colours (RGBA) by name; no red, which is Baxter's colour.
+COLORS = {
+    "green": (0.05, 0.75, 0.10, 1.0),
+    "blue": (0.05, 0.20, 0.90, 1.0),
+    "yellow": (0.95, 0.85, 0.05, 1.0),
+    "purple": (0.55, 0.10, 0.80, 1.0),
+    "orange": (1.0, 0.45, 0.0, 1.0),
+}
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """Geometry, colour and mass of one object.
+
+    Attributes
+    ----------
+    shape : str
+        ``"box"`` or ``"cylinder"``.
+    size : tuple of float
+        Box: ``(width, depth, length)``; cylinder: ``(radius, length)``; metres. ``length``
+        is the long axis (up when standing).
+    color : str
+        A key of :data:`COLORS`.
+    mass_kg : float
+    """
+
+    shape: str = "cylinder"
+    size: tuple[float, ...] = (0.02, 0.10)
+    color: str = "green"
+    mass_kg: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.shape not in SHAPES:
+            raise InvalidParameterError(f"ObjectSpec.shape must be one of {SHAPES}, got {self.shape!r}")
+        n = 3 if self.shape == "box" else 2
+        if len(self.size) != n or not all(0.005 <= s <= 0.5 for s in self.size):
+            raise InvalidParameterError(f"ObjectSpec.size of a {self.shape} must be {n} lengths in [5 mm, 0.5 m], got {self.size}")
+        if self.color not in COLORS:
+            raise InvalidParameterError(f"ObjectSpec.color must be one of {sorted(COLORS)}, got {self.color!r}")
+        if not self.mass_kg > 0:
+            raise InvalidParameterError(f"ObjectSpec.mass_kg must be positive, got {self.mass_kg}")
+
+    @property
+    def length(self) -> float:
+        """Long-axis length (m)."""
+        return float(self.size[-1])
+
+    def resting_height(self, orientation: str) -> float:
+        """Height of the centre above the table when placed with ``orientation`` (m)."""
+        if orientation == "vertical":
+            return self.length / 2
+        return float(self.size[0]) if self.shape == "cylinder" else float(self.size[1]) / 2
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Where an object stands on the table.
+
+    Attributes
+    ----------
+    x, y : float
+        Centre on the table, world frame (m).
+    yaw : float
+        Rotation about the vertical (rad); for a lying object the long axis points along
+        ``(cos yaw, sin yaw)``.
+    orientation : str
+        ``"vertical"`` (standing) or ``"horizontal"`` (lying).
+    """
+
+    x: float
+    y: float
+    yaw: float = 0.0
+    orientation: str = "vertical"
+
+    def __post_init__(self) -> None:
+        if self.orientation not in ORIENTATIONS:
+            raise InvalidParameterError(f"Placement.orientation must be one of {ORIENTATIONS}, got {self.orientation!r}")
+        if not (TABLE_X[0] + 0.05 <= self.x <= TABLE_X[1] - 0.05 and TABLE_Y[0] + 0.05 <= self.y <= TABLE_Y[1] - 0.05):
+            raise InvalidParameterError(f"Placement ({self.x:.3f}, {self.y:.3f}) is not on the table {TABLE_X} x {TABLE_Y}")
+
+    def to_dict(self) -> dict[str, float | str]:
+        return {"x": self.x, "y": self.y, "yaw": self.yaw, "orientation": self.orientation}
+
+
+class World:
+    """A PyBullet DIRECT world with a table, Baxter and at most a few objects.
+
+    Parameters
+    ----------
+    dt : float
+        Physics time step (s).
+    solver_iterations : int
+    robot_kwargs : dict, optional
+        Passed to :class:`~kinesym.sim.robot.Baxter`.
+
+    Attributes
+    ----------
+    client : int
+    robot : Baxter
+    time_s : float
+        Simulated time since creation.
+    """
+
+    def __init__(self, *, dt: float = 1.0 / 240.0, solver_iterations: int = 50, robot_kwargs: dict | None = None) -> None:
+        if not 1e-4 <= dt <= 1.0 / 60.0:
+            raise InvalidParameterError(f"dt must be in [1e-4, 1/60] s, got {dt}")
+        self.client = p.connect(p.DIRECT)
+        if self.client < 0:  # pragma: no cover
+            raise SimulationError("could not start a PyBullet DIRECT client")
+        self.dt = float(dt)
+        self.time_s = 0.0
+        p.resetSimulation(physicsClientId=self.client)
+        p.setGravity(0, 0, -9.81, physicsClientId=self.client)
+        p.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=solver_iterations,
+                                    deterministicOverlappingPairs=1, physicsClientId=self.client)
+        self._build_static()
+        self.robot = Baxter(self.client, **(robot_kwargs or {}))
+        self.objects: dict[int, tuple[ObjectSpec, Placement]] = {}
+        self.markers: list[int] = []
+        self.ready_q = self.robot.ik(np.array(READY_POSITION), top_down_quaternion(READY_YAW), seed=np.zeros(7))
+        self.reset_robot()
+
+    def reset_robot(self) -> None:
+        """Teleport the arm to the ready pose (:data:`READY_POSITION`, :data:`READY_YAW`) with the gripper open."""
+        self.robot.reset_arm(self.ready_q)
+        self.robot.reset_gripper()
+
+    def _build_static(self) -> None:
+        c = self.client
+        floor = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
+        self.floor = p.createMultiBody(0, floor, basePosition=[0, 0, FLOOR_Z], physicsClientId=c)
+        p.changeVisualShape(self.floor, -1, rgbaColor=[0.55, 0.55, 0.58, 1], physicsClientId=c)
+        half = [(TABLE_X[1] - TABLE_X[0]) / 2, (TABLE_Y[1] - TABLE_Y[0]) / 2, (TABLE_TOP_Z - FLOOR_Z) / 2]
+        centre = [(TABLE_X[0] + TABLE_X[1]) / 2, (TABLE_Y[0] + TABLE_Y[1]) / 2, (TABLE_TOP_Z + FLOOR_Z) / 2]
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.80, 0.74, 0.62, 1], physicsClientId=c)
+        self.table = p.createMultiBody(0, col, vis, basePosition=centre, physicsClientId=c)
+        p.changeDynamics(self.table, -1, lateralFriction=1.0, physicsClientId=c)
+
+    # --- objects -------------------------------------------------------------------------
+
+    def add_object(self, spec: ObjectSpec, placement: Placement) -> int:
+        """Create ``spec`` at ``placement`` resting on the table; returns its body id."""
+        c = self.client
+        rgba = COLORS[spec.color]
+        if spec.shape == "box":
+            w, d, h = spec.size
+            half = [w / 2, d / 2, h / 2]
+            col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
+            vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=rgba, physicsClientId=c)
+        else:
+            r, h = spec.size
+            col = p.createCollisionShape(p.GEOM_CYLINDER, radius=r, height=h, physicsClientId=c)
+            vis = p.createVisualShape(p.GEOM_CYLINDER, radius=r, length=h, rgbaColor=rgba, physicsClientId=c)
+        z = TABLE_TOP_Z + spec.resting_height(placement.orientation)
+        body = p.createMultiBody(spec.mass_kg, col, vis, basePosition=[placement.x, placement.y, z],
+                                 baseOrientation=object_quaternion(placement), physicsClientId=c)
+        p.changeDynamics(body, -1, lateralFriction=1.0, spinningFriction=0.001, rollingFriction=0.0005,
+                         physicsClientId=c)
+        self.objects[body] = (spec, placement)
+        return body
+
+    def add_marker(self, position: np.ndarray, *, radius_m: float = 0.03, color: str = "yellow") -> int:
+        """A visual-only coloured sphere (the simulated human hand); returns its body id."""
+        vis = p.createVisualShape(p.GEOM_SPHERE, radius=radius_m, rgbaColor=COLORS[color], physicsClientId=self.client)
+        body = p.createMultiBody(0, -1, vis, basePosition=np.asarray(position, float).tolist(), physicsClientId=self.client)
+        self.markers.append(body)
+        return body
+
+    def remove(self, body: int) -> None:
+        """Delete an object or marker."""
+        p.removeBody(body, physicsClientId=self.client)
+        self.objects.pop(body, None)
+        if body in self.markers:
+            self.markers.remove(body)
+
+    def clear(self) -> None:
+        """Delete every object and marker."""
+        for body in list(self.objects) + list(self.markers):
+            self.remove(body)
+
+    def object_pose(self, body: int) -> tuple[np.ndarray, np.ndarray]:
+        """World position (3,) and rotation matrix (3, 3) of a body."""
+        pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        return np.array(pos), np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+
+    # --- time ----------------------------------------------------------------------------
+
+    def step(self, n: int = 1) -> None:
+        """Advance the physics by ``n`` steps of ``dt``."""
+        for _ in range(n):
+            p.stepSimulation(physicsClientId=self.client)
+        self.time_s += n * self.dt
+
+    def settle(self, seconds: float) -> None:
+        """Step for ``seconds`` of simulated time with the current motor targets."""
+        self.step(int(round(seconds / self.dt)))
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client (idempotent)."""
+        if self.client >= 0:
+            try:
+                p.disconnect(physicsClientId=self.client)
+            except p.error:
+                pass
+            self.client = -1
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def object_quaternion(placement: Placement) -> tuple[float, float, float, float]:
+    """Orientation of an object's body frame (its long axis is the body z) for ``placement``."""
+    if placement.orientation == "vertical":
+        return p.getQuaternionFromEuler([0.0, 0.0, placement.yaw])
+    # Lying: turn the long (z) axis onto x by π/2 about y, then yaw about world z.
+    return p.getQuaternionFromEuler([0.0, np.pi / 2, placement.yaw])
+
+
+def random_placements(
+    n: int,
+    *,
+    x_range: tuple[float, float],
+    y_range: tuple[float, float],
+    yaw_range: tuple[float, float] = (-np.pi / 3, np.pi / 3),
+    orientations: tuple[str, ...] = ORIENTATIONS,
+    seed: int = 0,
+) -> list[Placement]:
+    """``n`` placements stratified over the rectangle, alternating orientations.
+
+    Positions are a jittered grid (Latin-hypercube in x and y) so small ``n`` still covers the
+    region; yaws are uniform in ``yaw_range``.
+    """
+    if n < 1:
+        raise InvalidParameterError(f"n must be >= 1, got {n}")
+    rng = np.random.default_rng(seed)
+    ux = (rng.permutation(n) + rng.uniform(size=n)) / n
+    uy = (rng.permutation(n) + rng.uniform(size=n)) / n
+    xs = x_range[0] + ux * (x_range[1] - x_range[0])
+    ys = y_range[0] + uy * (y_range[1] - y_range[0])
+    yaws = rng.uniform(*yaw_range, size=n)
+    return [Placement(float(x), float(y), float(a), orientations[i % len(orientations)])
+            for i, (x, y, a) in enumerate(zip(xs, ys, yaws, strict=True))]

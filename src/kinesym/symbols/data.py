@@ -1,0 +1,262 @@
+"""Option data: (s, o, r, s') samples with initiation labels, their collection and files.
+
+Collection runs episodes of randomly chosen *available* options (weighted by the
+domain's :meth:`exploration_weights`, uniform unless the domain documents otherwise).
+For every visited start state it also records the initiation labels of *all* options,
+the negatives the precondition classifiers need. Episode ``i`` draws all its randomness
+from ``SeedSequence(seed, spawn_key=(i,))`` and episodes are concatenated in index
+order, so the data set depends only on ``seed`` — never on ``jobs`` or the backend.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import joblib
+import numpy as np
+
+from kinesym.domains import OptionDomain, make_domain
+from kinesym.domains.base import episode_rng
+from kinesym.errors import DataSetError, DependencyError, InvalidParameterError
+from kinesym.io import load_npz, save_npz
+from kinesym.types import Transition
+
+log = logging.getLogger(__name__)
+KIND = "option-data"
+VERSION = 1
+BACKENDS = ("loky", "threading", "sequential", "ray")
+
+
+@dataclass(frozen=True, eq=False)
+class OptionDataset:
+    """N option executions in a domain with n state variables and k options.
+
+    Attributes
+    ----------
+    domain : str
+        Registry name of the domain.
+    state_names : tuple of str, length n
+    options : tuple of str, length k
+    s, s_next : ndarray, shape (N, n)
+        States before and after each execution.
+    option : ndarray, shape (N,), int
+        Index of the executed option.
+    reward : ndarray, shape (N,)
+    done : ndarray, shape (N,), bool
+    available : ndarray, shape (N, k), bool
+        Initiation labels of every option at ``s``.
+    episode : ndarray, shape (N,), int
+    meta : dict
+        Seed, domain configuration, collection settings.
+    """
+
+    domain: str
+    state_names: tuple[str, ...]
+    options: tuple[str, ...]
+    s: np.ndarray
+    option: np.ndarray
+    reward: np.ndarray
+    s_next: np.ndarray
+    done: np.ndarray
+    available: np.ndarray
+    episode: np.ndarray
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        n, k = len(self.state_names), len(self.options)
+        s, s_next = np.asarray(self.s, float), np.asarray(self.s_next, float)
+        N = s.shape[0] if s.ndim == 2 else -1
+        if s.ndim != 2 or s.shape[1] != n or s_next.shape != s.shape:
+            raise DataSetError(f"s {s.shape} and s_next {s_next.shape} must both be (N, {n})")
+        arrays = {"option": (N,), "reward": (N,), "done": (N,), "available": (N, k), "episode": (N,)}
+        for name, shape in arrays.items():
+            if np.shape(getattr(self, name)) != shape:
+                raise DataSetError(f"{name} has shape {np.shape(getattr(self, name))}, expected {shape}")
+        option = np.asarray(self.option)
+        if N and (not np.issubdtype(option.dtype, np.integer) or option.min() < 0 or option.max() >= k):
+            raise DataSetError(f"option indices must be integers in 0..{k - 1}")
+        reward = np.asarray(self.reward, float)
+        for name, arr in (("s", s), ("s_next", s_next), ("reward", reward)):
+            if not np.all(np.isfinite(arr)):
+                row = int(np.flatnonzero(~np.isfinite(arr.reshape(N, -1)).all(axis=1))[0])
+                raise DataSetError(f"{name} holds NaN or inf (first at sample {row})")
+        object.__setattr__(self, "s", s)
+        object.__setattr__(self, "s_next", s_next)
+        object.__setattr__(self, "reward", reward)
+        object.__setattr__(self, "option", option.astype(np.int64))
+        object.__setattr__(self, "done", np.asarray(self.done, bool))
+        object.__setattr__(self, "available", np.asarray(self.available, bool))
+        object.__setattr__(self, "episode", np.asarray(self.episode, np.int64))
+        object.__setattr__(self, "state_names", tuple(self.state_names))
+        object.__setattr__(self, "options", tuple(self.options))
+
+    def __len__(self) -> int:
+        return int(self.s.shape[0])
+
+    def transition(self, i: int) -> Transition:
+        """Sample ``i`` as a :class:`~kinesym.types.Transition`."""
+        return Transition(self.s[i], self.options[int(self.option[i])], float(self.reward[i]),
+                          self.s_next[i], bool(self.done[i]))
+
+    def subset(self, n: int) -> OptionDataset:
+        """The first ``n`` samples."""
+        sl = slice(0, int(n))
+        return OptionDataset(self.domain, self.state_names, self.options, self.s[sl], self.option[sl],
+                             self.reward[sl], self.s_next[sl], self.done[sl], self.available[sl],
+                             self.episode[sl], {**self.meta, "n_samples": int(min(n, len(self)))})
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the data set as a versioned ``.npz`` with JSON metadata (atomic)."""
+        arrays = {"s": self.s, "option": self.option, "reward": self.reward, "s_next": self.s_next,
+                  "done": self.done, "available": self.available, "episode": self.episode}
+        meta = {"domain": self.domain, "state_names": list(self.state_names),
+                "options": list(self.options), **self.meta}
+        save_npz(path, KIND, arrays, meta, version=VERSION)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> OptionDataset:
+        """Read a data set written by :meth:`save`.
+
+        Raises
+        ------
+        ModelFileError
+            Missing, truncated, foreign or other-version file.
+        DataSetError
+            Well-formed file whose contents are inconsistent (NaN, shapes).
+        """
+        arrays, meta = load_npz(path, KIND, versions=(VERSION,))
+        try:
+            domain, names, options = meta.pop("domain"), meta.pop("state_names"), meta.pop("options")
+            return cls(domain, tuple(names), tuple(options), arrays["s"], arrays["option"], arrays["reward"],
+                       arrays["s_next"], arrays["done"], arrays["available"], arrays["episode"], meta)
+        except KeyError as exc:
+            raise DataSetError(f"{path}: data set lacks {exc}") from None
+
+
+def check_dataset_domain(data: OptionDataset, domain: OptionDomain) -> None:
+    """Raise DataSetError unless ``data`` was collected in a domain like ``domain``."""
+    if data.domain != domain.name:
+        raise DataSetError(f"data set is from domain {data.domain!r}, not {domain.name!r}")
+    if data.options != domain.options or data.state_names != domain.state_names:
+        raise DataSetError(f"data set's options or state variables differ from domain {domain.name!r}'s")
+
+
+def _episode(domain: OptionDomain, seed: int, index: int, length: int) -> dict[str, np.ndarray]:
+    """Run episode ``index`` of a collection; returns its arrays."""
+    seq = np.random.SeedSequence(seed, spawn_key=(index,))
+    env_seed, policy_seed = seq.spawn(2)
+    rng = episode_rng(policy_seed)
+    s = domain.reset(env_seed)
+    rows: dict[str, list[Any]] = {k: [] for k in ("s", "option", "reward", "s_next", "done", "available")}
+    choices = range(domain.n_options)
+    for _ in range(length):
+        avail = domain.available(s)
+        if not avail.any():
+            break
+        weights = domain.exploration_weights(s, avail)
+        k = rng.choices(choices, weights=weights)[0]
+        s_next, reward, done, _ = domain.step(k)
+        for key, value in (("s", s), ("option", k), ("reward", reward), ("s_next", s_next),
+                           ("done", done), ("available", avail)):
+            rows[key].append(value)
+        s = s_next
+        if done:
+            break
+    n = len(rows["option"])
+    out = {k: np.asarray(v) for k, v in rows.items()}
+    if n == 0:
+        out = {"s": np.zeros((0, domain.n_state)), "s_next": np.zeros((0, domain.n_state)),
+               "option": np.zeros(0, np.int64), "reward": np.zeros(0), "done": np.zeros(0, bool),
+               "available": np.zeros((0, domain.n_options), bool)}
+    out["episode"] = np.full(n, index, np.int64)
+    return out
+
+
+def _episode_batch(name: str, config: dict[str, Any], seed: int, indices: list[int], length: int):
+    domain = make_domain(name, **config)
+    return [_episode(domain, seed, i, length) for i in indices]
+
+
+def _parallel(jobs: int, backend: str) -> joblib.Parallel:
+    if backend not in BACKENDS:
+        raise InvalidParameterError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    if backend == "ray":
+        try:
+            from ray.util.joblib import register_ray
+        except ImportError:
+            raise DependencyError("backend 'ray' needs the [ray] extra: pip install 'kinesym[ray]'") from None
+        register_ray()
+    if backend == "sequential" or jobs == 1 and backend != "ray":
+        return joblib.Parallel(n_jobs=1)
+    return joblib.Parallel(n_jobs=jobs, backend=backend)
+
+
+def collect(
+    domain: OptionDomain | str,
+    n_samples: int,
+    seed: int = 0,
+    jobs: int = 1,
+    *,
+    episode_length: int | None = None,
+    backend: str = "loky",
+    on_progress: Callable[[int, int], None] | None = None,
+) -> OptionDataset:
+    """Collect ``n_samples`` option executions by random exploration.
+
+    Parameters
+    ----------
+    domain : OptionDomain or str
+        The domain (only its name and :meth:`config` are used; workers rebuild it).
+    n_samples : int
+        Number of (s, o, r, s') samples, >= 1.
+    seed : int
+        The data set is a deterministic function of ``seed`` (and the domain).
+    jobs : int
+        Worker processes (joblib); ``-1`` uses every core. Does not change the result.
+    episode_length : int, optional
+        Options per episode (default: the domain's ``episode_length``).
+    backend : {"loky", "threading", "sequential", "ray"}
+        joblib backend; ``"ray"`` runs on a Ray cluster (``pip install kinesym[ray]``;
+        connect with ``ray.init(...)`` first, or Ray starts a local one).
+    on_progress : callable(done, total), optional
+        Called after each batch of episodes.
+    """
+    env = make_domain(domain) if isinstance(domain, str) else domain
+    if int(n_samples) < 1:
+        raise InvalidParameterError(f"n_samples must be >= 1, got {n_samples}")
+    if int(jobs) == 0 or int(jobs) < -1:
+        raise InvalidParameterError(f"jobs must be >= 1 or -1, got {jobs}")
+    length = int(episode_length or env.episode_length)
+    if length < 1:
+        raise InvalidParameterError(f"episode_length must be >= 1, got {episode_length}")
+    n_workers = (os.cpu_count() or 1) if int(jobs) == -1 else int(jobs)
+    parallel = _parallel(n_workers, backend)
+    parts: list[dict[str, np.ndarray]] = []
+    total, next_episode = 0, 0
+    while total < n_samples:
+        n_episodes = max(1, -(-(n_samples - total) // length))
+        n_episodes = max(n_episodes, 2 * n_workers) if n_workers > 1 else n_episodes
+        indices = list(range(next_episode, next_episode + n_episodes))
+        next_episode += n_episodes
+        chunks = [indices[i::n_workers] for i in range(min(n_workers, len(indices)))]
+        results = parallel(joblib.delayed(_episode_batch)(env.name, env.config(), int(seed), c, length)
+                           for c in chunks)
+        by_index = {int(ep["episode"][0]) if len(ep["episode"]) else -1 - j: ep
+                    for j, ep in enumerate(e for batch in results for e in batch)}
+        for ep in (by_index[k] for k in sorted(by_index) if k >= 0):
+            if total >= n_samples:
+                break
+            parts.append(ep)
+            total += len(ep["option"])
+        if on_progress is not None:
+            on_progress(min(total, n_samples), n_samples)
+    cat = {k: np.concatenate([p[k] for p in parts])[:n_samples] for k in parts[0]}
+    meta = {"seed": int(seed), "n_samples": int(n_samples), "episode_length": length,
+            "config": env.config(), "n_episodes": int(cat["episode"].max() + 1)}
+    log.info("collected %d samples in %d episodes of %s", n_samples, meta["n_episodes"], env.name)
+    return OptionDataset(env.name, env.state_names, env.options, cat["s"], cat["option"], cat["reward"],
+                         cat["s_next"], cat["done"], cat["available"], cat["episode"], meta)

@@ -1,0 +1,265 @@
+"""PPDDL and PDDL files of a learned symbolic model, with the start and goal grounded.
+
+``write_planning_files(model, out_dir)`` writes
+
+* ``domain.ppddl`` — the probabilistic operators (Konidaris, Kaelbling & Lozano-Pérez,
+  JAIR 61, 2018, §4: one PPDDL action per operator, 0-ary symbol predicates plus
+  ``notfailed``, which every action requires and a failure outcome deletes);
+* ``domain.pddl`` + ``problem.pddl`` — the all-outcomes determinization with
+  ``:action-costs`` (Fast Downward, ``pddl`` package);
+* ``problem.json`` — the same :class:`~kinesym.types.PlanningProblem` for ``kinesym plan``
+  and the map from PDDL predicate names back to the model's symbols.
+
+The start is the most frequent abstract state of ``domain.reset(seed + i)``; the goal is
+either given (symbol names) or grounded from states where ``domain.is_goal`` holds: the
+symbols common to (nearly) all goal states, reduced greedily to the few that rule out the
+most non-goal states (a conjunctive classifier of the goal set, in the spirit of the
+paper's goal classifier, §4.3). The text writers live in :mod:`kinesym.planning.pddl_text`;
+this module is the bridge from a model to them.
+"""
+
+from __future__ import annotations
+
+import os
+from collections import Counter
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from kinesym.errors import InvalidParameterError, PlanningError
+from kinesym.io import atomic_write_text
+from kinesym.planning.pddl_text import pddl_domain, pddl_names, pddl_problem, ppddl_domain
+from kinesym.planning.problem_io import save_problem
+from kinesym.types import Operator, Outcome, PlanningProblem
+
+NOTFAILED = "notfailed"
+
+
+def symbol_pddl_names(model: Any) -> dict[str, str]:
+    """PDDL predicate name per model symbol: its factor's variables plus an index.
+
+    E.g. the second symbol over factor ``(light,)`` becomes ``light_1``; factors with more
+    than three variables are named by the first three and ``etc``.
+    """
+    state_names = list(getattr(model, "state_names", ()) or ())
+    per_factor: Counter[Any] = Counter()
+    raw = []
+    for sym in model.symbols:
+        vars_ = [
+            state_names[v] if isinstance(v, (int, np.integer)) and v < len(state_names) else str(v)
+            for v in getattr(sym, "variables", ())
+        ]
+        stem = "_".join(vars_[:3]) + ("_etc" if len(vars_) > 3 else "") if vars_ else "sym"
+        key = getattr(sym, "factor", stem)
+        raw.append((sym.name, f"{stem}_{per_factor[key]}"))
+        per_factor[key] += 1
+    safe = pddl_names([r for _, r in raw] + [NOTFAILED])
+    out = {name: safe[r] for name, r in raw}
+    if NOTFAILED in safe.values() and safe[NOTFAILED] != NOTFAILED:  # pragma: no cover - defensive
+        raise PlanningError("a symbol name collides with 'notfailed'")
+    return out
+
+
+def model_problem(
+    model: Any, init: Iterable[str], goal: Iterable[str], names: dict[str, str] | None = None
+) -> PlanningProblem:
+    """The planning problem of ``model`` in PDDL names, from model-symbol ``init`` and ``goal``.
+
+    Every operator additionally requires ``notfailed``; ``init`` includes it.
+    """
+    names = symbol_pddl_names(model) if names is None else names
+    op_names = pddl_names([op.name for op in model.operators], prefix="op")
+    rename = lambda xs: frozenset(names[x] if x in names else x for x in xs)  # noqa: E731
+    ops = tuple(
+        Operator(
+            name=op_names[op.name],
+            option=op.option,
+            precondition=rename(op.precondition) | {NOTFAILED},
+            outcomes=tuple(
+                Outcome(o.probability, rename(o.add), rename(o.delete), o.reward)
+                for o in op.outcomes
+            ),
+            partition=op.partition,
+        )
+        for op in model.operators
+    )
+    predicates = tuple(dict.fromkeys([*names.values(), NOTFAILED]))
+    return PlanningProblem(
+        name=f"{getattr(model, 'domain_name', 'model')}-problem",
+        predicates=predicates,
+        operators=ops,
+        init=rename(init) | {NOTFAILED},
+        goal=rename(goal),
+    )
+
+
+def abstraction(model: Any, names: dict[str, str]) -> Callable[[np.ndarray], frozenset[str]]:
+    """Real state → abstract state in PDDL names (the model's symbols that hold, plus ``notfailed``)."""
+
+    def abstract(s: np.ndarray) -> frozenset[str]:
+        return frozenset(names[x] for x in model.abstract_state(s) if x in names) | {NOTFAILED}
+
+    return abstract
+
+
+def ground_init(
+    model: Any, domain: Any, seed: int = 0, n_starts: int = 20
+) -> tuple[frozenset[str], dict]:
+    """Most frequent abstract state (model names) over ``domain.reset(seed + i)``, i < n_starts.
+
+    Returns
+    -------
+    init : frozenset of str
+    info : dict
+        ``{"n_starts": n, "frequency": fraction of starts in the chosen state}``.
+    """
+    if n_starts < 1:
+        raise InvalidParameterError(f"n_starts must be >= 1, got {n_starts}")
+    counts = Counter(
+        frozenset(model.abstract_state(domain.reset(seed + i))) for i in range(n_starts)
+    )
+    init, hits = max(counts.items(), key=lambda kv: (kv[1], sorted(kv[0])))
+    return init, {"n_starts": n_starts, "frequency": hits / n_starts, "n_distinct": len(counts)}
+
+
+def random_states(
+    domain: Any, n_episodes: int, max_options: int, seed: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """States visited by random available options: (goal states, other states), shape (k, n)."""
+    rng = np.random.default_rng(seed)
+    names = list(domain.options)
+    goals, others = [], []
+    for e in range(n_episodes):
+        s = domain.reset(seed + 10_000 + e)
+        for _ in range(max_options):
+            (goals if domain.is_goal(s) else others).append(np.asarray(s, float))
+            if domain.is_goal(s):
+                break
+            avail = np.flatnonzero(np.asarray(domain.available(s), bool))
+            if avail.size == 0:
+                break
+            s, _, done, _ = domain.step(names[int(rng.choice(avail))])
+            if done:
+                (goals if domain.is_goal(s) else others).append(np.asarray(s, float))
+                break
+    as_arr = lambda xs: np.asarray(xs, float).reshape(len(xs), -1)  # noqa: E731
+    return as_arr(goals), as_arr(others)
+
+
+def ground_goal(
+    model: Any, goal_states: np.ndarray, other_states: np.ndarray, min_fraction: float = 0.9
+) -> frozenset[str]:
+    """Goal symbols (model names) characterizing ``goal_states`` against ``other_states``.
+
+    Candidates are symbols holding in at least ``min_fraction`` of the goal states; then,
+    greedily, the candidate that excludes the most still-unexcluded non-goal abstract states
+    is added until none is left or no candidate helps (at least one symbol is kept).
+
+    Raises
+    ------
+    PlanningError
+        If there are no goal states or no symbol is common to them.
+    """
+    goal_abs = [frozenset(model.abstract_state(s)) for s in np.asarray(goal_states)]
+    if not goal_abs:
+        raise PlanningError("no goal states to ground the goal from (give one with goal=...)")
+    freq = Counter(x for a in goal_abs for x in a)
+    cands = sorted(x for x, c in freq.items() if c >= min_fraction * len(goal_abs))
+    if not cands:
+        raise PlanningError(
+            f"no symbol holds in {min_fraction:.0%} of the {len(goal_abs)} goal states"
+        )
+    rest = {frozenset(model.abstract_state(s)) for s in np.asarray(other_states)}
+    chosen: list[str] = []
+    while True:
+        gain = {x: sum(x not in a for a in rest) for x in cands if x not in chosen}
+        if not gain or (chosen and max(gain.values()) == 0):
+            break
+        best = max(sorted(gain), key=lambda x: (gain[x], freq[x]))
+        chosen.append(best)
+        rest = {a for a in rest if best in a}
+        if not rest:
+            break
+    return frozenset(chosen)
+
+
+def write_planning_files(
+    model: Any,
+    out_dir: str | os.PathLike[str],
+    domain: Any = None,
+    seed: int = 0,
+    goal: Sequence[str] | None = None,
+    *,
+    goal_states: np.ndarray | None = None,
+    other_states: np.ndarray | None = None,
+    n_starts: int = 20,
+    n_goal_episodes: int = 200,
+    max_options: int = 100,
+    digits: int = 4,
+) -> dict[str, Path]:
+    """Write ``domain.ppddl``, ``domain.pddl``, ``problem.pddl`` and ``problem.json`` to ``out_dir``.
+
+    Parameters
+    ----------
+    model : SymbolicModel
+        Needs ``symbols``, ``operators``, ``abstract_state(s)``, ``domain_name``.
+    out_dir : path-like
+    domain : option domain or str, optional
+        Simulator for grounding (default: ``kinesym.domains.make_domain(model.domain_name)``).
+    seed : int
+        Seed of the start states and of the random goal-sampling episodes.
+    goal : sequence of str, optional
+        Goal symbols (model or PDDL names); otherwise grounded from goal states.
+    goal_states, other_states : ndarray, shape (k, n), optional
+        Real states where the goal does / does not hold (e.g. from the option data);
+        otherwise sampled with ``n_goal_episodes`` random episodes of ``max_options``.
+    n_starts : int
+        Start states sampled for the initial abstract state.
+    digits : int
+        Decimal places of PPDDL probabilities.
+
+    Returns
+    -------
+    dict of str to Path
+        ``{"domain.ppddl": ..., "domain.pddl": ..., "problem.pddl": ..., "problem.json": ...}``.
+    """
+    if domain is None or isinstance(domain, str):
+        from kinesym.domains import make_domain
+
+        domain = make_domain(domain or model.domain_name)
+    names = symbol_pddl_names(model)
+    back = {v: k for k, v in names.items()}
+    init, init_info = ground_init(model, domain, seed, n_starts)
+    if goal is not None:
+        unknown = [g for g in goal if g not in names and g not in back]
+        if unknown:
+            raise PlanningError(f"goal symbols {unknown[:5]} are not symbols of the model")
+        goal_syms, source = frozenset(back.get(g, g) for g in goal), "given"
+    else:
+        if goal_states is None:
+            goal_states, sampled = random_states(domain, n_goal_episodes, max_options, seed)
+            other_states = sampled if other_states is None else other_states
+        other = np.zeros((0, 0)) if other_states is None else other_states
+        goal_syms = ground_goal(model, goal_states, other)
+        source = f"grounded from {len(goal_states)} goal states"
+    problem = model_problem(model, init, goal_syms, names)
+    dname = pddl_names([getattr(model, "domain_name", "model")], prefix="d")[
+        getattr(model, "domain_name", "model")
+    ]
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {k: out / k for k in ("domain.ppddl", "domain.pddl", "problem.pddl", "problem.json")}
+    atomic_write_text(paths["domain.ppddl"], ppddl_domain(problem, dname, digits))
+    atomic_write_text(paths["domain.pddl"], pddl_domain(problem, dname))
+    atomic_write_text(paths["problem.pddl"], pddl_problem(problem, dname, f"{dname}-problem"))
+    meta = {
+        "domain": getattr(model, "domain_name", None),
+        "symbols": back,
+        "init": init_info,
+        "goal_source": source,
+        "seed": seed,
+    }
+    save_problem(paths["problem.json"], problem, meta)
+    return paths
