@@ -87,7 +87,7 @@ def test_curvature_is_negative_at_concavities_and_positive_at_convex_corners():
     assert model.area == pytest.approx(120 * 40 + 80 * 40, rel=0.05)
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=15, deadline=None, derandomize=True)
 @given(angle=st.floats(-np.pi, np.pi), scale=st.floats(0.01, 50.0),
        shift=st.tuples(st.floats(-500, 500), st.floats(-500, 500)), flip=st.booleans())
 def test_geometry_is_equivariant_under_similarity_and_reflection(angle, scale, shift, flip):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import cv2
 import numpy as np
 import pytest
 from grasp_shapes import box_mask, circle, ellipse, l_mask, mask_contour, rigid, star_mask
@@ -99,6 +100,28 @@ def test_long_boxes_are_grasped_across_their_short_side(w, h, angle):
     centre = np.array([100.0, 100.0])
     along = [abs(np.dot(p - centre, axis)) for p in (pair.p1, pair.p2)]
     assert max(along) < 0.5 * w - 4  # contacts on the long faces, clear of the corners
+
+
+def test_random_boxes_in_the_perception_size_range_are_grasped_across_the_short_side():
+    rng = np.random.default_rng(5)
+    for _ in range(30):
+        length = rng.uniform(20, 150)
+        short = int(max(8, length / rng.uniform(1.3, 4.0)))
+        pair = plan_grasp(mask_contour(box_mask(int(length), short, rng.uniform(-90, 90))))
+        assert pair.force_closure
+        assert pair.width == pytest.approx(short, abs=max(2.5, 0.1 * short))
+
+
+@pytest.mark.parametrize("r", [10, 15, 20, 40])
+def test_small_pixel_discs_are_grasped_near_a_diameter(r):
+    """Order-20 ripple on a 20–80 px disc's pixel steps must not fake a short antipodal chord."""
+    mask = np.zeros((200, 200), np.uint8)
+    cv2.circle(mask, (100, 100), r, 1, -1)
+    pair = plan_grasp(mask_contour(mask))
+    assert pair.force_closure and pair.width >= 0.94 * 2 * r
+    d, c = pair.p2 - pair.p1, np.array([100.0, 100.0]) - pair.p1
+    offset = (d[0] * c[1] - d[1] * c[0]) / pair.width  # distance of the squeeze line from the centre
+    assert abs(offset) < 0.2 * r
 
 
 def test_sim_sized_box_in_metres_respects_the_gripper_opening():

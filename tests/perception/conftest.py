@@ -206,3 +206,15 @@ def compound_scene() -> Iterator[RenderedScene]:
     scene = build_compound_scene()
     yield scene
     p.disconnect(scene.client)
+
+
+@pytest.fixture(scope="session")
+def camera_setup() -> dict[str, object]:
+    """The camera constants every rendered frame uses (importlib mode: tests cannot import conftest)."""
+    return {"near": NEAR, "far": FAR, "fov_deg": FOV_DEG, "eye": EYE, "target": TARGET, "up": UP}
+
+
+@pytest.fixture(scope="session")
+def compound_model() -> np.ndarray:
+    """5 000 surface points of the compound object in its own frame."""
+    return sample_compound(5000)

@@ -56,3 +56,20 @@ def test_phases_from_times_normalizes_without_touching_input():
 def test_non_increasing_times_are_rejected():
     with pytest.raises(DemonstrationError, match="strictly increasing"):
         phases_from_times(np.array([0.0, 1.0, 1.0, 2.0]))
+
+
+def test_duration_is_recovered_from_the_first_part_of_a_movement():
+    from kinesym.promp import ProMP
+    from kinesym.promp.phase import estimate_duration
+
+    z = np.linspace(0, 1, 60)
+    rng = np.random.default_rng(0)
+    durations = rng.uniform(1.5, 2.5, 10)
+    trajs = [np.stack([np.sin(np.pi * z) * a, z**2], 1) for a in rng.uniform(0.9, 1.1, 10)]
+    model = ProMP(n_basis=10).fit(trajs, durations=durations)
+    true_duration = 2.3
+    t = np.linspace(0, 0.6 * true_duration, 25)  # first 60 % observed
+    values = np.stack([np.sin(np.pi * t / true_duration), (t / true_duration) ** 2], 1)
+    estimate, _, scores = estimate_duration(model, t, values)
+    assert estimate == pytest.approx(true_duration, rel=0.05)
+    assert np.all(np.isfinite(scores))

@@ -109,3 +109,30 @@ def test_regularization_preserves_object_joint_coupling():
     prior_std = model.std_trajectory(1.0)[0, 9]
     post = model.condition(range(9), np.r_[0.65, 0, 0, 0.68, 0, 0, 0.62, 0, 0], phases=0.0)
     assert post.std_trajectory(1.0)[0, 9] < 0.3 * prior_std
+
+
+def test_fit_memory_stays_linear_in_the_data():
+    import tracemalloc
+
+    rng = np.random.default_rng(0)
+    trajs = [rng.normal(size=(300, 16)) for _ in range(18)]
+    data_mb = sum(t.nbytes for t in trajs) / 2**20
+    tracemalloc.start()
+    try:
+        ProMP(n_basis=10).fit(trajs)
+        peak_mb = tracemalloc.get_traced_memory()[1] / 2**20
+    finally:
+        tracemalloc.stop()
+    # a (D*T, D*K) block-diagonal design matrix alone would be 4800 * 160 * 8 B = 5.9 MB per demo
+    assert peak_mb < 3 * data_mb + 2.0
+
+
+def test_a_dof_that_never_varies_is_handled():
+    rng = np.random.default_rng(3)
+    z = np.linspace(0, 1, 40)
+    trajs = [np.stack([np.full_like(z, 0.75), a * z, np.sin(z) + a], 1) for a in rng.normal(size=6)]
+    model = ProMP(n_basis=6).fit(trajs)
+    np.testing.assert_allclose(model.mean_trajectory(z)[:, 0], 0.75, atol=1e-9)
+    assert np.all(np.isfinite(model.weight_cov)) and np.linalg.eigvalsh(model.weight_cov).min() > 0
+    post = model.condition([0, 1], [0.8, 0.3], phases=0.5, noise=1e-6)
+    assert np.all(np.isfinite(post.std_trajectory(z)))

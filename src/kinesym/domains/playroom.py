@@ -44,8 +44,8 @@ ARRIVE = 0.03
 ON = 0.05
 MIN_SEPARATION = 0.15
 MAX_STEPS = 200
-INTERACT_WEIGHT = 10.0
-FOLLOW_WEIGHT = 5.0
+INTERACT_WEIGHT = 20.0
+FOLLOW_WEIGHT = 3.0
 MARKER_WEIGHT = 0.5
 
 _STATE_NAMES = tuple(
@@ -72,7 +72,7 @@ class Playroom(OptionDomain):
         f"interact_{o}" for o in OBJECTS
     )
     state_names = _STATE_NAMES
-    episode_length = 250
+    episode_length = 400
 
     def __init__(self) -> None:
         super().__init__()

@@ -4,8 +4,10 @@ What the paper's Algorithm 1 does, read literally (§II-A): sample the model, ra
 contact pair by the summed curvature ``α = κ1 + κ2`` of its points (positive α first, then
 negative), score each pair with ``β = A² + (π − B)²`` where A and B are the angles between
 each contact's normal and the line ``P1 − P2``, and return the first pair whose score
-passes a threshold. Its "Perform Force Closure" is therefore an *antipodality* test; the
-score is a cost (0 for perfectly opposed normals), so "passes" means *below* the threshold.
+passes a threshold. The paper prints A and B as dot products of unit vectors; the π in
+``(π − B)`` only makes sense for angles, so A and B are taken as their arccos (as the issue
+states). Its "Perform Force Closure" is therefore an *antipodality* test; β is a cost (0 for
+perfectly opposed normals), so the paper's "if β above threshold return" is read as *below*.
 
 The physics, stated correctly:
 
@@ -14,17 +16,19 @@ The physics, stated correctly:
   ``β = θ1² + θ2²`` — the sum of squared angles between the squeeze line and the inward normals.
 * Two *frictionless* point contacts can never be force-closure: each only pushes along its
   normal, and planar force closure with frictionless contacts needs at least four of them
-  (Markenscoff, Ni & Papadimitriou 1990). The paper's "pair of frictionless contact points"
-  passing a force-closure test is therefore impossible; with ``friction=0`` this planner
-  reports ``force_closure=False`` and raises :class:`NoGraspFound` unless
-  ``require_force_closure=False``.
+  (Mishra, Schwartz & Sharir 1987; Markenscoff, Ni & Papadimitriou 1990). The paper's "pair
+  of frictionless contact points" passing a force-closure test is therefore impossible; with
+  ``friction=0`` this planner raises :class:`NoGraspFound` saying so, or, with
+  ``require_force_closure=False``, returns Algorithm 1's best antipodal pair with
+  ``force_closure=False``.
 * With Coulomb friction μ, two contacts are force-closure iff the segment joining them lies
   strictly inside both friction cones of half-angle ``atan μ`` (Nguyen 1988, "Constructing
   force-closure grasps"): ``max(θ1, θ2) < atan μ``. The pair's margin ``atan μ − max(θ1, θ2)``
-  (radians) is reported; positive iff force-closure.
-* ``threshold`` bounds β (rad²). ``β ≤ threshold`` limits the misalignment of *both*
-  fingers; ``sqrt(threshold / 2)`` is the per-finger angle when both are equal. Since
-  ``max θ ≤ sqrt(β)``, any ``threshold ≤ atan(μ)²`` already implies force closure.
+  (radians) is reported: how far either squeeze direction may tilt before a finger slips.
+* ``threshold`` is the largest accepted β (rad²), Algorithm 1's acceptance test. It bounds
+  the misalignment of *both* fingers together; ``sqrt(threshold / 2)`` is the per-finger
+  angle when both are equal (default 0.1 rad²: 12.8°). Since ``max θ ≤ sqrt(β)``, a
+  threshold ≤ ``atan(μ)²`` alone already implies force closure (up to the cone's boundary).
 
 Ranking — where this planner departs from the literal reading, and why. On the EFD of a
 pixel contour the straight sides of a box carry curvature *ripple* (|κ|·R up to ~1 at
@@ -32,14 +36,22 @@ order 20, R the equivalent radius) while corners carry the largest curvature of 
 ranking by summed curvature picks corner-to-corner diagonals: the widest pair, and an
 unstable one for a squeezing parallel gripper (a local *maximum* of the object's width:
 w″ = ρ1 + ρ2 − w < 0 with ρ the radii of curvature). The default ``ranking="width"`` keeps
-curvature for what eq. 3 of the paper uses it for — its *sign* — and orders pairs:
+curvature for what eq. 3 of the paper uses it for — its *sign* — and chooses, among the pairs
+that pass the width limits, the threshold and (by default) force closure:
 
-1. phase 1: pairs whose *regional* summed curvature ᾱ = κ̄1 + κ̄2 ≥ 0 (convex or flat);
-   phase 2: the rest (concave). κ̄ is the normal's turning angle over one wavelength of the
-   highest harmonic divided by the arc length there, which averages the ripple out;
-2. within the first phase that has a qualifying pair: the narrowest pair (a width minimum,
-   the stable squeeze; long boxes are taken across their short side), with near-ties (within
-   ``width_tolerance``) decided by the lowest β.
+1. the antipodal pairs: local minima over the circular (i, j) sample grid (or values below
+   ``ANTIPODAL_TOL``) of β evaluated with normals averaged over one wavelength of the
+   highest harmonic. These are the critical points of the width along the squeeze line —
+   not merely short chords whose misalignment happens to be tolerable (an ellipse's
+   off-axis chords), nor chords that look antipodal only because the model's ripple on
+   pixel steps tilts the normals (a 20–40 px disc);
+2. Algorithm 1's phases: pairs whose *regional* summed curvature ᾱ = κ̄1 + κ̄2 ≥ 0 (convex
+   or flat) first, concave ones only if there are none. κ̄ is the tangent's turning angle
+   over one wavelength of the highest harmonic divided by the arc length there, which
+   averages the ripple out;
+3. the narrowest of those (the width minimum is the stable squeeze; long boxes are taken
+   across their short side), near-ties within ``width_tolerance`` going to the smallest
+   worst-case β when either contact slips by one sample (keeps fingers off corners).
 
 ``ranking="curvature"`` is the literal Algorithm 1 (descending α of the point curvatures,
 first pair under the threshold) for comparison.
@@ -48,6 +60,7 @@ first pair under the threshold) for comparison.
 from __future__ import annotations
 
 import math
+import numbers
 from typing import Literal
 
 import numpy as np
@@ -62,6 +75,9 @@ DEFAULT_THRESHOLD = 0.1
 #: Default relative band of widths treated as equally narrow before β decides.
 DEFAULT_WIDTH_TOLERANCE = 0.05
 MAX_SAMPLES = 2000
+#: β (with wavelength-averaged normals) under which a pair counts as antipodal even when it is
+#: not a strict grid minimum (a flat-bottomed or gently sloping valley of β), rad² (≈ 4° per finger).
+ANTIPODAL_TOL = 0.01
 
 
 def plan_grasp(
@@ -98,8 +114,9 @@ def plan_grasp(
     require_force_closure : bool
         Accept only force-closure pairs (always impossible when ``friction == 0``).
     ranking : {"width", "curvature"}
-        Candidate order: curvature-sign phases then narrowest (default), or the paper's
-        literal descending summed curvature.
+        ``"width"`` (default): antipodal local minima of β, convex/flat before concave, then
+        the narrowest (module notes); ``"curvature"``: the paper's literal descending summed
+        curvature, first pair under the threshold.
     width_tolerance : float
         Relative width band within which the lowest β wins (``ranking="width"``).
     efd : EFD, optional
@@ -114,7 +131,8 @@ def plan_grasp(
     Raises
     ------
     ContourError
-        Degenerate or self-intersecting contour.
+        Degenerate or self-intersecting contour. (A loop that only the *model* makes, from a
+        feature thinner than order k resolves, is handled instead: its samples are excluded.)
     InvalidParameterError
         A parameter out of range.
     NoGraspFound
@@ -129,84 +147,122 @@ def plan_grasp(
     valid &= ~_loop_samples(p, pts)
 
     # --- every pair at once: (M, M) arrays, row i = first contact, column j = second.
-    # With G[i, j] = n_i · p_j:  (−n_i) · (p_j − p_i) = G_ii − G_ij  and  n_j · (p_j − p_i) = G_jj − G_ji.
+    # With G[i, j] = n_i · q_j:  (−n_i) · (q_j − q_i) = G_ii − G_ij  and  n_j · (q_j − q_i) = G_jj − G_ji.
     q = p - model.locus  # centred, so the Gram-matrix width below does not cancel digits
     gram = q @ q.T
     sq = np.diag(gram)
     width = np.sqrt(np.maximum(sq[:, None] + sq[None, :] - 2.0 * gram, 0.0))
-    pair_ok = np.triu(valid[:, None] & valid[None, :], k=1) & (width > 0)
     g = normals @ q.T
     gd = np.diag(g)
     with np.errstate(invalid="ignore", divide="ignore"):
         cos1 = (gd[:, None] - g) / width  # cos θ1, θ1 = ∠(−n_i, u_ij)
         cos2 = (gd[None, :] - g.T) / width  # cos θ2, θ2 = ∠(−n_j, −u_ij)
-    theta1 = np.arccos(np.clip(cos1, -1.0, 1.0))
-    theta2 = np.arccos(np.clip(cos2, -1.0, 1.0))
-    cost = theta1**2 + theta2**2  # = A² + (π − B)², Algorithm 1 line 10
-    margin = math.atan(friction) - np.maximum(theta1, theta2)  # Nguyen 1988
-    force_closure = margin > 0
-
     upper = math.inf if max_width is None else max_width
-    ok = pair_ok & (width >= min_width) & (width <= upper) & (cost <= threshold)
+    pair_ok = np.triu(valid[:, None] & valid[None, :], k=1) & (width > 0)
+    # β <= threshold needs both θ <= √threshold, force closure both θ < atan μ: prune on the
+    # cosines, so that arccos runs only for the survivors
+    max_angle = min(math.sqrt(threshold), math.pi)
+    cos_cone = math.cos(math.atan(friction))  # force closure: both θ < atan μ (Nguyen 1988)
+    ok = pair_ok & (width >= min_width) & (width <= upper) & (np.minimum(cos1, cos2) >= math.cos(max_angle))
     if require_force_closure:
-        ok &= force_closure
-    if not ok.any():
+        ok &= np.minimum(cos1, cos2) > cos_cone
+    rows, cols = np.nonzero(ok)
+    beta = _angle(cos1[rows, cols]) ** 2 + _angle(cos2[rows, cols]) ** 2  # β = A² + (π − B)², Alg. 1 l. 10
+    rows, cols, beta = rows[beta <= threshold], cols[beta <= threshold], beta[beta <= threshold]
+    if rows.size == 0:
         raise NoGraspFound(_no_grasp_message(friction, require_force_closure, min_width, upper, threshold, pair_ok))
 
     if ranking == "curvature":
-        rows, cols = np.nonzero(ok)
-        k = np.argmax(kappa[rows] + kappa[cols])  # descending α = κ1 + κ2: Algorithm 1 lines 1–5
-        best = rows[k] * m + cols[k]
+        k = int(np.argmax(kappa[rows] + kappa[cols]))  # descending α = κ1 + κ2: Algorithm 1 lines 1–5
     else:
-        region = _regional_curvature(p, tangents, model.orientation, model.order)
-        convex = (region[:, None] + region[None, :]) >= 0
-        finite_cost = np.where(np.isfinite(cost), cost, np.inf)
-        # discrete antipodal pairs: local minima of β over the (i, j) grid, i.e. critical points
-        # of the width along the squeeze line, not merely short chords with tolerable misalignment
-        antipodal = ok & (finite_cost <= _window3(finite_cost, np.minimum))
-        ok = antipodal if antipodal.any() else ok
-        phase = ok & convex if (ok & convex).any() else ok
-        narrowest = width[phase].min()
-        band = phase & (width <= narrowest * (1.0 + width_tolerance))
-        # near-ties: the smallest worst-case β when either contact slips by one sample
-        robust = _window3(finite_cost, np.maximum)
-        best = np.flatnonzero(band)[np.argmin(robust[band])]
-    i, j = divmod(int(best), m)
+        k = _rank_by_width(rows, cols, beta, width, q, normals, tangents, model, width_tolerance)
+    i, j = int(rows[k]), int(cols[k])
+    margin = math.atan(friction) - float(_angle(min(cos1[i, j], cos2[i, j])))  # Nguyen 1988 margin
     return GraspPair(
         i=i, j=j, p1=p[i].copy(), p2=p[j].copy(), n1=normals[i].copy(), n2=normals[j].copy(),
         t1=float(t[i]), t2=float(t[j]), curvature1=float(kappa[i]), curvature2=float(kappa[j]),
-        score=float(cost[i, j]), force_closure=bool(force_closure[i, j]),
-        margin_rad=float(margin[i, j]), width=float(width[i, j]),
+        score=float(beta[k]), force_closure=bool(min(cos1[i, j], cos2[i, j]) > cos_cone),
+        margin_rad=margin, width=float(width[i, j]),
     )
 
 
-def _window3(values: np.ndarray, op: np.ufunc) -> np.ndarray:
-    """``op`` (np.minimum / np.maximum) over each entry's circular 3 × 3 neighbourhood, shape (M, M).
+def _angle(cos: np.ndarray) -> np.ndarray:
+    """arccos with the argument clipped to [−1, 1] (rounding can push |cos| past 1)."""
+    return np.arccos(np.clip(cos, -1.0, 1.0))
 
-    Rows and columns are sample indices on a closed contour, hence the wrap-around.
+
+def _rank_by_width(
+    rows: np.ndarray, cols: np.ndarray, beta: np.ndarray, width: np.ndarray, q: np.ndarray,
+    normals: np.ndarray, tangents: np.ndarray, model: EFD, width_tolerance: float,
+) -> int:
+    """Index into (rows, cols) of the ``ranking="width"`` choice (steps 1–3 of the module notes).
+
+    ``beta`` holds β of the qualifying pairs (rows, cols); ``width`` is the full (M, M) table.
     """
-    c = np.pad(values, 1, mode="wrap")
-    rows = op(op(c[:-2], c[1:-1]), c[2:])
-    return op(op(rows[:, :-2], rows[:, 1:-1]), rows[:, 2:])
+    m = width.shape[0]
+    h = max(1, math.ceil(m / (2 * model.order)))  # half a wavelength of the top harmonic, samples
+    # 1. discrete antipodal pairs: local minima over the circular (i, j) grid of β evaluated with
+    #    normals averaged over one top-harmonic wavelength, so ripple on pixel steps cannot fake them
+    smooth = _unit(_circular_sum(normals, h))
+    r9, c9 = _neighbour_index(rows, cols, 1, m)
+    beta_s = _beta(q, smooth, width, r9, c9)  # (9, K); row 4 is the pair itself
+    minimum = (beta_s[4] <= beta_s.min(axis=0)) | (beta_s[4] <= ANTIPODAL_TOL)
+    pool = minimum if minimum.any() else np.ones_like(minimum)
+    # 2. Algorithm 1's phases by the sign of the regional summed curvature
+    region = _regional_curvature(q, tangents, model.orientation, h)
+    convex = pool & (region[rows] + region[cols] >= 0)
+    pool = convex if convex.any() else pool
+    # 3. the narrowest; near-ties to the smallest worst-case β when a contact slips one sample
+    w = width[rows, cols]
+    band = pool & (w <= w[pool].min() * (1.0 + width_tolerance))
+    slip = np.full(beta.shape, np.inf)
+    slip[band] = _beta(q, normals, width, r9[:, band], c9[:, band]).max(axis=0)
+    return int(np.argmin(slip))
 
 
-def _regional_curvature(p: np.ndarray, tangents: np.ndarray, orientation: int, order: int) -> np.ndarray:
-    """Mean signed curvature over ±½ wavelength of the top harmonic around each sample, shape (M,).
+def _neighbour_index(rows: np.ndarray, cols: np.ndarray, h: int, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Circular grid neighbours (|di|, |dj| <= h) of each (row, col): two arrays of shape ((2h+1)², K)."""
+    offsets = np.arange(-h, h + 1)
+    di, dj = np.meshgrid(offsets, offsets, indexing="ij")
+    return (rows[None, :] + di.reshape(-1, 1)) % m, (cols[None, :] + dj.reshape(-1, 1)) % m
+
+
+def _beta(q: np.ndarray, normals: np.ndarray, width: np.ndarray, r: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """β = θ1² + θ2² for contacts (r, c) with the given normals; +inf where r = c."""
+    d = q[c] - q[r]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos1 = -np.sum(normals[r] * d, axis=-1) / width[r, c]
+        cos2 = np.sum(normals[c] * d, axis=-1) / width[r, c]
+    beta = _angle(cos1) ** 2 + _angle(cos2) ** 2
+    return np.where(np.isnan(beta), np.inf, beta)
+
+
+def _circular_sum(values: np.ndarray, h: int) -> np.ndarray:
+    """Sum of rows k−h .. k+h (circularly) for every k, same shape as ``values``."""
+    m = values.shape[0]
+    padded = np.concatenate([values[-h:], values, values[:h]])
+    csum = np.concatenate([np.zeros((1,) + values.shape[1:]), np.cumsum(padded, axis=0)])
+    return csum[2 * h + 1 : 2 * h + 1 + m] - csum[:m]
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def _regional_curvature(p: np.ndarray, tangents: np.ndarray, orientation: int, h: int) -> np.ndarray:
+    """Mean signed curvature over the 2h sample steps around each sample, shape (M,).
 
     Turning angle of the tangent across the window divided by the polyline length there;
     positive where convex (same sign convention as :meth:`EFD.curvature`).
     """
-    m = p.shape[0]
-    h = max(1, math.ceil(m / (2 * order)))
     nxt = np.roll(tangents, -1, axis=0)
     turn = np.arctan2(tangents[:, 0] * nxt[:, 1] - tangents[:, 1] * nxt[:, 0], np.sum(tangents * nxt, axis=1))
     step = np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1)
-    kernel = np.ones(2 * h)
-    # windowed sums over steps k−h .. k+h−1, circularly
-    turn_w = np.convolve(np.concatenate([turn[-h:], turn, turn[: h - 1]]), kernel, mode="valid")
-    step_w = np.convolve(np.concatenate([step[-h:], step, step[: h - 1]]), kernel, mode="valid")
+    # steps k−h .. k+h−1 around sample k
+    turn_w = _circular_sum(turn[:, None], h)[:, 0] - np.roll(turn, -h)
+    step_w = _circular_sum(step[:, None], h)[:, 0] - np.roll(step, -h)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return orientation * np.nan_to_num(turn_w[:m] / step_w[:m])
+        return orientation * np.nan_to_num(turn_w / step_w)
 
 
 def _loop_samples(p: np.ndarray, contour: np.ndarray) -> np.ndarray:
@@ -239,7 +295,7 @@ def _check_params(
 ) -> int:
     if isinstance(n_samples, bool) or not isinstance(n_samples, int | np.integer) or not 8 <= n_samples <= MAX_SAMPLES:
         raise InvalidParameterError(f"n_samples must be an integer in 8..{MAX_SAMPLES}, got {n_samples!r}")
-    if not (isinstance(friction, int | float) and math.isfinite(friction) and friction >= 0):
+    if isinstance(friction, bool) or not (isinstance(friction, numbers.Real) and math.isfinite(friction) and friction >= 0):
         raise InvalidParameterError(f"friction must be a finite number >= 0, got {friction!r}")
     if not (math.isfinite(min_width) and min_width >= 0):
         raise InvalidParameterError(f"min_width must be finite and >= 0, got {min_width!r}")

@@ -15,7 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.distance import pdist, squareform
 
 
 def rigid_fit(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
@@ -52,14 +51,21 @@ def consistency_matrix(model_pts: np.ndarray, scene_pts: np.ndarray, eps: float,
     additionally ``| ∠(n^m_i, n^m_j) − ∠(n^s_i, n^s_j) | < max_angle_rad`` (the normal-angle
     component of the point-pair feature, Drost et al., CVPR 2010, eq. 1).
     """
-    dm = squareform(pdist(model_pts))
-    dm -= squareform(pdist(scene_pts))
-    C = np.abs(dm, out=dm) < eps
+    C = np.abs(_pairwise_distances(model_pts) - _pairwise_distances(scene_pts)) < eps
     if model_normals is not None and scene_normals is not None:
         am = np.arccos(np.clip(model_normals @ model_normals.T, -1.0, 1.0))
         am -= np.arccos(np.clip(scene_normals @ scene_normals.T, -1.0, 1.0))
         C &= np.abs(am, out=am) < max_angle_rad
     return C
+
+
+def _pairwise_distances(x: np.ndarray) -> np.ndarray:
+    """Euclidean distance matrix, shape (n, n), by the Gram identity ‖a − b‖² = a·a + b·b − 2 a·b
+    on centred points (so no digits cancel at metre offsets)."""
+    c = x - x.mean(axis=0)
+    sq = np.einsum("ij,ij->i", c, c)
+    d2 = sq[:, None] + sq[None, :] - 2.0 * (c @ c.T)
+    return np.sqrt(np.maximum(d2, 0.0, out=d2), out=d2)
 
 
 @dataclass(frozen=True, eq=False)

@@ -102,8 +102,9 @@ def _draw_pair(ax: Any, pair: GraspPair, friction: float, length: float) -> None
             arc = np.linspace(ang - half, ang + half, 16)
             rim = point + length * np.column_stack([np.cos(arc), np.sin(arc)])
             ax.add_patch(Polygon(np.vstack([point, rim]), closed=True, alpha=0.3, color=colour, lw=0))
-        ax.annotate("", xy=point + 0.5 * length * np.asarray(normal), xytext=point,
-                    arrowprops={"arrowstyle": "->", "color": colour, "lw": 1.5})
+        tip = point + 0.5 * length * np.asarray(normal)
+        ax.annotate("", xy=tip, xytext=point, arrowprops={"arrowstyle": "->", "color": colour, "lw": 1.5})
+        ax.update_datalim(tip[None, :])
         ax.plot(*point, "o", color=colour, ms=6, mec="k")
 
 
@@ -135,7 +136,7 @@ def plot_grasp(
     ax.set_aspect("equal")
     if y_down:
         ax.invert_yaxis()
-    ax.legend(loc="upper right", fontsize=7)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), fontsize=7, frameon=False)
     if title:
         ax.set_title(title)
     save_figure(fig, path)

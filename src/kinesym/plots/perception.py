@@ -35,7 +35,7 @@ def draw_observation(ax, frame: RGBDFrame, obs: ObjectObservation, *, title: str
     if g is not None:
         p = np.stack([g.p1, g.p2])
         n = np.stack([g.n1, g.n2])
-        scale = 0.25 * max(float(g.width), 4.0) if np.isfinite(g.width) else 8.0
+        scale = 0.5 * max(float(g.width), 4.0) if np.isfinite(g.width) else 8.0
         ax.plot(p[:, 0], p[:, 1], "--", color="cyan", lw=1.2)
         ax.plot(p[:, 0], p[:, 1], "o", color="cyan", ms=6, label="grasp contacts")
         ax.quiver(p[:, 0], p[:, 1], n[:, 0] * scale, n[:, 1] * scale, color="cyan", angles="xy",

@@ -17,13 +17,14 @@ Typical use (names are stable; other stages rely on them)::
     seconds = model.duration_mean_                       # ± model.duration_std_
 
 **Default conditioning for a perceived (static) object:** observe its 9 dims once, at phase 0
-(``condition(range(9), state9, phases=0.0)``). Measured leave-one-out on synthetic
-reach-to-grasp data (``benchmarks/promp_bench.py``, 18 demos, 4 seeds) with the default
-``prior_strength=2``: ±2σ coverage of held-out joints 0.95 (nominal 0.954) versus 0.92 for the
-static-context mode :meth:`ProMP.condition_context` and 0.91 when the same state is
-observed at 100 phases with independent noise (which over-counts one observation); the
-static-context mode has a ~6 % lower joint RMSE, so prefer it when accuracy matters more
-than calibrated bands.
+(``condition(range(9), state9, phases=0.0)``). Measured leave-one-out (fit on 17 demos,
+predict the held-out demo's joints from its object) on synthetic reach-to-grasp data
+(``benchmarks/promp_bench.py``; 18 demos, 3 seeds, default ``prior_strength=2``): ±2σ
+coverage of the held-out joints 0.94 (nominal 0.954) and mean Gaussian NLL -1.56 nats for
+phase-0 conditioning, versus 0.91 / -1.54 for the static-context mode
+:meth:`ProMP.condition_context`, and 0.91 for the same state observed at 100 phases with
+independent noise (which over-counts one measurement). Static context is ~3 % more accurate
+(RMSE 0.083 vs 0.086 rad) but over-confident, so the calibrated phase-0 mode is the default.
 """
 
 from collections.abc import Sequence
@@ -37,7 +38,7 @@ from kinesym.promp.dataset import (
     save_demonstrations,
 )
 from kinesym.promp.model import DEFAULT_NOISE, ProMP
-from kinesym.promp.phase import phases_from_times
+from kinesym.promp.phase import estimate_duration, phases_from_times
 from kinesym.types import Demonstration
 
 
@@ -56,6 +57,7 @@ __all__ = [
     "ProMP",
     "RBFBasis",
     "default_dim_names",
+    "estimate_duration",
     "fit_demonstrations",
     "load_demonstrations",
     "phases_from_times",

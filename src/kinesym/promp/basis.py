@@ -49,8 +49,11 @@ class RBFBasis:
     def _unnormalized_log(self, z: np.ndarray) -> np.ndarray:
         # log b_k(z) shifted by its row maximum; the shift cancels in the normalization and
         # keeps far extrapolation (z well outside [0, 1]) free of 0/0.
-        logb = -0.5 * ((z[:, None] - self.centers[None, :]) / self.sigma) ** 2
-        return logb - logb.max(axis=1, keepdims=True)
+        diff = (z[:, None] - self.centers[None, :]) * (1.0 / self.sigma)
+        logb = diff * diff
+        logb *= -0.5
+        logb -= logb.max(axis=1, keepdims=True)
+        return logb
 
     def __call__(self, phases: np.ndarray | float) -> np.ndarray:
         """Basis activations ``Phi[t, k] = phi_k(z_t)``.
@@ -69,7 +72,8 @@ class RBFBasis:
         if self.n_basis == 1:
             return np.ones((z.shape[0], 1))
         b = np.exp(self._unnormalized_log(z))
-        return b / b.sum(axis=1, keepdims=True)
+        b /= b.sum(axis=1, keepdims=True)
+        return b
 
     def derivative(self, phases: np.ndarray | float) -> np.ndarray:
         """Derivative ``d phi_k / d z`` of the normalized basis, shape (n, K), per unit phase.
@@ -101,7 +105,9 @@ class RBFBasis:
 
 def as_phases(phases: np.ndarray | float, *, name: str = "phases") -> np.ndarray:
     """Validate phases as a finite 1-D float array, shape (n,); a scalar becomes shape (1,)."""
-    z = np.atleast_1d(np.asarray(phases, dtype=float))
+    z = np.asarray(phases, dtype=float)
+    if z.ndim == 0:
+        z = z.reshape(1)
     if z.ndim != 1:
         raise InvalidParameterError(f"{name} must be a scalar or 1-D array, got shape {z.shape}")
     if z.shape[0] == 0:

@@ -22,9 +22,12 @@ a solve whose size no longer grows with n.
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg as sla
+from scipy.linalg import lapack
 
 from kinesym.errors import ConditioningError
+
+_potrf = lapack.dpotrf
+_trtrs = lapack.dtrtrs
 
 
 def gaussian_update(
@@ -63,23 +66,31 @@ def gaussian_update(
     q = dims.shape[0]
     n_dims = p // k
     # H Sigma, shape (q*r, p): rows of the observed blocks of Sigma mapped through A_dof
-    h_sigma = np.matmul(A_dof, cov.reshape(n_dims, k, p)[dims]).reshape(q * r, p)
+    first = int(dims[0])
+    if dims.tolist() == list(range(first, first + q)):  # contiguous DOFs (the object dims): a view
+        rows = cov[first * k:(first + q) * k].reshape(q, k, p)
+    else:
+        rows = cov.reshape(n_dims, k, p)[dims]
+    h_sigma = np.matmul(A_dof, rows).reshape(q * r, p)
     # S = H Sigma H^T + R, shape (q*r, q*r)
     s = np.matmul(h_sigma.reshape(q * r, n_dims, k)[:, dims, :], A_dof.T).reshape(q * r, q * r)
-    s[np.diag_indices_from(s)] += noise
-    try:
-        chol = np.linalg.cholesky(0.5 * (s + s.T))
-    except np.linalg.LinAlgError:
+    s.flat[:: q * r + 1] += noise
+    # LAPACK potrf/trtrs directly: the scipy.linalg wrappers cost more than these tiny solves
+    chol, info = _potrf(s, lower=1, clean=1)
+    if info != 0:
         raise ConditioningError(
             "the observations' covariance H Sigma H^T + noise is not positive definite; "
             "increase noise"
-        ) from None
+        )
     innovation = y - np.matmul(mean.reshape(n_dims, k)[dims], A_dof.T).reshape(q * r)
     rhs = np.concatenate([h_sigma, innovation[:, None]], axis=1)
-    solved = sla.solve_triangular(chol, rhs, lower=True, check_finite=False)
+    solved, info = _trtrs(chol, rhs, lower=1)
+    if info != 0:  # pragma: no cover - potrf succeeded, so the factor is non-singular
+        raise ConditioningError("triangular solve failed in conditioning")
     gain_t = np.ascontiguousarray(solved[:, :p])  # L^-1 H Sigma
     white = solved[:, p]  # L^-1 (y - H mu)
-    return mean + white @ gain_t, cov - gain_t.T @ gain_t  # G^T G is a SYRK: exactly symmetric
+    downdate = gain_t.T @ gain_t  # numpy evaluates G^T G as a SYRK: exactly symmetric
+    return mean + white @ gain_t, np.subtract(cov, downdate, out=downdate)
 
 
 def compress_observations(phi: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -4,16 +4,22 @@ A demonstration sampled at times ``t_0 < ... < t_{T-1}`` (seconds) gets phases
 ``z_t = (t - t_0) / (t_{T-1} - t_0)`` (Paraschos et al. 2013, §2.1: the phase variable
 decouples the movement from its speed). Its duration ``t_{T-1} - t_0`` is kept, so the
 model can report velocities per second (``dy/dt = dy/dz / duration``) and sample durations.
-Nothing here modifies its input arrays.
+:func:`estimate_duration` goes the other way for a movement in progress: from its first
+observed steps (seconds) to the most probable total duration. Nothing here modifies its
+input arrays.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from kinesym.errors import DemonstrationError
+
+if TYPE_CHECKING:
+    from kinesym.promp.model import ProMP
 
 
 def phases_from_times(t: np.ndarray, *, where: str = "times") -> tuple[np.ndarray, float]:
@@ -96,3 +102,53 @@ def normalize_demonstrations(
             bad = int(np.argmax(~np.isfinite(dur) | (dur <= 0)))
             raise DemonstrationError(f"durations must be positive and finite (demo {bad}: {dur[bad]!r})")
     return [uniform_phases(length) for length in lengths], dur
+
+
+def estimate_duration(
+    model: ProMP,
+    times: np.ndarray,
+    values: np.ndarray,
+    dims: Sequence[int | str] | None = None,
+    *,
+    n_grid: int = 81,
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """Most probable duration of a movement observed from its start up to ``times[-1]``.
+
+    Scores each candidate duration ``T`` by ``log p(values | phases = times / T)`` under the
+    ProMP (:meth:`ProMP.log_likelihood`) plus ``log N(T | duration_mean_, duration_std_^2)``
+    — maximum a posteriori over a grid (the phase estimation of Maeda et al. 2017,
+    Auton. Robots 41, by likelihood over candidate speeds). Candidates span
+    ``duration_mean_ ± 3 duration_std_`` but never end before the last observation.
+
+    Parameters
+    ----------
+    model : ProMP
+        A fitted model.
+    times : array-like, shape (n,)
+        Seconds since the movement started (``times[0] >= 0``), increasing.
+    values : array-like, shape (n, q)
+        Observed values of ``dims`` at ``times``.
+    dims : sequence of int or str, optional
+        Observed DOFs (default all).
+    n_grid : int
+        Number of candidate durations.
+
+    Returns
+    -------
+    duration : float
+        Seconds.
+    candidates : ndarray, shape (n_grid,)
+    log_posterior : ndarray, shape (n_grid,)
+        Unnormalized, nats.
+    """
+    t = np.asarray(times, dtype=float)
+    if t.ndim != 1 or t.shape[0] < 1 or not np.all(np.isfinite(t)) or t[0] < 0 or np.any(np.diff(t) <= 0):
+        raise DemonstrationError("times must be finite, non-negative and strictly increasing")
+    mean, std = model.duration_mean_, max(model.duration_std_, 1e-3 * model.duration_mean_)
+    lo = max(mean - 3 * std, float(t[-1]), 1e-9)
+    hi = max(mean + 3 * std, lo * (1 + 1e-6))
+    candidates = np.linspace(lo, hi, int(n_grid))
+    scores = np.array([
+        model.log_likelihood(values, t / c, dims) - 0.5 * ((c - mean) / std) ** 2 for c in candidates
+    ])
+    return float(candidates[int(np.argmax(scores))]), candidates, scores

@@ -69,6 +69,10 @@ def check_trajectories(trajectories: Any) -> tuple[list[np.ndarray], list[np.nda
 def check_dims(dims: Any, names: Sequence[str]) -> np.ndarray:
     """Observed DOFs as unique int indices, shape (q,); names are looked up in ``names``."""
     n = len(names)
+    if isinstance(dims, range) and len(dims) > 0 and dims.step > 0:  # fast path: range(9)
+        if dims.start < 0 or dims[-1] >= n:
+            raise ConditioningError(f"dims {dims} is out of range for {n} dims")
+        return np.arange(dims.start, dims.stop, dims.step, dtype=np.intp)
     items = [dims] if isinstance(dims, str | int | np.integer) else list(dims)
     if not items:
         raise ConditioningError("dims is empty")
@@ -97,7 +101,9 @@ def check_values(values: Any, n_phases: int, n_dims: int) -> np.ndarray:
     except (TypeError, ValueError):
         raise ConditioningError("values must be numeric") from None
     if v.shape == (n_dims,) or (v.ndim == 0 and n_dims == 1):
-        v = np.broadcast_to(v.reshape(1, n_dims), (n_phases, n_dims))
+        v = v.reshape(1, n_dims)
+        if n_phases > 1:
+            v = np.broadcast_to(v, (n_phases, n_dims))
     elif v.shape != (n_phases, n_dims):
         raise ConditioningError(
             f"values must have shape ({n_dims},) or ({n_phases}, {n_dims}) for "
@@ -110,6 +116,8 @@ def check_values(values: Any, n_phases: int, n_dims: int) -> np.ndarray:
 
 def check_noise(noise: Any, n_dims: int) -> np.ndarray:
     """Observation noise variances (> 0, finite) per observed DOF, shape (n_dims,)."""
+    if isinstance(noise, float | int) and not isinstance(noise, bool) and 0 < noise < np.inf:
+        return np.full(n_dims, float(noise))  # fast path for the common scalar
     try:
         v = np.asarray(noise, dtype=float)
     except (TypeError, ValueError):

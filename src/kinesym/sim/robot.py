@@ -281,6 +281,7 @@ class Baxter:
         *,
         record_every: int = 4,
         settle_s: float = 0.0,
+        on_record: Callable[[float], None] | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Follow a joint trajectory with the position controllers, stepping the world.
 
@@ -301,6 +302,8 @@ class Baxter:
             Record the measured joints every this many steps.
         settle_s : float
             Extra time holding the last target (s).
+        on_record : callable, optional
+            Called with the elapsed time (s) at every recording (e.g. to render frames).
 
         Returns
         -------
@@ -326,6 +329,8 @@ class Baxter:
             if k % record_every == 0 or k == n_steps:
                 times.append(k * dt)
                 joints.append(self.joint_positions())
+                if on_record is not None:
+                    on_record(k * dt)
         return np.array(times), np.array(joints)
 
     # --- helpers -------------------------------------------------------------------------

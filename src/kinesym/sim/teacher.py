@@ -165,7 +165,7 @@ class Teacher:
         state, frame = self.perceive_state()
         T = frame.T_world_camera
         points = state[3:].reshape(2, 3) @ T[:3, :3].T + T[:3, 3]
-        target, yaw = grasp_pose_from_points(points)
+        target, yaw = grasp_pose_from_points(points, centroid=T[:3, :3] @ state[:3] + T[:3, 3], eye=T[:3, 3])
         demo = self._reach(state, target, top_down_quaternion(yaw), np.array([0.0, 0.0, -1.0]),
                            meta={"task": "object", "index": index, "seed": self.seed, "object": spec.__dict__,
                                  "placement": placement.to_dict(), "target": target.tolist(), "yaw": yaw})

@@ -148,6 +148,16 @@ def random_states(
     return as_arr(goals), as_arr(others)
 
 
+def split_goal_states(domain: Any, data: Any, seed: int, max_other: int = 2000) -> tuple[np.ndarray, np.ndarray]:
+    """States of an option data set where ``domain.is_goal`` holds, and up to ``max_other`` others."""
+    states = np.concatenate([np.asarray(data.s, float), np.asarray(data.s_next, float)])
+    is_goal = np.array([bool(domain.is_goal(x)) for x in states], dtype=bool)
+    others = states[~is_goal]
+    if len(others) > max_other:
+        others = others[np.random.default_rng(seed).choice(len(others), max_other, replace=False)]
+    return states[is_goal], others
+
+
 def ground_goal(
     model: Any, goal_states: np.ndarray, other_states: np.ndarray, min_fraction: float = 0.9
 ) -> frozenset[str]:
@@ -192,6 +202,7 @@ def write_planning_files(
     seed: int = 0,
     goal: Sequence[str] | None = None,
     *,
+    data: Any = None,
     goal_states: np.ndarray | None = None,
     other_states: np.ndarray | None = None,
     n_starts: int = 20,
@@ -212,9 +223,12 @@ def write_planning_files(
         Seed of the start states and of the random goal-sampling episodes.
     goal : sequence of str, optional
         Goal symbols (model or PDDL names); otherwise grounded from goal states.
+    data : OptionDataset, optional
+        Option data whose states (``s`` and ``s_next``) are split by ``domain.is_goal``
+        into goal and other states, when ``goal_states`` is not given.
     goal_states, other_states : ndarray, shape (k, n), optional
-        Real states where the goal does / does not hold (e.g. from the option data);
-        otherwise sampled with ``n_goal_episodes`` random episodes of ``max_options``.
+        Real states where the goal does / does not hold; if neither they nor goal states
+        in ``data`` exist, sampled with ``n_goal_episodes`` random episodes of ``max_options``.
     n_starts : int
         Start states sampled for the initial abstract state.
     digits : int
@@ -238,7 +252,9 @@ def write_planning_files(
             raise PlanningError(f"goal symbols {unknown[:5]} are not symbols of the model")
         goal_syms, source = frozenset(back.get(g, g) for g in goal), "given"
     else:
-        if goal_states is None:
+        if goal_states is None and data is not None:
+            goal_states, other_states = split_goal_states(domain, data, seed)
+        if goal_states is None or len(goal_states) == 0:
             goal_states, sampled = random_states(domain, n_goal_episodes, max_options, seed)
             other_states = sampled if other_states is None else other_states
         other = np.zeros((0, 0)) if other_states is None else other_states

@@ -1,0 +1,261 @@
+"""Running the experiment of :mod:`kinesym.pipeline.job`: one trial, all trials, the report."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from kinesym.errors import KinesymError, UnreachableTarget
+from kinesym.pipeline.job import (
+    DemoConfig,
+    Progress,
+    demo_placements,
+    hand_positions,
+    trial_placements,
+)
+from kinesym.pipeline.perceive import perceive_hand, perceive_object, to_world
+from kinesym.pipeline.reach import execute_reach, plan_reach
+from kinesym.promp import ProMP, save_demonstrations
+from kinesym.sim.camera import ChestCamera
+from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
+from kinesym.sim.robot import forward_quaternion, top_down_quaternion
+from kinesym.sim.teacher import Teacher
+from kinesym.sim.world import ObjectSpec, Placement, World
+from kinesym.types import Demonstration, ObjectObservation, RGBDFrame
+
+
+def _median(values: list[float]) -> float | None:
+    finite = [v for v in values if v is not None and np.isfinite(v)]
+    return float(np.median(finite)) if finite else None
+
+
+class Experiment:
+    """World, camera and teacher of one ``kinesym demo`` run (Baxter is loaded once).
+
+    Parameters
+    ----------
+    cfg : DemoConfig
+    """
+
+    def __init__(self, cfg: DemoConfig) -> None:
+        self.cfg = cfg
+        self.world = World()
+        self.camera = ChestCamera(cfg.width, cfg.height, seed=cfg.seed)
+        self.eye = self.camera.T_world_camera[:3, 3]
+        perceive = self._perceive_hand if cfg.target == "human" else self._perceive_object
+        self.teacher = Teacher(self.world, self.camera, perceive, seed=cfg.seed)
+        self.promp: ProMP | None = None
+        self.strip: list[tuple[float, np.ndarray]] = []
+        self.example: tuple[RGBDFrame, ObjectObservation] | None = None
+
+    def close(self) -> None:
+        self.world.close()
+
+    def _perceive_object(self, frame: RGBDFrame) -> np.ndarray:
+        return perceive_object(frame, self.cfg.spec.color)[0]
+
+    def _perceive_hand(self, frame: RGBDFrame) -> np.ndarray:
+        return perceive_hand(frame, self.cfg.hand_color)[0]
+
+    # --- teaching ------------------------------------------------------------------------
+
+    def collect(self, progress: Progress | None = None) -> list[Demonstration]:
+        """Make ``cfg.n_demos`` demonstrations; placements the teacher cannot demonstrate are skipped."""
+        cfg, demos = self.cfg, []
+        jobs: list[Any] = demo_placements(cfg) if cfg.target == "object" else [p for p, _ in hand_positions(cfg, cfg.n_demos, novel=False)]
+        for i, job in enumerate(jobs):
+            try:
+                if cfg.target == "object":
+                    demos.append(self.teacher.demonstrate_grasp(cfg.spec, job, index=i))
+                else:
+                    demos.append(self.teacher.demonstrate_handover(job, color=cfg.hand_color, index=i))
+            except KinesymError:
+                pass  # the teacher could not demonstrate it (unreachable, not perceived)
+            if progress:
+                progress("demos", i + 1, len(jobs))
+        if len(demos) < 3:
+            raise UnreachableTarget(f"only {len(demos)} of {len(jobs)} demonstrations succeeded; need >= 3")
+        return demos
+
+    def fit(self, demos: list[Demonstration]) -> ProMP:
+        self.promp = ProMP(self.cfg.n_basis).fit(demos)
+        return self.promp
+
+    # --- reproduction --------------------------------------------------------------------
+
+    def _place(self, spec: ObjectSpec, placement: Placement) -> int:
+        self.world.clear()
+        self.world.reset_robot()
+        body = self.world.add_object(spec, placement)
+        self.world.settle(0.2)
+        return body
+
+    def _recorder(self, record: bool):
+        if not record:
+            return None
+        marks = iter(np.linspace(0.0, self.promp.duration_mean_, 6))
+        nxt = [next(marks)]
+
+        def on_record(t: float) -> None:
+            if nxt[0] is not None and t >= nxt[0]:
+                self.strip.append((t, self.camera.render(self.world.client).rgb))
+                nxt[0] = next(marks, None)
+
+        return on_record
+
+    def object_trial(self, placement: Placement, region: str, *, record: bool = False) -> dict[str, Any]:
+        """Perceive, condition, execute (pure and corrected), grasp and judge one placement."""
+        cfg, world = self.cfg, self.world
+        spec = cfg.spec
+        body = self._place(spec, placement)
+        row: dict[str, Any] = {
+            "position": world.object_pose(body)[0].tolist(), "orientation": placement.orientation,
+            "yaw": placement.yaw, "region": region, "success": False, "grasp_error_m": None, "reason": "",
+        }
+        try:
+            frame = self.camera.render(world.client)
+            state9, obs = perceive_object(frame, spec.color)
+            if record:
+                self.example = (frame, obs)
+            points = to_world(frame.T_world_camera, obs.grasp_points)
+            target, yaw = grasp_pose_from_points(points, centroid=to_world(frame.T_world_camera, obs.centroid), eye=self.eye)
+            plan = plan_reach(world.robot, self.promp, state9, target, top_down_quaternion(yaw),
+                              correction=cfg.correction)
+        except KinesymError as exc:
+            row["reason"] = f"{type(exc).__name__}: {exc}"
+            return row
+        midpoint = points.mean(axis=0)
+        row.update(limit_violation_rad=plan.limit_violation_rad, promp_end_error_m=plan.promp_end_error_m,
+                   target=target.tolist(), perceived_midpoint=midpoint.tolist())
+        modes = [("pure_promp", plan.q_promp)] + ([("corrected", plan.q)] if cfg.correction else [])
+        for k, (mode, q) in enumerate(modes):
+            if k:
+                body = self._place(spec, placement)
+            last = k == len(modes) - 1
+            hand = execute_reach(world, q, plan.t, on_record=self._recorder(record and last))
+            result = grasp_lift_hold(world, body)
+            if record and last:
+                self.strip.append((float("inf"), self.camera.render(world.client).rgb))
+            row[mode] = {"success": result.success, "reason": result.reason,
+                         "grasp_error_m": float(np.linalg.norm(hand - target)),
+                         "midpoint_error_m": float(np.linalg.norm(hand - midpoint)), "lift_m": result.lift_m}
+        final = row[modes[-1][0]]
+        row.update(success=final["success"], grasp_error_m=final["grasp_error_m"], reason=final["reason"],
+                   midpoint_error_m=final["midpoint_error_m"])
+        return row
+
+    def human_trial(self, hand: np.ndarray, region: str, *, record: bool = False) -> dict[str, Any]:
+        """Perceive the hand marker, condition on its position, reach; success within tolerance."""
+        cfg, world = self.cfg, self.world
+        world.clear()
+        world.reset_robot()
+        world.add_marker(hand, color=cfg.hand_color)
+        row: dict[str, Any] = {"position": np.asarray(hand, float).tolist(), "orientation": "hand", "yaw": 0.0,
+                               "region": region, "success": False, "grasp_error_m": None, "reason": ""}
+        try:
+            frame = self.camera.render(world.client)
+            state9, obs = perceive_hand(frame, cfg.hand_color)
+            if record:
+                self.example = (frame, obs)
+            target = to_world(frame.T_world_camera, obs.centroid)
+            plan = plan_reach(world.robot, self.promp, state9, target, forward_quaternion(), dims=range(3),
+                              correction=cfg.correction)
+        except KinesymError as exc:
+            row["reason"] = f"{type(exc).__name__}: {exc}"
+            return row
+        row.update(limit_violation_rad=plan.limit_violation_rad, promp_end_error_m=plan.promp_end_error_m,
+                   target=target.tolist())
+        modes = [("pure_promp", plan.q_promp)] + ([("corrected", plan.q)] if cfg.correction else [])
+        for k, (mode, q) in enumerate(modes):
+            if k:
+                world.reset_robot()
+            end = execute_reach(world, q, plan.t, on_record=self._recorder(record and k == len(modes) - 1))
+            err = float(np.linalg.norm(end - target))
+            ok = err <= cfg.hand_tolerance_m
+            row[mode] = {"success": ok, "reason": "" if ok else f"hand {100 * err:.1f} cm from target",
+                         "grasp_error_m": err, "true_hand_error_m": float(np.linalg.norm(end - hand))}
+        final = row[modes[-1][0]]
+        row.update(success=final["success"], grasp_error_m=final["grasp_error_m"], reason=final["reason"])
+        return row
+
+    def trials(self, progress: Progress | None = None) -> list[dict[str, Any]]:
+        """Run every novel placement; the first one's frames form the strip."""
+        cfg = self.cfg
+        jobs: list[tuple[Any, str]] = (trial_placements(cfg) if cfg.target == "object"
+                                       else hand_positions(cfg, cfg.n_trials, novel=True))
+        rows = []
+        for i, (job, region) in enumerate(jobs):
+            run = self.object_trial if cfg.target == "object" else self.human_trial
+            rows.append(run(job, region, record=i == 0))
+            if progress:
+                progress("trials", i + 1, len(jobs))
+        return rows
+
+
+def summarize(cfg: DemoConfig, demos: list[Demonstration], rows: list[dict[str, Any]], seconds: float) -> dict[str, Any]:
+    """The report: the issue's keys plus pure-ProMP numbers and breakdowns."""
+    def rate(sel: list[dict[str, Any]], key: str | None = None) -> float | None:
+        if not sel:
+            return None
+        return float(np.mean([(r[key]["success"] if key and key in r else r["success"]) for r in sel]))
+
+    pure = [r["pure_promp"]["grasp_error_m"] for r in rows if "pure_promp" in r]
+    report: dict[str, Any] = {
+        "target": cfg.target,
+        "n_demos": len(demos),
+        "n_trials": len(rows),
+        "success_rate": rate(rows),
+        "success_rate_pure_promp": rate([r for r in rows if "pure_promp" in r], "pure_promp") if rows else None,
+        "correction": cfg.correction,
+        "median_grasp_error_m": _median([r["grasp_error_m"] for r in rows]),
+        "median_grasp_error_m_pure_promp": _median(pure),
+        "seconds": seconds,
+        "by_region": {g: rate([r for r in rows if r["region"] == g]) for g in sorted({r["region"] for r in rows})},
+        "by_orientation": {g: rate([r for r in rows if r["orientation"] == g])
+                           for g in sorted({r["orientation"] for r in rows})},
+        "teacher": {"grasp_success_rate": rate([{"success": d.meta["grasp"]["success"]} for d in demos
+                                                if "grasp" in d.meta]),
+                    "median_reach_error_m": _median([d.meta.get("reach_error_m") for d in demos])},
+        "config": cfg.to_dict(),
+        "trials": rows,
+    }
+    if rows and "midpoint_error_m" in rows[0]:
+        report["median_midpoint_error_m"] = _median([r.get("midpoint_error_m") for r in rows])
+    return report
+
+
+def run_demo(cfg: DemoConfig, out: str | Path, progress: Progress | None = None) -> dict[str, Any]:
+    """Teach, fit, reproduce and write ``report.json``, ``demos.npz``, ``promp.npz`` and figures to ``out``."""
+    from kinesym.io import save_json
+    from kinesym.plots.demo import plot_frame_strip, plot_trials
+    from kinesym.plots.perception import plot_observation
+    from kinesym.plots.promp import plot_promp
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    exp = Experiment(cfg)
+    try:
+        demos = exp.collect(progress)
+        save_demonstrations(out / "demos.npz", demos, meta={"target": cfg.target, "seed": cfg.seed})
+        promp = exp.fit(demos)
+        promp.save(out / "promp.npz")
+        rows = exp.trials(progress)
+    finally:
+        exp.close()
+    report = summarize(cfg, demos, rows, time.perf_counter() - start)
+    plot_promp(promp, demos, path=out / "demos.png", dims=list(range(9, 16)),
+               title=f"{len(demos)} demonstrations (joints) and the ProMP ±2σ")
+    if exp.example is not None:
+        plot_observation(*exp.example, out / "grasp.png", title="chest camera: mask, contour, grasp points")
+    shown = [(d.meta["placement"]["x"], d.meta["placement"]["y"]) if "placement" in d.meta
+             else tuple(d.meta["hand_position"][:2]) for d in demos]
+    plot_trials(report, out / "trials.png", demo_region=(cfg.x_range, cfg.y_range), demo_positions=shown)
+    if exp.strip:
+        plot_frame_strip(exp.strip, out / "frames.png")
+    report["seconds"] = time.perf_counter() - start
+    save_json(out / "report.json", "demo-report", report)
+    return report

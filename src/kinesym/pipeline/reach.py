@@ -1,0 +1,135 @@
+"""Reproduction: perceived object → conditioned ProMP → joint trajectory → executed reach.
+
+For a new placement the ProMP learned from the demonstrations is conditioned on the
+perceived 9 object dims (paper §II-A: "the robot end-effector trajectory is inferred by
+computing the posterior probability distribution of the weights w conditioned on the
+observed object configuration"); its mean joint trajectory, clipped to the joint limits
+(violations are reported), is the *pure ProMP* reach. Optionally a short correction is
+blended into the end of the trajectory: IK for the perceived grasp pose, seeded with the
+ProMP's final joints, and the joint difference faded in with a minimum-jerk weight over the
+last part of the phase. Both are reported by the demo job.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from kinesym.errors import InvalidParameterError
+from kinesym.promp import ProMP
+from kinesym.sim.robot import Baxter
+from kinesym.sim.teacher import min_jerk
+from kinesym.sim.world import World
+
+#: Conditioning noise variance of each perceived object coordinate (m²): (1 mm)²; leave-one-out on
+#: 18 demos it beat 1e-5 and 1e-4 (median end error 4.4 vs 5.2 and 8.2 mm).
+OBJECT_NOISE_VAR = 1e-6
+
+
+@dataclass(frozen=True, eq=False)
+class ReachPlan:
+    """A joint trajectory for one reach.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Time stamps (s).
+    q_promp : ndarray, shape (n, 7)
+        Conditioned ProMP mean, clipped to the joint limits (rad).
+    q : ndarray, shape (n, 7)
+        The trajectory to execute: ``q_promp`` or the corrected one (rad).
+    target : ndarray, shape (3,)
+        Grasp-point target from perception (world, m).
+    limit_violation_rad : float
+        Largest amount by which the ProMP mean left the joint limits before clipping.
+    promp_end_error_m : float
+        Kinematic distance of the ProMP's final pose from the target (m).
+    corrected : bool
+    """
+
+    t: np.ndarray
+    q_promp: np.ndarray
+    q: np.ndarray
+    target: np.ndarray
+    limit_violation_rad: float
+    promp_end_error_m: float
+    corrected: bool
+
+
+def conditioned_joints(promp: ProMP, state9: np.ndarray, *, dims: Sequence[int] = range(9),
+                       noise: float = OBJECT_NOISE_VAR, n_steps: int = 200) -> np.ndarray:
+    """Mean joint trajectory of ``promp`` given the perceived object, shape (n_steps, 7).
+
+    Uses static-context conditioning (:meth:`ProMP.condition_context`) on ``dims`` of the
+    16-D state ``[object 9, joints 7]``.
+    """
+    dims = list(dims)
+    values = np.asarray(state9, float)[dims]
+    post = promp.condition_context(values, dims=dims, noise=noise)
+    return post.mean_trajectory(np.linspace(0.0, 1.0, n_steps))[:, 9:16]
+
+
+def plan_reach(robot: Baxter, promp: ProMP, state9: np.ndarray, target: np.ndarray,
+               orientation: tuple[float, float, float, float], *, dims: Sequence[int] = range(9),
+               correction: bool = True, blend_from: float = 0.5, rate_hz: float = 60.0,
+               noise: float = OBJECT_NOISE_VAR) -> ReachPlan:
+    """Condition, clip, optionally correct: the joint trajectory of one reproduction.
+
+    Parameters
+    ----------
+    robot : Baxter
+    promp : ProMP
+        Fitted on 16-D demonstrations.
+    state9 : array, shape (9,)
+        Perceived object state (camera frame).
+    target : array, shape (3,)
+        Grasp-point target from perception (world).
+    orientation : quaternion
+        Gripper orientation at the target.
+    dims : sequence of int
+        Object dims to condition on (all 9 for objects, the centroid for a hand).
+    correction : bool
+        Blend in the IK correction.
+    blend_from : float
+        Phase in (0, 1) where the correction starts fading in.
+    rate_hz : float
+        Samples per second of the returned trajectory.
+    noise : float
+        Conditioning noise variance (m²).
+
+    Raises
+    ------
+    UnreachableTarget
+        If IK finds no configuration for the target (the placement is out of reach).
+    """
+    if not 0.0 < blend_from < 1.0:
+        raise InvalidParameterError(f"blend_from must be in (0, 1), got {blend_from}")
+    duration = float(promp.duration_mean_)
+    n = max(int(round(duration * rate_hz)), 10)
+    q_raw = conditioned_joints(promp, state9, dims=dims, noise=noise, n_steps=n)
+    violation = float(np.max(np.maximum(robot.lower - q_raw, 0.0) + np.maximum(q_raw - robot.upper, 0.0)))
+    q_promp = np.clip(q_raw, robot.lower, robot.upper)
+    end_error = float(np.linalg.norm(robot.fk(q_promp[-1])[0] - target))
+    q_ik = robot.ik(np.asarray(target, float), orientation, seed=q_promp[-1])  # raises if unreachable
+    q = q_promp
+    if correction:
+        s = np.linspace(0.0, 1.0, n)
+        weight = min_jerk((s - blend_from) / (1.0 - blend_from))[:, None]
+        q = np.clip(q_promp + weight * (q_ik - q_promp[-1]), robot.lower, robot.upper)
+    return ReachPlan(t=np.linspace(0.0, duration, n), q_promp=q_promp, q=q, target=np.asarray(target, float),
+                     limit_violation_rad=violation, promp_end_error_m=end_error, corrected=correction)
+
+
+def execute_reach(world: World, q: np.ndarray, t: np.ndarray, *, settle_s: float = 0.25,
+                  on_record: Callable[[float], None] | None = None) -> np.ndarray:
+    """Track ``q`` (n, 7) at times ``t`` (n,) from the ready pose; returns the final grasp point (3,)."""
+    robot = world.robot
+    start = world.ready_q
+    if np.max(np.abs(q[0] - start)) > 0.05:
+        # The ProMP's start is the demonstrations' mean start; ease into it from the ready pose.
+        ease = np.linspace(0.0, 1.0, 10)[:, None]
+        robot.track(np.linspace(0.0, 0.3, 10), start + min_jerk(ease) * (q[0] - start), world.step, world.dt)
+    robot.track(t, q, world.step, world.dt, settle_s=settle_s, on_record=on_record)
+    return robot.grasp_pose()[0]

@@ -1,0 +1,279 @@
+"""From option data to a symbolic model: factors, symbols, operators.
+
+Konidaris, Kaelbling & Lozano-Pérez (2018), "From Skills to Symbols", JAIR 61:
+
+* **Factors** (§3.4): state variables grouped by the set of partitions that change them.
+* **Symbols** (§3.4, §4.2): each partition's effect distribution projected onto every
+  factor of its mask (a KDE); projections describing the same set (each holding 90 % of
+  the other's samples in its level set) are merged into one symbol.
+* **Operators** (§3.5): one per probabilistic option and precondition. The precondition's
+  factors are those its initiation classifier selected; candidate preconditions are the
+  combinations of symbols over those factors that ground its observed start states, kept
+  when the classifier's mean probability on samples drawn from the symbols' product
+  reaches ``precondition_threshold``. Each partition of the option is an outcome: it adds
+  its effect symbols and deletes every other symbol of the factors it changes; its
+  probability is the share of the option's executions *in that abstract state* that
+  ended in it (counts, so they sum to <= 1; the rest is failure). When they sum to at
+  least ``SUCCESS_CERTAIN`` they are renormalized to 1.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+import time
+from collections.abc import Callable
+
+import joblib
+import numpy as np
+
+from kinesym.errors import DataSetError, InvalidParameterError
+from kinesym.symbols.data import OptionDataset
+from kinesym.symbols.density import fit_density, overlaps
+from kinesym.symbols.learn import InitiationClassifier, fit_initiation, training_set
+from kinesym.symbols.model import Symbol, SymbolicModel
+from kinesym.symbols.partition import Partition, PartitionResult, partition_options, sample_masks
+from kinesym.types import Operator, Outcome
+
+log = logging.getLogger(__name__)
+SUCCESS_CERTAIN = 0.95
+PRECONDITION_SAMPLES = 40
+#: Relative width of a symbol's narrowest kernel: a share of the variable's visited range.
+SCALE_FLOOR_FRACTION = 0.02
+
+
+def compute_factors(partitions: list[Partition], n_vars: int) -> list[tuple[int, ...]]:
+    """Variables grouped by the set of partitions that change them (unchanged ones omitted)."""
+    groups: dict[frozenset[int], list[int]] = {}
+    for v in range(n_vars):
+        changed_by = frozenset(p.index for p in partitions if v in p.mask)
+        if changed_by:
+            groups.setdefault(changed_by, []).append(v)
+    return sorted(tuple(vs) for vs in groups.values())
+
+
+def factor_label(names: list[str]) -> str:
+    """A PDDL-safe name for a factor: its variable, or its variables' common ``_`` prefix."""
+    if len(names) == 1:
+        label = names[0]
+    else:
+        parts = [n.split("_") for n in names]
+        common = []
+        for tokens in zip(*parts, strict=False):
+            if len(set(tokens)) != 1:
+                break
+            common.append(tokens[0])
+        label = "_".join(common) or f"{names[0]}_etc"
+    label = re.sub(r"[^a-z0-9_]", "_", label.lower())
+    return label if label[:1].isalpha() else f"v_{label}"
+
+
+def _scale_floor(data: OptionDataset) -> np.ndarray:
+    states = np.vstack([data.s, data.s_next])
+    lo, hi = np.quantile(states, [0.01, 0.99], axis=0)
+    return np.maximum(SCALE_FLOOR_FRACTION * (hi - lo), 1e-3)
+
+
+def build_symbols(
+    data: OptionDataset, result: PartitionResult, factors: list[tuple[int, ...]], seed: int = 0
+) -> tuple[list[Symbol], dict[int, dict[int, int]]]:
+    """Effect symbols and, per partition, its effect symbol on every factor of its mask."""
+    rng = np.random.default_rng(seed)
+    floor = _scale_floor(data)
+    pooled: list[np.ndarray] = []
+    members: list[list[int]] = []
+    densities, sym_factor = [], []
+    effects: dict[int, dict[int, int]] = {}
+    for p in result.partitions:
+        effects[p.index] = {}
+        for f, variables in enumerate(factors):
+            if not set(variables) <= set(p.mask):
+                continue
+            X = data.s_next[np.ix_(p.samples, list(variables))]
+            dens = fit_density(X, floor[list(variables)], rng)
+            match = next((i for i in range(len(densities)) if sym_factor[i] == f and overlaps(densities[i], dens)), None)
+            if match is None:
+                densities.append(dens)
+                sym_factor.append(f)
+                pooled.append(X)
+                members.append([p.index])
+                match = len(densities) - 1
+            else:
+                pooled[match] = np.vstack([pooled[match], X])
+                members[match].append(p.index)
+                densities[match] = fit_density(pooled[match], floor[list(variables)], rng)
+            effects[p.index][f] = match
+    labels = [factor_label([data.state_names[v] for v in f]) for f in factors]
+    counts = {lab: labels.count(lab) for lab in labels}
+    labels = [lab if counts[lab] == 1 else f"{lab}_f{f}" for f, lab in enumerate(labels)]
+    per_factor: dict[int, int] = {}
+    symbols = []
+    for i, f in enumerate(sym_factor):
+        k = per_factor.get(f, 0)
+        per_factor[f] = k + 1
+        symbols.append(Symbol(f"{labels[f]}_s{k}", f, factors[f], densities[i], tuple(members[i])))
+    return symbols, effects
+
+
+def _group_training(data: OptionDataset, result: PartitionResult, masks_of: list[tuple[int, ...]]):
+    """Per group: (positive, executed-negative, unavailable) sample indices."""
+    assigned = np.zeros(len(data), dtype=bool)
+    group_of = np.full(len(data), -1)
+    for p in result.partitions:
+        assigned[p.samples] = True
+        group_of[p.samples] = p.group
+    out = {}
+    for g, parts in result.groups.items():
+        o = parts[0].option
+        group_masks = {p.mask for p in parts}
+        executed = np.flatnonzero(data.option == o)
+        pos = executed[group_of[executed] == g]
+        other = executed[group_of[executed] != g]
+        stray = np.array([not assigned[i] and masks_of[i] in group_masks for i in other], dtype=bool)
+        out[g] = (pos, other[~stray] if other.size else other, np.flatnonzero(~data.available[:, o]))
+    return out
+
+
+def _fit_group(X, y, factors, mean, scale, seed) -> InitiationClassifier:
+    return fit_initiation(X, y, factors, mean, scale, seed)
+
+
+def build_operators(
+    data: OptionDataset, result: PartitionResult, model: SymbolicModel,
+    effects: dict[int, dict[int, int]], *, precondition_threshold: float = 0.5, seed: int = 0,
+) -> tuple[Operator, ...]:
+    """The abstract operators of every probabilistic option (module docstring)."""
+    rng = np.random.default_rng(seed)
+    labels = model.label(data.s)
+    operators: list[Operator] = []
+    factor_symbols = [{s.name for s in model.factor_symbols(f)} for f in range(len(model.factors))]
+    reward = {p.index: float(data.reward[p.samples].mean()) for p in result.partitions}
+    for g, parts in sorted(result.groups.items()):
+        clf = model.classifiers.get(g)
+        if clf is None:
+            continue
+        o = parts[0].option
+        F = list(clf.factors)
+        executed = np.flatnonzero(data.option == o)
+        pos = np.concatenate([p.samples for p in parts])
+        combos = np.unique(labels[np.ix_(pos, F)], axis=0) if F else np.zeros((1, 0), int)
+        for k, combo in enumerate(c for c in combos if (c >= 0).all()):
+            in_state = executed[(labels[np.ix_(executed, F)] == combo).all(axis=1)] if F else executed
+            if F and _precondition_probability(model, clf, combo, F, rng) < precondition_threshold:
+                continue
+            outcomes = []
+            for p in parts:
+                n = int(np.isin(p.samples, in_state).sum())
+                if n == 0:
+                    continue
+                add = frozenset(model.symbols[effects[p.index][f]].name for f in effects[p.index])
+                changed = set().union(*(factor_symbols[f] for f in effects[p.index]))
+                outcomes.append(Outcome(n / in_state.size, add, frozenset(changed - add), reward[p.index]))
+            if not outcomes:
+                continue
+            total = sum(out.probability for out in outcomes)
+            if total >= SUCCESS_CERTAIN:
+                outcomes = [Outcome(out.probability / total, out.add, out.delete, out.reward) for out in outcomes]
+            outcomes = _cap_sum(outcomes)
+            pre = frozenset(model.symbols[i].name for i in combo)
+            operators.append(Operator(f"{data.options[o]}_g{g}_c{k}", data.options[o], pre, tuple(outcomes), g))
+    return tuple(operators)
+
+
+def _cap_sum(outcomes: list[Outcome]) -> list[Outcome]:
+    """Outcomes whose probabilities sum to at most 1 in floating point."""
+    total = sum(o.probability for o in outcomes)
+    if total <= 1.0:
+        return outcomes
+    return [Outcome(o.probability * (1.0 - 1e-12) / total, o.add, o.delete, o.reward) for o in outcomes]
+
+
+def _precondition_probability(model, clf, combo, F, rng) -> float:
+    X = np.zeros((PRECONDITION_SAMPLES, len(model.state_names)))
+    for f, sym in zip(F, combo, strict=True):
+        X[:, list(model.factors[f])] = model.symbols[sym].density.sample(PRECONDITION_SAMPLES, rng)
+    return float(clf.probability(X).mean())
+
+
+def learn_model(
+    data: OptionDataset,
+    *,
+    seed: int = 0,
+    jobs: int = 1,
+    min_samples: int = 5,
+    precondition_threshold: float = 0.5,
+    on_stage: Callable[[str], None] | None = None,
+) -> SymbolicModel:
+    """Learn the symbolic model of ``data`` (partition -> classifiers -> symbols -> operators).
+
+    Parameters
+    ----------
+    data : OptionDataset
+    seed : int
+        Seeds every random choice; the model depends only on ``data`` and ``seed``.
+    jobs : int
+        joblib processes for the initiation classifiers (does not change the result).
+    min_samples : int
+        Smallest partition kept (smaller ones are skipped with a logged reason).
+    precondition_threshold : float
+        Minimum mean classifier probability of a precondition, in (0, 1).
+    on_stage : callable(str), optional
+        Called with each stage's name as it starts.
+    """
+    if len(data) < 2:
+        raise DataSetError(f"need at least 2 samples to learn a model, got {len(data)}")
+    if not 0.0 < precondition_threshold < 1.0:
+        raise InvalidParameterError(f"precondition_threshold must be in (0, 1), got {precondition_threshold}")
+    if min_samples < 2:
+        raise InvalidParameterError(f"min_samples must be >= 2, got {min_samples}")
+    seconds: dict[str, float] = {}
+
+    def stage(name: str) -> float:
+        if on_stage is not None:
+            on_stage(name)
+        return time.perf_counter()
+
+    t = stage("partition")
+    result = partition_options(data, min_samples=min_samples, seed=seed)
+    factors = compute_factors(result.partitions, len(data.state_names))
+    seconds["partition"] = time.perf_counter() - t
+
+    t = stage("initiation")
+    classifiers = _fit_classifiers(data, result, factors, seed, jobs)
+    seconds["initiation"] = time.perf_counter() - t
+
+    t = stage("symbols")
+    symbols, effects = build_symbols(data, result, factors, seed)
+    seconds["symbols"] = time.perf_counter() - t
+
+    parts_info = [{"option": data.options[p.option], "mask": list(map(int, p.mask)), "n_samples": int(p.samples.size),
+                   "group": int(p.group), "reward": float(data.reward[p.samples].mean())} for p in result.partitions]
+    model = SymbolicModel(data.domain, data.state_names, data.options, factors, symbols, (), parts_info, classifiers)
+    t = stage("operators")
+    model.operators = build_operators(data, result, model, effects,
+                                      precondition_threshold=precondition_threshold, seed=seed)
+    seconds["operators"] = time.perf_counter() - t
+    seconds["total"] = sum(seconds.values())
+    model.stats = {
+        "n_samples": len(data), "n_partitions": len(result.partitions), "n_groups": len(result.groups),
+        "n_factors": len(factors), "n_symbols": len(symbols), "n_operators": len(model.operators),
+        "n_skipped": len(result.skipped), "skipped": result.skipped[:50], "seconds": seconds, "seed": int(seed),
+    }
+    log.info("learned %s", {k: v for k, v in model.stats.items() if k.startswith("n_")})
+    return model
+
+
+def _fit_classifiers(data, result, factors, seed, jobs) -> dict[int, InitiationClassifier]:
+    masks = sample_masks(data.s, data.s_next)
+    masks_of = [tuple(np.flatnonzero(m)) for m in masks]
+    states = data.s
+    mean = states.mean(axis=0)
+    scale = np.maximum(states.std(axis=0), 1e-6)
+    jobs_args = []
+    for g, (pos, neg_exec, unavailable) in sorted(_group_training(data, result, masks_of).items()):
+        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(g,)))
+        X, y = training_set(states, pos, neg_exec, unavailable, rng, scale)
+        jobs_args.append((g, X, y, int(rng.integers(2**31))))
+    parallel = joblib.Parallel(n_jobs=jobs) if jobs != 1 else joblib.Parallel(n_jobs=1)
+    fitted = parallel(joblib.delayed(_fit_group)(X, y, factors, mean, scale, s) for _, X, y, s in jobs_args)
+    return {g: c for (g, *_), c in zip(jobs_args, fitted, strict=True)}

@@ -1,0 +1,243 @@
+"""Initiation classifiers of probabilistic options, with factor-level feature selection.
+
+Konidaris et al. (2018, §4.2): each partitioned option's initiation set is learned as a
+probabilistic classifier — an RBF support vector machine with Platt-scaled probabilities —
+from positive start states (executions in the partition's group) against negatives:
+executions of the same option that ended in another group or changed nothing, and visited
+states where the option was unavailable. Feature selection over *factors* gives the
+precondition's mask: starting from all factors, a factor is dropped when leaving it out
+costs at most ``SELECTION_TOLERANCE`` of 3-fold CV balanced accuracy (one backward pass).
+
+The fitted model is exported to arrays and evaluated with numpy:
+``f(x) = sum_i alpha_i exp(-gamma |z - sv_i|^2) + b`` on standardized ``z`` and
+``p(x) = 1 / (1 + exp(A f(x) + B))`` (Platt 1999; scikit-learn's
+``CalibratedClassifierCV(SVC(), method="sigmoid", ensemble=False)``, checked equal in
+the tests), so models save without pickle.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from sklearn.calibration import CalibratedClassifierCV
+from sklearn.model_selection import StratifiedKFold, cross_val_score
+from sklearn.neighbors import NearestNeighbors
+from sklearn.svm import SVC
+
+MAX_POSITIVES = 400
+MAX_NEGATIVES = 800
+SELECTION_POINTS = 300
+SELECTION_TOLERANCE = 0.01
+C_GRID = (1.0, 10.0, 100.0)
+GAMMA_FACTORS = (0.5, 2.0)
+
+
+@dataclass(eq=False)
+class InitiationClassifier:
+    """A fitted initiation classifier over the variables ``features``.
+
+    Attributes
+    ----------
+    features : tuple of int
+        State variables it reads (the union of its selected factors); empty means the
+        option is available wherever it was tried (probability 1).
+    factors : tuple of int
+        Indices of the selected factors.
+    mean, scale : ndarray, shape (k,)
+    support_vectors : ndarray, shape (m, k)
+        Standardized support vectors.
+    dual_coef : ndarray, shape (m,)
+    intercept, gamma, platt_a, platt_b : float
+    cv_score : float
+        Balanced accuracy of the selected feature set (3-fold CV; nan if not run).
+    """
+
+    features: tuple[int, ...]
+    factors: tuple[int, ...]
+    mean: np.ndarray
+    scale: np.ndarray
+    support_vectors: np.ndarray
+    dual_coef: np.ndarray
+    intercept: float
+    gamma: float
+    platt_a: float
+    platt_b: float
+    cv_score: float = float("nan")
+
+    @classmethod
+    def constant(cls, factors: tuple[int, ...] = ()) -> InitiationClassifier:
+        """The classifier of an option that was never refused: probability 1 everywhere."""
+        z = np.zeros(0)
+        return cls((), factors, z, z, np.zeros((0, 0)), z, 1.0, 1.0, -1e3, 0.0)
+
+    def decision(self, X: np.ndarray) -> np.ndarray:
+        """SVM decision value of each row of the full-state array ``X`` (n, n_state) -> (n,)."""
+        X = np.atleast_2d(np.asarray(X, float))
+        if not self.features:
+            return np.full(X.shape[0], self.intercept)
+        return self.decision_features(X[:, list(self.features)])
+
+    def decision_features(self, F: np.ndarray) -> np.ndarray:
+        """Decision values from the selected variables only, ``F`` shape (n, k)."""
+        Z = (np.atleast_2d(F) - self.mean) / self.scale
+        d2 = (Z * Z).sum(1)[:, None] + (self.support_vectors ** 2).sum(1)[None, :] - 2 * Z @ self.support_vectors.T
+        return np.exp(-self.gamma * np.maximum(d2, 0.0)) @ self.dual_coef + self.intercept
+
+    def probability(self, X: np.ndarray) -> np.ndarray:
+        """Platt probability that each row of ``X`` (n, n_state) is in the initiation set."""
+        return _platt(self.decision(X), self.platt_a, self.platt_b) if self.features else \
+            np.ones(np.atleast_2d(X).shape[0])
+
+    def probability_features(self, F: np.ndarray) -> np.ndarray:
+        """Platt probability from the selected variables only, ``F`` shape (n, k)."""
+        if not self.features:
+            return np.ones(np.atleast_2d(F).shape[0])
+        return _platt(self.decision_features(F), self.platt_a, self.platt_b)
+
+
+def _platt(f: np.ndarray, a: float, b: float) -> np.ndarray:
+    return 1.0 / (1.0 + np.exp(np.clip(a * f + b, -500, 500)))
+
+
+def training_set(
+    states: np.ndarray, positives: np.ndarray, executed_negatives: np.ndarray,
+    unavailable: np.ndarray, rng: np.random.Generator, scale: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rows of ``states`` and 0/1 labels for one initiation classifier.
+
+    Parameters
+    ----------
+    states : ndarray, shape (N, n)
+        Start states of all samples.
+    positives, executed_negatives, unavailable : ndarray of int
+        Sample indices: the group's executions; other executions of the option; states
+        where the option was unavailable.
+    scale : ndarray, shape (n,)
+        Per-variable scale for the nearest-neighbour choice of hard negatives.
+
+    Notes
+    -----
+    Positives are capped at ``MAX_POSITIVES``; negatives at ``MAX_NEGATIVES``: executed
+    ones first, then the unavailable states nearest to the positives, then random ones.
+    """
+    pos = _cap(positives, MAX_POSITIVES, rng)
+    neg_exec = _cap(executed_negatives, MAX_NEGATIVES // 2, rng)
+    room = MAX_NEGATIVES - neg_exec.size
+    neg_un = np.zeros(0, dtype=int)
+    if unavailable.size and room > 0:
+        pool = _cap(unavailable, 5000, rng)
+        k = min(3, pool.size)
+        _, near = NearestNeighbors(n_neighbors=k).fit(states[pool] / scale).kneighbors(states[pos] / scale)
+        hard = np.unique(pool[near.ravel()])
+        hard = _cap(hard, room // 2, rng)
+        rest = np.setdiff1d(pool, hard)
+        neg_un = np.concatenate([hard, _cap(rest, room - hard.size, rng)])
+    neg = np.concatenate([neg_exec, neg_un]).astype(int)
+    X = np.vstack([states[pos], states[neg]])
+    y = np.r_[np.ones(pos.size, int), np.zeros(neg.size, int)]
+    return X, y
+
+
+def _cap(idx: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
+    idx = np.asarray(idx, dtype=int)
+    return idx if idx.size <= n else np.sort(rng.choice(idx, size=n, replace=False))
+
+
+def _balanced_weights(y: np.ndarray) -> np.ndarray:
+    n_pos = max(int(y.sum()), 1)
+    n_neg = max(int((1 - y).sum()), 1)
+    return np.where(y == 1, 0.5 * len(y) / n_pos, 0.5 * len(y) / n_neg)
+
+
+def _cv_score(Z: np.ndarray, y: np.ndarray, C: float, gamma: float, seed: int) -> float:
+    folds = int(min(3, y.sum(), (1 - y).sum()))
+    if folds < 2:
+        return float("nan")
+    svc = SVC(C=C, gamma=gamma, class_weight="balanced")
+    cv = StratifiedKFold(folds, shuffle=True, random_state=seed)
+    return float(cross_val_score(svc, Z, y, cv=cv, scoring="balanced_accuracy").mean())
+
+
+def fit_initiation(
+    X: np.ndarray, y: np.ndarray, factors: list[tuple[int, ...]], mean: np.ndarray,
+    scale: np.ndarray, seed: int = 0, *, select: bool = True,
+) -> InitiationClassifier:
+    """Select factors and fit the Platt-calibrated RBF SVM (module docstring).
+
+    Parameters
+    ----------
+    X : ndarray, shape (n, n_state)
+        Training states; ``y`` (n,) their 0/1 labels.
+    factors : list of tuple of int
+        The candidate factors (state indices each).
+    mean, scale : ndarray, shape (n_state,)
+        Standardization of the state variables.
+    """
+    y = np.asarray(y, int)
+    if y.min() == 1:
+        return InitiationClassifier.constant()
+    if y.sum() == 0:
+        raise ValueError("an initiation classifier needs at least one positive")
+    rng = np.random.default_rng(seed)
+    Zall = (X - mean) / scale
+    sel = _selection_subset(y, rng)
+    chosen = list(range(len(factors)))
+
+    def cols(fs: list[int]) -> list[int]:
+        return sorted(v for f in fs for v in factors[f])
+
+    def score(fs: list[int]) -> float:
+        if not fs:
+            return 0.5
+        c = cols(fs)
+        return _cv_score(Zall[np.ix_(sel, c)], y[sel], 10.0, 1.0 / len(c), seed)
+
+    best = score(chosen)
+    if select and np.isfinite(best):
+        for f in list(chosen):
+            trial = [g for g in chosen if g != f]
+            s = score(trial)
+            if np.isfinite(s) and s >= best - SELECTION_TOLERANCE:
+                chosen, best = trial, max(best, s) if trial else s
+        if not chosen:
+            return InitiationClassifier.constant()
+    c = cols(chosen)
+    Z = Zall[:, c]
+    C, gamma = 10.0, 1.0 / len(c)
+    if np.isfinite(best):
+        grid = [(Ci, g / len(c)) for Ci in C_GRID for g in GAMMA_FACTORS]
+        scores = [_cv_score(Z[sel], y[sel], Ci, gi, seed) for Ci, gi in grid]
+        C, gamma = grid[int(np.nanargmax(scores))] if np.isfinite(scores).any() else (C, gamma)
+    return _fit_calibrated(Z, y, C, gamma, tuple(c), tuple(chosen), mean[c], scale[c], seed, best)
+
+
+def _selection_subset(y: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    pos, neg = np.flatnonzero(y == 1), np.flatnonzero(y == 0)
+    return np.sort(np.concatenate([_cap(pos, SELECTION_POINTS, rng), _cap(neg, SELECTION_POINTS, rng)]))
+
+
+def _fit_calibrated(
+    Z: np.ndarray, y: np.ndarray, C: float, gamma: float, features: tuple[int, ...],
+    factors: tuple[int, ...], mean: np.ndarray, scale: np.ndarray, seed: int, cv_score: float,
+) -> InitiationClassifier:
+    weights = _balanced_weights(y)
+    folds = int(min(3, y.sum(), (1 - y).sum()))
+    if folds >= 2:
+        model = CalibratedClassifierCV(SVC(C=C, gamma=gamma), method="sigmoid", ensemble=False,
+                                       cv=StratifiedKFold(folds, shuffle=True, random_state=seed))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            model.fit(Z, y, sample_weight=weights)
+        inner = model.calibrated_classifiers_[0]
+        svc, cal = inner.estimator, inner.calibrators[0]
+        a, b = float(cal.a_), float(cal.b_)
+    else:  # too few of one class for calibration: a steep fixed sigmoid on the SVM margin
+        svc = SVC(C=C, gamma=gamma).fit(Z, y, sample_weight=weights)
+        a, b = -4.0, 0.0
+    return InitiationClassifier(
+        features, factors, np.asarray(mean, float), np.asarray(scale, float),
+        np.asarray(svc.support_vectors_, float), np.asarray(svc.dual_coef_[0], float),
+        float(svc.intercept_[0]), float(gamma), a, b, cv_score,
+    )

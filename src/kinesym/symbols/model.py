@@ -1,0 +1,226 @@
+"""The learned symbolic model: factors, symbols, operators — and grounding real states.
+
+A *factor* is a set of state variables that the same partitions change; a *symbol* is a
+density over one factor's variables (an effect distribution projected onto the factor,
+Konidaris et al. 2018, §3.4); an abstract state is a set of symbols, at most one per
+factor. :meth:`SymbolicModel.abstract_state` grounds a real state: for each factor, the
+symbol with the highest density at the state's values among those whose level set holds
+them (:mod:`kinesym.symbols.density`); a factor none of whose symbols holds the state
+contributes nothing.
+
+Files: ``DIR/model.npz`` — every density and classifier as plain arrays, the structure
+(factors, symbols, partitions, operators, stats) as JSON metadata; kind
+``"symbolic-model"``, format version :data:`VERSION`; never pickled.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from kinesym.errors import DomainError, ModelFileError
+from kinesym.io import load_npz, save_npz
+from kinesym.symbols.density import Density
+from kinesym.symbols.learn import InitiationClassifier
+from kinesym.types import Operator, Outcome
+
+KIND = "symbolic-model"
+VERSION = 1
+MODEL_FILE = "model.npz"
+
+
+@dataclass(eq=False)
+class Symbol:
+    """A propositional symbol: a density over the variables of one factor.
+
+    Attributes
+    ----------
+    name : str
+        PDDL identifier, named after the factor's variables (``light_s0``, ``player_x_s3``).
+    factor : int
+    variables : tuple of int
+        State indices (the factor's variables).
+    density : Density
+    partitions : tuple of int
+        Partitions whose effect projects onto this symbol.
+    """
+
+    name: str
+    factor: int
+    variables: tuple[int, ...]
+    density: Density
+    partitions: tuple[int, ...] = ()
+
+
+@dataclass(eq=False)
+class SymbolicModel:
+    """Everything learned from one option data set.
+
+    Attributes
+    ----------
+    domain_name : str
+    state_names : tuple of str
+    options : tuple of str
+    factors : list of tuple of int
+    symbols : list of Symbol
+    operators : tuple of Operator
+    partitions : list of dict
+        ``option``, ``mask``, ``n_samples``, ``group``, ``reward`` of each partition.
+    classifiers : dict of int to InitiationClassifier
+        Initiation classifier of each probabilistic option (group id).
+    stats : dict
+        ``n_samples``, ``n_partitions``, ``n_groups``, ``n_factors``, ``n_symbols``,
+        ``n_operators`` and ``seconds`` per stage.
+    """
+
+    domain_name: str
+    state_names: tuple[str, ...]
+    options: tuple[str, ...]
+    factors: list[tuple[int, ...]]
+    symbols: list[Symbol]
+    operators: tuple[Operator, ...]
+    partitions: list[dict[str, Any]] = field(default_factory=list)
+    classifiers: dict[int, InitiationClassifier] = field(default_factory=dict)
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self._by_factor: list[list[int]] = [[] for _ in self.factors]
+        for i, sym in enumerate(self.symbols):
+            self._by_factor[sym.factor].append(i)
+        self._index = {sym.name: i for i, sym in enumerate(self.symbols)}
+
+    # --- grounding -----------------------------------------------------------------------
+    def symbol(self, name: str) -> Symbol:
+        """The symbol called ``name``."""
+        return self.symbols[self._index[name]]
+
+    def factor_symbols(self, factor: int) -> list[Symbol]:
+        """The symbols defined over ``factor``."""
+        return [self.symbols[i] for i in self._by_factor[factor]]
+
+    def label(self, X: np.ndarray, factors: list[int] | None = None) -> np.ndarray:
+        """Symbol index per factor for each row of ``X`` (n, n_state) -> int (n, len(factors)).
+
+        -1 where no symbol of the factor holds the row. ``factors`` defaults to all.
+        """
+        X = np.atleast_2d(np.asarray(X, float))
+        fs = range(len(self.factors)) if factors is None else factors
+        out = np.full((X.shape[0], len(fs)), -1, dtype=int)
+        for j, f in enumerate(fs):
+            members = self._by_factor[f]
+            if not members:
+                continue
+            Xf = X[:, list(self.factors[f])]
+            logp = np.stack([self.symbols[i].density.logpdf(Xf) for i in members], axis=1)
+            thr = np.array([self.symbols[i].density.threshold for i in members])
+            held = logp >= thr
+            best = np.argmax(np.where(held, logp, -np.inf), axis=1)
+            out[:, j] = np.where(held.any(axis=1), np.asarray(members)[best], -1)
+        return out
+
+    def abstract_state(self, s: np.ndarray) -> frozenset[str]:
+        """The symbols that hold in the real state ``s`` (shape (n_state,))."""
+        s = self._check_state(s)
+        return frozenset(self.symbols[i].name for i in self.label(s[None, :])[0] if i >= 0)
+
+    def symbol_probabilities(self, s: np.ndarray) -> dict[str, float]:
+        """Per symbol: its share of the factor's density at ``s`` (0 outside its level set)."""
+        s = self._check_state(s)
+        out: dict[str, float] = {}
+        for f, members in enumerate(self._by_factor):
+            if not members:
+                continue
+            x = s[list(self.factors[f])][None, :]
+            logp = np.array([self.symbols[i].density.logpdf(x)[0] for i in members])
+            held = logp >= np.array([self.symbols[i].density.threshold for i in members])
+            w = np.where(held, np.exp(logp - logp.max()), 0.0)
+            w = w / w.sum() if w.sum() > 0 else w
+            out.update({self.symbols[i].name: float(p) for i, p in zip(members, w, strict=True)})
+        return out
+
+    def _check_state(self, s: np.ndarray) -> np.ndarray:
+        arr = np.asarray(s, dtype=float)
+        if arr.shape != (len(self.state_names),):
+            raise DomainError(f"state must have shape ({len(self.state_names)},), got {arr.shape}")
+        return arr
+
+    # --- files --------------------------------------------------------------------------
+    def save(self, directory: str | os.PathLike[str]) -> Path:
+        """Write ``directory/model.npz`` (atomic, no pickle); returns its path."""
+        arrays: dict[str, np.ndarray] = {}
+        symbols = []
+        for i, sym in enumerate(self.symbols):
+            d = sym.density
+            arrays.update({f"sym{i}_samples": d.samples, f"sym{i}_center": d.center, f"sym{i}_scale": d.scale})
+            symbols.append({"name": sym.name, "factor": sym.factor, "variables": list(sym.variables),
+                            "bandwidth": d.bandwidth, "threshold": d.threshold, "partitions": list(sym.partitions)})
+        classifiers = {}
+        for g, c in self.classifiers.items():
+            for key in ("mean", "scale", "support_vectors", "dual_coef"):
+                arrays[f"cls{g}_{key}"] = getattr(c, key)
+            classifiers[str(g)] = {"features": list(c.features), "factors": list(c.factors),
+                                   "intercept": c.intercept, "gamma": c.gamma, "platt_a": c.platt_a,
+                                   "platt_b": c.platt_b, "cv_score": _finite(c.cv_score)}
+        meta = {"domain": self.domain_name, "state_names": list(self.state_names), "options": list(self.options),
+                "factors": [list(f) for f in self.factors], "symbols": symbols, "classifiers": classifiers,
+                "operators": [_operator_to_json(op) for op in self.operators],
+                "partitions": self.partitions, "stats": self.stats}
+        path = Path(directory) / MODEL_FILE
+        Path(directory).mkdir(parents=True, exist_ok=True)
+        save_npz(path, KIND, arrays, meta, version=VERSION)
+        return path
+
+    @classmethod
+    def load(cls, directory: str | os.PathLike[str]) -> SymbolicModel:
+        """Read a model written by :meth:`save` (``directory`` or the ``model.npz`` itself).
+
+        Raises
+        ------
+        ModelFileError
+            Missing, truncated, foreign, pickled, other-version or inconsistent file.
+        """
+        p = Path(directory)
+        path = p if p.suffix == ".npz" else p / MODEL_FILE
+        arrays, meta = load_npz(path, KIND, versions=(VERSION,))
+        try:
+            symbols = [
+                Symbol(s["name"], int(s["factor"]), tuple(s["variables"]),
+                       Density(arrays[f"sym{i}_samples"], arrays[f"sym{i}_center"], arrays[f"sym{i}_scale"],
+                               float(s["bandwidth"]), float(s["threshold"])), tuple(s["partitions"]))
+                for i, s in enumerate(meta["symbols"])
+            ]
+            classifiers = {
+                int(g): InitiationClassifier(
+                    tuple(c["features"]), tuple(c["factors"]), arrays[f"cls{g}_mean"], arrays[f"cls{g}_scale"],
+                    arrays[f"cls{g}_support_vectors"], arrays[f"cls{g}_dual_coef"], float(c["intercept"]),
+                    float(c["gamma"]), float(c["platt_a"]), float(c["platt_b"]),
+                    float("nan") if c["cv_score"] is None else float(c["cv_score"]))
+                for g, c in meta["classifiers"].items()
+            }
+            operators = tuple(_operator_from_json(op) for op in meta["operators"])
+            return cls(meta["domain"], tuple(meta["state_names"]), tuple(meta["options"]),
+                       [tuple(f) for f in meta["factors"]], symbols, operators, meta["partitions"],
+                       classifiers, meta["stats"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ModelFileError(f"{path}: inconsistent symbolic model ({type(exc).__name__}: {exc})") from None
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
+
+
+def _operator_to_json(op: Operator) -> dict[str, Any]:
+    return {"name": op.name, "option": op.option, "precondition": sorted(op.precondition),
+            "partition": op.partition,
+            "outcomes": [{"probability": o.probability, "add": sorted(o.add), "delete": sorted(o.delete),
+                          "reward": o.reward} for o in op.outcomes]}
+
+
+def _operator_from_json(d: dict[str, Any]) -> Operator:
+    outcomes = tuple(Outcome(float(o["probability"]), frozenset(o["add"]), frozenset(o["delete"]),
+                             float(o["reward"])) for o in d["outcomes"])
+    return Operator(d["name"], d["option"], frozenset(d["precondition"]), outcomes, int(d["partition"]))

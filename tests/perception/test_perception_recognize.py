@@ -1,0 +1,89 @@
+"""Correspondence grouping: known poses recovered from synthetic and rendered clouds."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from kinesym.errors import DependencyError, InvalidParameterError, RecognitionError
+from kinesym.perception import ObjectModel, locate, recognize, recognize_detailed
+from kinesym.perception.grouping import consistency_matrix, group_correspondences, rigid_fit
+
+
+def _pose_error(T, T_true):
+    dt = np.linalg.norm(T[:3, 3] - T_true[:3, 3])
+    return dt, np.rad2deg(Rotation.from_matrix(T[:3, :3].T @ T_true[:3, :3]).magnitude())
+
+
+def _transform(R, t):
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, t
+    return T
+
+
+def test_rigid_fit_recovers_a_transform_and_grouping_rejects_outliers():
+    rng = np.random.default_rng(0)
+    T = _transform(Rotation.from_euler("xyz", [0.4, -0.2, 1.0]).as_matrix(), [0.1, -0.3, 0.8])
+    m = rng.uniform(-0.1, 0.1, (60, 3))
+    s = m @ T[:3, :3].T + T[:3, 3]
+    np.testing.assert_allclose(rigid_fit(m, s), T, atol=1e-9)
+    s_bad = s.copy()
+    s_bad[::3] = rng.uniform(-0.5, 0.5, (20, 3)) + [0, 0, 0.8]  # a third are wrong matches
+    C = consistency_matrix(m, s_bad, 0.005)
+    assert C[1, 2] and not C[0, 1]
+    best = group_correspondences(m, s_bad, eps=0.005, inlier_m=0.005)[0]
+    assert set(best.inliers) == set(range(60)) - set(range(0, 60, 3))
+    np.testing.assert_allclose(best.transform, T, atol=1e-9)
+
+
+def test_recognize_finds_the_object_among_clutter(compound_model):
+    rng = np.random.default_rng(1)
+    T_true = _transform(Rotation.from_euler("xyz", [0.5, -0.3, 2.0]).as_matrix(), [0.05, -0.02, 0.6])
+    obj = compound_model @ T_true[:3, :3].T + T_true[:3, 3]
+    obj = obj[obj[:, 2] < np.median(obj[:, 2])]  # only the near half is seen
+    table = np.c_[rng.uniform(-0.3, 0.3, (8000, 2)), np.full(8000, 0.75)]
+    box = rng.uniform(-0.03, 0.03, (3000, 3))
+    box[np.arange(3000), rng.integers(0, 3, 3000)] = 0.03 * rng.choice([-1, 1], 3000)
+    scene = np.vstack([obj, table, box + [-0.15, 0.05, 0.65]]) + rng.normal(0, 5e-4, (len(obj) + 11000, 3))
+    rec = recognize_detailed(scene, compound_model, voxel_size=0.004)
+    dt, dr = _pose_error(rec.pose, T_true)
+    assert dt <= 0.005 and dr <= 2.0
+    assert rec.fitness > 0.3 and rec.n_clusters >= 1
+
+
+def test_locate_with_model_recovers_the_rendered_pose(compound_scene, compound_model):
+    frame, _ = compound_scene.render(320, 240)
+    obs = locate(frame, "yellow", model=ObjectModel.from_points(compound_model, voxel_size=0.004), plan=False)
+    T_true = np.linalg.solve(frame.T_world_camera, compound_scene.pose("compound"))
+    dt, dr = _pose_error(obs.pose, T_true)
+    assert dt <= 0.005 and dr <= 2.0
+    np.testing.assert_allclose(obs.to_world().pose, compound_scene.pose("compound"), atol=0.01)
+    assert 0 < obs.extra["n_filtered_points"] <= obs.extra["n_cloud_points"]
+
+
+def test_ransac_baseline_returns_a_rigid_transform(compound_model):
+    T_true = _transform(Rotation.from_euler("z", 0.3).as_matrix(), [0.0, 0.0, 0.5])
+    scene = compound_model @ T_true[:3, :3].T + T_true[:3, 3]
+    pose, fitness = recognize(scene, compound_model, method="ransac", voxel_size=0.005, min_fitness=0.0)
+    np.testing.assert_allclose(pose[:3, :3] @ pose[:3, :3].T, np.eye(3), atol=1e-6)
+    assert 0.0 <= fitness <= 1.0
+
+
+def test_bad_inputs_and_impossible_scenes(compound_model):
+    with pytest.raises(InvalidParameterError, match="scene_points"):
+        recognize(np.zeros((10, 2)), compound_model)
+    with pytest.raises(InvalidParameterError, match="method"):
+        recognize(compound_model, compound_model, method="magic")
+    rng = np.random.default_rng(2)
+    noise = rng.uniform(-1, 1, (3000, 3)) + [0, 0, 3]  # nothing like the model
+    with pytest.raises(RecognitionError):
+        recognize(noise, compound_model, min_fitness=0.3)
+
+
+def test_missing_open3d_names_the_library(monkeypatch, compound_model):
+    monkeypatch.setitem(sys.modules, "open3d", None)  # what a failed native import looks like
+    with pytest.raises(DependencyError, match="Open3D.*libusb-1.0-0"):
+        recognize(compound_model, compound_model)
