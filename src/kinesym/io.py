@@ -145,6 +145,12 @@ def load_npz(
     p = Path(path)
     if not p.is_file():
         raise ModelFileError(f"{p}: no such file")
+    with open(p, "rb") as fh:
+        magic = fh.read(4)
+    if magic[:1] == b"\x80":
+        raise ModelFileError(f"{p}: is a pickle, which kinesym never loads")
+    if magic != b"PK\x03\x04":
+        raise ModelFileError(f"{p}: not an .npz file")
     try:
         with np.load(p, allow_pickle=False) as data:
             names = list(data.files)

@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from kinesym.errors import InvalidParameterError
-from kinesym.sim.grasp_exec import close_gripper, grasp_lift_hold, grasp_pose_from_points, judge_hold, lift
+from kinesym.sim.grasp_exec import (
+    close_gripper,
+    grasp_lift_hold,
+    grasp_pose_from_points,
+    judge_hold,
+    lift,
+)
 from kinesym.sim.robot import top_down_quaternion
 from kinesym.sim.world import TABLE_TOP_Z, ObjectSpec, Placement
 

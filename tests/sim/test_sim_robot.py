@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from kinesym.errors import InvalidParameterError, UnreachableTarget
-from kinesym.sim.robot import ARM_JOINTS, forward_quaternion, top_down_quaternion
+from kinesym.sim.robot import ARM_JOINTS, top_down_quaternion
 from kinesym.sim.world import TABLE_TOP_Z
 
 
@@ -29,13 +29,6 @@ def test_ik_reaches_top_down_poses_within_a_millimetre_and_the_limits(clean_worl
     assert np.linalg.norm(pos - np.array(xyz)) < 1e-3
     assert R[:, 2] @ np.array([0.0, 0.0, -1.0]) > 0.999  # approach axis points down
     np.testing.assert_allclose(robot.joint_positions(), before)  # IK left the state alone
-
-
-def test_forward_reach_points_the_gripper_along_x(clean_world):
-    robot = clean_world.robot
-    q = robot.ik(np.array([0.6, -0.3, 0.1]), forward_quaternion(), seed=clean_world.ready_q)
-    _, R = robot.fk(q)
-    assert R[:, 2] @ np.array([1.0, 0.0, 0.0]) > 0.999
 
 
 @pytest.mark.parametrize("xyz", [(2.0, -0.3, 0.0), (0.0, -0.26, 0.13), (0.6, 1.2, -0.1)])

@@ -21,9 +21,9 @@ from kinesym.pipeline.reach import execute_reach, plan_reach
 from kinesym.promp import ProMP, save_demonstrations
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
-from kinesym.sim.robot import forward_quaternion, top_down_quaternion
+from kinesym.sim.robot import top_down_quaternion
 from kinesym.sim.teacher import Teacher
-from kinesym.sim.world import ObjectSpec, Placement, World
+from kinesym.sim.world import READY_YAW, ObjectSpec, Placement, World
 from kinesym.types import Demonstration, ObjectObservation, RGBDFrame
 
 
@@ -161,7 +161,7 @@ class Experiment:
             if record:
                 self.example = (frame, obs)
             target = to_world(frame.T_world_camera, obs.centroid)
-            plan = plan_reach(world.robot, self.promp, state9, target, forward_quaternion(), dims=range(3),
+            plan = plan_reach(world.robot, self.promp, state9, target, top_down_quaternion(READY_YAW), dims=range(3),
                               correction=cfg.correction)
         except KinesymError as exc:
             row["reason"] = f"{type(exc).__name__}: {exc}"

@@ -57,11 +57,6 @@ def top_down_quaternion(yaw_rad: float) -> tuple[float, float, float, float]:
     return p.getQuaternionFromEuler([np.pi, 0.0, float(yaw_rad)])
 
 
-def forward_quaternion(roll_rad: float = 0.0) -> tuple[float, float, float, float]:
-    """Gripper orientation pointing along world +x (a reach towards a person in front)."""
-    return p.getQuaternionFromEuler([float(roll_rad), np.pi / 2, 0.0])
-
-
 class Baxter:
     """Baxter loaded into a PyBullet client; the right arm and gripper are controlled.
 

@@ -31,8 +31,8 @@ import pybullet as p
 from kinesym.errors import InvalidParameterError, UnreachableTarget
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
-from kinesym.sim.robot import forward_quaternion, quaternion_from_matrix, top_down_quaternion
-from kinesym.sim.world import READY_POSITION, ObjectSpec, Placement, World
+from kinesym.sim.robot import quaternion_from_matrix, top_down_quaternion
+from kinesym.sim.world import READY_POSITION, READY_YAW, ObjectSpec, Placement, World
 from kinesym.types import Demonstration, RGBDFrame
 
 #: ``perceive(frame) -> state9`` in the camera frame: centroid, grasp point 1, grasp point 2.
@@ -176,8 +176,8 @@ class Teacher:
     def demonstrate_handover(self, hand_position: np.ndarray, *, color: str = "yellow", index: int = 0) -> Demonstration:
         """Put a coloured marker (the human's hand) at ``hand_position``, perceive it, reach to it.
 
-        The gripper approaches horizontally along world +x and ends with its grasp point at the
-        perceived hand position.
+        The gripper comes down onto the hand from above (as when taking an object from a
+        person's open hand) and ends with its grasp point at the perceived hand position.
         """
         world = self.world
         world.clear()
@@ -186,7 +186,7 @@ class Teacher:
         state, frame = self.perceive_state()
         T = frame.T_world_camera
         target = T[:3, :3] @ state[:3] + T[:3, 3]
-        return self._reach(state, target, forward_quaternion(), np.array([1.0, 0.0, 0.0]),
+        return self._reach(state, target, top_down_quaternion(READY_YAW), np.array([0.0, 0.0, -1.0]),
                            meta={"task": "human", "index": index, "seed": self.seed,
                                  "hand_position": np.asarray(hand_position, float).tolist(), "target": target.tolist()})
 
