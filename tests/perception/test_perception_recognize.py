@@ -87,3 +87,20 @@ def test_missing_open3d_names_the_library(monkeypatch, compound_model):
     monkeypatch.setitem(sys.modules, "open3d", None)  # what a failed native import looks like
     with pytest.raises(DependencyError, match="Open3D.*libusb-1.0-0"):
         recognize(compound_model, compound_model)
+
+
+def test_view_based_model_normals_point_outward_and_descriptors_cover_the_object():
+    rng = np.random.default_rng(3)
+    sphere = rng.normal(size=(4000, 3))
+    sphere = 0.05 * sphere / np.linalg.norm(sphere, axis=1, keepdims=True)
+    model = ObjectModel.from_points(sphere, voxel_size=0.005, n_views=8)
+    assert model.features.shape == (len(model.keypoints), 33)
+    assert np.all(np.einsum("ij,ij->i", model.normals, model.keypoints) > 0)  # outward
+    down = np.asarray(model.down.points)
+    assert np.all(np.einsum("ij,ij->i", np.asarray(model.down.normals), down) > 0)
+    assert model.radius == pytest.approx(0.05, rel=0.05)
+    # together the views see (almost) the whole sphere
+    covered = np.min(np.linalg.norm(down[:, None] - model.keypoints[None, ::3], axis=2), axis=1) < 0.01
+    assert covered.mean() > 0.95
+    with pytest.raises(InvalidParameterError, match="voxel_size"):
+        ObjectModel.from_points(sphere, voxel_size=0.0)

@@ -112,6 +112,7 @@ def corridor_problem() -> PlanningProblem:
             "open",
             {"x_door", "key_yes", "door_closed"},
             (0.8, {"door_open"}, {"door_closed"}, -1.0),
+            (0.2, set(), set(), -1.0),  # the door sticks: nothing changes, try again
         ),
         _op("to_goal_0", "to_goal", {"x_door", "door_open"}, (1.0, {"x_goal"}, {"x_door"}, -7.0)),
     )

@@ -7,6 +7,7 @@ import pytest
 from kinesym.errors import InvalidParameterError, PlanningError, UnsolvableGoal
 from kinesym.planning import planner, value_iteration
 from kinesym.planning.determinize import determinize, outcome_cost
+from kinesym.planning.diagnose import relaxed_reachable
 from kinesym.planning.space import explore
 from kinesym.types import Operator, Outcome, PlanningProblem
 
@@ -18,7 +19,7 @@ def test_reachable_space_has_the_six_corridor_states(problem):
     # start, at key, at door without key (a dead end), at door with key, door open, at goal
     assert space.n_states == 6
     assert space.is_goal.sum() == 1
-    # the open operator's 0.2 remainder is a self-loop
+    # the sticking door (explicit 0.2 "no change" outcome) is a self-loop
     loops = space.tr_next == space.sa_state[space.tr_pair]
     assert pytest.approx(space.tr_prob[loops].sum()) == 0.2
 
@@ -28,6 +29,17 @@ def test_every_planner_finds_the_key_door_plan(problem, name):
     result = planner.plan(problem, name)
     assert result.plan == EXPECTED
     assert result.actions == [f"{n}__o0" for n in EXPECTED]
+
+
+def test_missing_outcome_mass_is_failure_unless_told_to_stay(problem):
+    ops = tuple(
+        Operator(op.name, op.option, op.precondition, op.outcomes[:1], op.partition)
+        for op in problem.operators
+    )
+    pb = PlanningProblem(problem.name, problem.predicates, ops, problem.init, problem.goal)
+    # remainder 0.2 of "open" = failure: one try only
+    assert value_iteration.solve(pb).success_probability(pb.init) == pytest.approx(0.8)
+    assert value_iteration.solve(pb, remainder="stay").success_probability(pb.init) == pytest.approx(1.0)
 
 
 def test_vi_success_is_one_with_retries_and_classical_plan_is_point_eight(problem):
@@ -89,8 +101,10 @@ def test_vi_success_probability_matches_closed_form_with_dead_end():
         ),
     )
     pb = PlanningProblem("t", ("s", "g", "dead"), (op,), frozenset({"s"}), frozenset({"g"}))
-    policy = value_iteration.solve(pb)
+    policy = value_iteration.solve(pb, remainder="stay")
     assert policy.success_probability(pb.init) == pytest.approx(0.6 / 0.7, abs=1e-9)
+    # the same remainder read as failure: one try only
+    assert value_iteration.solve(pb).success_probability(pb.init) == pytest.approx(0.6)
 
 
 @pytest.mark.parametrize("name", ["vi", "fd", "pyperplan"])
@@ -128,3 +142,19 @@ def test_replanning_from_a_later_state(problem):
     mid = frozenset({"x_door", "key_yes", "door_closed"})
     for name in ("vi", "fd", "pyperplan"):
         assert planner.plan(problem, name, init=mid).plan == ["open_0", "to_goal_0"]
+
+
+def test_no_applicable_operator_is_unsolvable_not_a_crash(problem):
+    pb = PlanningProblem(problem.name, problem.predicates, problem.operators, frozenset(), problem.goal)
+    with pytest.raises(UnsolvableGoal):
+        planner.plan(pb, "vi")
+    policy = value_iteration.solve(pb)
+    assert policy.action.tolist() == [-1] and policy.success.tolist() == [0.0]
+
+
+def test_unsolvable_message_names_the_blocking_precondition(problem):
+    no_key = tuple(op for op in problem.operators if op.option != "to_key")
+    pb = PlanningProblem(problem.name, problem.predicates, no_key, problem.init, problem.goal)
+    with pytest.raises(UnsolvableGoal, match=r"x_goal: to_goal_0 needs \['door_open'\]"):
+        planner.plan(pb, "vi")
+    assert relaxed_reachable(pb) == {"x_start", "key_no", "door_closed", "x_door"}

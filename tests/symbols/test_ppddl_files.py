@@ -12,6 +12,7 @@ from kinesym.errors import InvalidParameterError
 from kinesym.io import atomic_write_text
 from kinesym.planning.pddl_text import pddl_domain, pddl_names, pddl_problem, ppddl_domain
 from kinesym.planning.problem_io import load_problem, save_problem
+from kinesym.types import Operator, PlanningProblem
 
 _conftest = Path(__file__).parents[1] / "planning" / "conftest.py"
 _spec = importlib.util.spec_from_file_location("corridor_conftest", _conftest)
@@ -45,9 +46,26 @@ def test_ppddl_has_one_probabilistic_action_per_operator():
     open_effect = actions["open_0"][actions["open_0"].index(":effect") + 1]
     assert open_effect[0] == "probabilistic"
     probs = [Decimal(x) for x in open_effect[1::2]]
-    assert probs == [Decimal("0.8")]
+    assert probs == [Decimal("0.8"), Decimal("0.2")]
     assert ["decrease", ["reward"], "1"] in open_effect[2]
     assert ["not", ["door_closed"]] in open_effect[2] and ["door_open"] in open_effect[2]
+
+
+def test_missing_mass_is_written_as_a_notfailed_failure_outcome():
+    pb = corridor.corridor_problem()
+    ops = tuple(
+        Operator(op.name, op.option, op.precondition | {"notfailed"}, op.outcomes[:1], op.partition)
+        for op in pb.operators
+    )
+    pb = PlanningProblem(pb.name, (*pb.predicates, "notfailed"), ops, pb.init | {"notfailed"}, pb.goal)
+    tree = sexp(ppddl_domain(pb, "corridor", digits=3))
+    actions = {a[1]: a for a in tree if a and a[0] == ":action"}
+    effect = actions["open_0"][actions["open_0"].index(":effect") + 1]
+    assert effect[1::2] == ["0.8", "0.2"]
+    assert effect[4] == ["and", ["not", ["notfailed"]], ["decrease", ["reward"], "1"]]
+    to_key = actions["to_key_0"][actions["to_key_0"].index(":effect") + 1]
+    assert to_key[1::2] == ["1"]  # certain outcomes get no failure branch
+    assert ["notfailed"] in actions["to_key_0"][actions["to_key_0"].index(":precondition") + 1]
 
 
 def test_determinization_parses_with_pddl_package_and_solves_with_fast_downward(tmp_path):
@@ -90,8 +108,6 @@ def test_names_are_made_pddl_identifiers():
         "a(b)": "a_b",
     }
     pb = corridor.corridor_problem()
-    from kinesym.types import PlanningProblem
-
     bad = PlanningProblem(pb.name, (*pb.predicates, "Bad Name"), pb.operators, pb.init, pb.goal)
     with pytest.raises(InvalidParameterError, match="identifiers"):
         ppddl_domain(bad, "corridor")

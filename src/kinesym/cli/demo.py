@@ -17,6 +17,9 @@ from rich.table import Table
 
 from kinesym.cli._common import add_seed, console, emit_json, progress
 
+#: The objects of ``--object``: ObjectSpec arguments (shape, size m, colour); PyBullet loads lazily.
+OBJECTS = {"cylinder": ("cylinder", (0.02, 0.10), "green"), "box": ("box", (0.04, 0.04, 0.10), "blue")}
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("demo", help="teach, learn and reproduce reach-to-grasp in the simulated Baxter")
@@ -28,6 +31,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--height", type=int, default=480, help="camera frame height in pixels (default 480)")
     parser.add_argument("--target", choices=("object", "human"), default="object",
                         help="reach to grasp an object, or reach to a person's hand (default object)")
+    parser.add_argument("--object", choices=sorted(OBJECTS), default="cylinder",
+                        help="object to grasp: a green 4x10 cm cylinder or a blue 4x4x10 cm box (default cylinder)")
     parser.add_argument("--no-correction", action="store_true",
                         help="execute only the pure ProMP reach (default: also the IK-corrected one)")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line on stdout")
@@ -42,37 +47,43 @@ def _summary(report: dict[str, Any]) -> dict[str, Any]:
 
 def _table(report: dict[str, Any]) -> Table:
     corrected = report.get("correction", False)
-    table = Table(title=f"kinesym demo — {report['target']} trials", show_lines=False)
-    for col in ("#", "position (m)", "orientation", "yaw°", "region", "pure ProMP", "err (mm)"):
-        table.add_column(col, justify="right" if col in ("#", "yaw°", "err (mm)") else "left")
+    table = Table(title=f"kinesym demo: {report['target']} trials", show_lines=False, pad_edge=False)
+    for col in ("#", "x,y,z (m)", "kind", "yaw°", "where", "ProMP", "mm"):
+        table.add_column(col, justify="right" if col in ("#", "yaw°", "mm") else "left", no_wrap=True)
     if corrected:
-        table.add_column("corrected")
-        table.add_column("err (mm)", justify="right")
-    table.add_column("reason")
+        table.add_column("+IK", no_wrap=True)
+        table.add_column("mm", justify="right", no_wrap=True)
+    table.add_column("reason", overflow="fold")
 
     def verdict(ok: bool | None) -> str:
-        return "—" if ok is None else ("[green]held[/]" if ok else "[red]failed[/]")
+        return "-" if ok is None else ("[green]ok[/]" if ok else "[red]FAIL[/]")
 
     def mm(v: float | None) -> str:
-        return "—" if v is None else f"{1000 * v:.1f}"
+        return "-" if v is None else f"{1000 * v:.1f}"
 
     for i, row in enumerate(report["trials"]):
         pure = row.get("pure_promp", {})
-        cells = [str(i), " ".join(f"{v:+.2f}" for v in row["position"]), row["orientation"],
-                 f"{math.degrees(row['yaw']):.0f}", row["region"], verdict(pure.get("success")), mm(pure.get("grasp_error_m"))]
+        cells = [str(i), ",".join(f"{v:.2f}" for v in row["position"]), row["orientation"][:4],
+                 f"{math.degrees(row['yaw']):.0f}", row["region"][:3], verdict(pure.get("success")),
+                 mm(pure.get("grasp_error_m"))]
         if corrected:
             corr = row.get("corrected", {})
             cells += [verdict(corr.get("success")), mm(corr.get("grasp_error_m"))]
-        cells.append(row.get("reason", "")[:48] or pure.get("reason", "")[:48])
+        reason = row.get("reason", "")
+        if not reason and pure.get("reason"):
+            reason = f"ProMP only: {pure['reason']}"
+        cells.append(reason)
         table.add_row(*cells)
     return table
 
 
 def _run(args: argparse.Namespace) -> int:
     from kinesym.pipeline import DemoConfig, run_demo
+    from kinesym.sim.world import ObjectSpec
 
     cfg = DemoConfig(n_demos=args.demos, n_trials=args.trials, seed=args.seed, width=args.width,
-                     height=args.height, target=args.target, correction=not args.no_correction)
+                     height=args.height, target=args.target, correction=not args.no_correction,
+                     spec=ObjectSpec(*OBJECTS[args.object]))
     with progress(disable=args.json and not console.is_terminal) as bar:
         tasks = {"demos": bar.add_task("teaching demonstrations", total=cfg.n_demos),
                  "trials": bar.add_task("reproducing novel placements", total=cfg.n_trials)}

@@ -43,29 +43,36 @@ def rigid_fit(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
 
 def consistency_matrix(model_pts: np.ndarray, scene_pts: np.ndarray, eps: float, *,
                        model_normals: np.ndarray | None = None, scene_normals: np.ndarray | None = None,
-                       max_angle_rad: float = np.deg2rad(15.0)) -> np.ndarray:
+                       cos_tol: float = 0.25) -> np.ndarray:
     """Pairwise geometric consistency of correspondences, shape (n, n), bool.
 
     ``C[i, j]`` iff ``| ‖m_i − m_j‖ − ‖s_i − s_j‖ | < eps`` (Chen & Bhanu 2007). With unit
-    normals, a rigid motion also preserves the angle between the two normals of a pair, so
-    additionally ``| ∠(n^m_i, n^m_j) − ∠(n^s_i, n^s_j) | < max_angle_rad`` (the normal-angle
-    component of the point-pair feature, Drost et al., CVPR 2010, eq. 1).
+    normals, a rigid motion also preserves the angle between the two normals of a pair (the
+    normal-angle component of the point-pair feature, Drost et al., CVPR 2010, eq. 1), tested
+    on its cosine: additionally ``| n^m_i · n^m_j − n^s_i · n^s_j | < cos_tol``. Computed in
+    float32 (distances of objects a few decimetres across, tolerances of millimetres).
     """
-    C = np.abs(_pairwise_distances(model_pts) - _pairwise_distances(scene_pts)) < eps
-    if model_normals is not None and scene_normals is not None:
-        am = np.arccos(np.clip(model_normals @ model_normals.T, -1.0, 1.0))
-        am -= np.arccos(np.clip(scene_normals @ scene_normals.T, -1.0, 1.0))
-        C &= np.abs(am, out=am) < max_angle_rad
+    n = model_pts.shape[0]
+    m = (model_pts - model_pts.mean(axis=0)).astype(np.float32)  # centred: no digits cancel
+    s = (scene_pts - scene_pts.mean(axis=0)).astype(np.float32)
+    msq, ssq = np.einsum("ij,ij->i", m, m), np.einsum("ij,ij->i", s, s)
+    use_normals = model_normals is not None and scene_normals is not None
+    if use_normals:
+        nm, ns = np.asarray(model_normals, np.float32), np.asarray(scene_normals, np.float32)
+    C = np.empty((n, n), dtype=bool)
+    for a in range(0, n, _CHUNK):  # row blocks that stay in cache
+        b = min(a + _CHUNK, n)
+        dm = np.sqrt(np.maximum(msq[a:b, None] + msq[None, :] - 2.0 * (m[a:b] @ m.T), 0.0))
+        ds = np.sqrt(np.maximum(ssq[a:b, None] + ssq[None, :] - 2.0 * (s[a:b] @ s.T), 0.0))
+        block = np.abs(dm - ds) < eps
+        if use_normals:
+            block &= np.abs(nm[a:b] @ nm.T - ns[a:b] @ ns.T) < cos_tol
+        C[a:b] = block
     return C
 
 
-def _pairwise_distances(x: np.ndarray) -> np.ndarray:
-    """Euclidean distance matrix, shape (n, n), by the Gram identity ‖a − b‖² = a·a + b·b − 2 a·b
-    on centred points (so no digits cancel at metre offsets)."""
-    c = x - x.mean(axis=0)
-    sq = np.einsum("ij,ij->i", c, c)
-    d2 = sq[:, None] + sq[None, :] - 2.0 * (c @ c.T)
-    return np.sqrt(np.maximum(d2, 0.0, out=d2), out=d2)
+#: Rows per block of :func:`consistency_matrix` (a 256 × 3 000 float32 block is 3 MB).
+_CHUNK = 256
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,7 +94,7 @@ class Hypothesis:
     inliers: np.ndarray
 
 
-def consistent_clusters(C: np.ndarray, *, min_size: int = 4, max_clusters: int = 40) -> list[np.ndarray]:
+def consistent_clusters(C: np.ndarray, *, min_size: int = 4, max_clusters: int = 200) -> list[np.ndarray]:
     """Grow clusters greedily from the best-ranked unused correspondence (Chen & Bhanu 2007).
 
     A candidate joins a cluster only if it is consistent with every member; correspondences
@@ -137,9 +144,10 @@ def group_correspondences(
     eps: float,
     inlier_m: float,
     min_size: int = 4,
-    max_clusters: int = 40,
+    max_clusters: int = 200,
     model_normals: np.ndarray | None = None,
     scene_normals: np.ndarray | None = None,
+    n_refit: int = 20,
 ) -> list[Hypothesis]:
     """Rigid-transform hypotheses from geometrically consistent correspondence clusters.
 
@@ -158,26 +166,35 @@ def group_correspondences(
     model_normals, scene_normals : ndarray, shape (n, 3), optional
         Unit normals at the corresponding points; if given, pairs must also preserve the
         angle between their normals (:func:`consistency_matrix`).
+    n_refit : int
+        The clusters with most inliers are re-fitted twice to all the correspondences they
+        explain (the rest keep the fit to their members).
 
     Returns
     -------
     list of Hypothesis
-        Sorted by decreasing number of inliers; empty if no cluster reaches ``min_size``.
+        Sorted by decreasing number of inliers (the first ``n_refit`` after re-fitting);
+        empty if no cluster reaches ``min_size``.
     """
     if model_pts.shape[0] < max(min_size, 3):
         return []
     C = consistency_matrix(model_pts, scene_pts, eps, model_normals=model_normals, scene_normals=scene_normals)
+    def support(T: np.ndarray) -> np.ndarray:
+        resid = np.linalg.norm(model_pts @ T[:3, :3].T + T[:3, 3] - scene_pts, axis=1)
+        return np.flatnonzero(resid < inlier_m)
+
     out: list[Hypothesis] = []
     for idx in consistent_clusters(C, min_size=max(min_size, 3), max_clusters=max_clusters):
         T = rigid_fit(model_pts[idx], scene_pts[idx])
-        inliers = idx
-        for _ in range(2):  # re-fit on everything the hypothesis explains
-            resid = np.linalg.norm(model_pts @ T[:3, :3].T + T[:3, 3] - scene_pts, axis=1)
-            found = np.flatnonzero(resid < inlier_m)
-            if found.size < 3:
-                break
-            inliers = found
-            T = rigid_fit(model_pts[inliers], scene_pts[inliers])
-        out.append(Hypothesis(T, idx, inliers))
+        out.append(Hypothesis(T, idx, support(T)))
     out.sort(key=lambda h: -h.inliers.size)
+    for k, h in enumerate(out[:n_refit]):  # re-fit the best on everything they explain
+        T, inliers = h.transform, h.inliers
+        for _ in range(2):
+            if inliers.size < 3:
+                break
+            T = rigid_fit(model_pts[inliers], scene_pts[inliers])
+            inliers = support(T)
+        out[k] = Hypothesis(T, h.members, inliers)
+    out[:n_refit] = sorted(out[:n_refit], key=lambda h: -h.inliers.size)
     return out

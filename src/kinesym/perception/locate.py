@@ -140,11 +140,13 @@ def locate(
     """
     if not isinstance(frame, RGBDFrame):
         raise FrameError(f"frame must be an RGBDFrame, got {type(frame).__name__}")
-    valid = valid_depth(frame.depth)
-    if not valid.any():
-        raise FrameError("depth has no valid pixel (all holes)")
+    with np.errstate(invalid="ignore"):
+        if not np.any(frame.depth > 0):
+            raise FrameError("depth has no valid pixel (all holes)")
     seg = segment(frame.rgb, color, kernel_px=kernel_px, min_area_px=min_area_px)
-    support = seg.mask & valid
+    (c0, r0), (c1, r1) = seg.contour_px.min(axis=0).astype(int), seg.contour_px.max(axis=0).astype(int) + 1
+    support = np.zeros_like(seg.mask)
+    support[r0:r1, c0:c1] = seg.mask[r0:r1, c0:c1] & valid_depth(frame.depth[r0:r1, c0:c1])
     if not support.any():
         raise ObjectNotFound(f"the {seg.color.name} object ({seg.area_px} px) has no valid depth")
     u, v = seg.pixel_centroid

@@ -28,6 +28,9 @@ from kinesym.errors import DependencyError, InvalidParameterError
 #: FPFH support radius and normal-estimation radius, in voxels; neighbour caps of the searches.
 FPFH_RADIUS, FPFH_MAX_NN = 5.0, 100
 NORMAL_RADIUS, NORMAL_MAX_NN = 2.0, 30
+#: View keypoints seen more obliquely than this (cosine of the angle between normal and view
+#: ray) are dropped: at grazing incidence the normal's sign, and so the descriptor, is unreliable.
+_MIN_FACING_COS = 0.2
 
 
 def open3d() -> Any:
@@ -145,9 +148,13 @@ class ObjectModel:
             view = full.select_by_index(visible).voxel_down_sample(voxel_size)
             if len(view.points) < 10:
                 continue
-            feats.append(describe(view, voxel_size, viewpoint=eye))
-            kps.append(np.asarray(view.points).copy())
-            nrms.append(np.asarray(view.normals).copy())
+            f = describe(view, voxel_size, viewpoint=eye)
+            p, n = np.asarray(view.points), np.asarray(view.normals)
+            ray = eye - p
+            facing = np.einsum("ij,ij->i", n, ray) > _MIN_FACING_COS * np.linalg.norm(ray, axis=1)
+            feats.append(f[facing])
+            kps.append(p[facing].copy())
+            nrms.append(n[facing].copy())
         if not feats:
             raise InvalidParameterError("model_points: no view sees 10 voxels; is voxel_size too large?")
         keypoints, normals = np.vstack(kps), np.vstack(nrms)

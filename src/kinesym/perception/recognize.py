@@ -57,7 +57,7 @@ class Recognition:
     n_inliers : int
         Correspondences the coarse hypothesis explains.
     n_clusters : int
-        Consistent clusters evaluated (0 for ``method="ransac"``).
+        Consistent clusters found (0 for ``method="ransac"``).
     method : str
     """
 
@@ -81,8 +81,9 @@ def _view_score(T: np.ndarray, model: ObjectModel, tree: cKDTree, v: float) -> f
 
 
 def _coarse_grouping(model: ObjectModel, scene_down: Any, scene_feats: np.ndarray, gc_size: float,
-                     min_cluster: int, max_correspondences: int) -> tuple[list[np.ndarray], int, int, int]:
-    """Geometric-consistency hypotheses, best-supported first."""
+                     min_cluster: int, max_correspondences: int, n_verify: int = 20) -> tuple[list[np.ndarray], int, int, int]:
+    """Geometric-consistency hypotheses: the ``n_verify`` with most inlier correspondences,
+    re-ranked by :func:`_view_score`."""
     v = model.voxel_size
     scene_kp = np.asarray(scene_down.points)
     dist, idx = cKDTree(model.features).query(scene_feats, k=1)
@@ -95,9 +96,10 @@ def _coarse_grouping(model: ObjectModel, scene_down: Any, scene_feats: np.ndarra
     if not hyps:
         raise RecognitionError(f"no geometrically consistent cluster of >= {min_cluster} correspondences")
     tree = cKDTree(scene_kp)
-    scores = np.array([_view_score(h.transform, model, tree, v) for h in hyps])
+    best = hyps[:n_verify]  # sorted by inlier count; only the best-supported are verified
+    scores = np.array([_view_score(h.transform, model, tree, v) for h in best])
     ranked = np.argsort(-scores, kind="stable")
-    return [hyps[i].transform for i in ranked], len(order), int(hyps[ranked[0]].inliers.size), len(hyps)
+    return [best[i].transform for i in ranked], len(order), int(best[ranked[0]].inliers.size), len(hyps)
 
 
 def _coarse_ransac(model: ObjectModel, scene_down: Any, scene_feats: np.ndarray) -> tuple[list[np.ndarray], int, int, int]:

@@ -189,11 +189,18 @@ def segment(rgb: np.ndarray, color: str | HSVRange, *, kernel_px: int = 3, min_a
     """
     rng = resolve_color(color)
     raw = color_mask(rgb, rng)
-    cleaned = clean_mask(raw, kernel_px=kernel_px)
-    blob, n = largest_component(cleaned, min_area_px=min_area_px)
+    # clean-up and components only inside the padded bounding box of the in-range pixels
+    x, y, w, h = cv2.boundingRect(raw)
+    pad = max(kernel_px, 1) + 1
+    r0, c0 = max(y - pad, 0), max(x - pad, 0)
+    r1, c1 = min(y + h + pad, raw.shape[0]), min(x + w + pad, raw.shape[1])
+    blob, n = largest_component(clean_mask(raw[r0:r1, c0:c1], kernel_px=kernel_px), min_area_px=min_area_px)
     m = cv2.moments(blob, binaryImage=True)
     if n == 0 or m["m00"] < min_area_px:
         found = int(np.count_nonzero(raw))
         raise ObjectNotFound(f"no {rng.name} object in the frame ({found} pixels in range, need a blob of {min_area_px})")
-    centroid = np.array([m["m10"] / m["m00"], m["m01"] / m["m00"]])
-    return Segmentation(rng, blob > 0, outer_contour(blob), centroid, n, int(m["m00"]))
+    mask = np.zeros(raw.shape, dtype=bool)
+    mask[r0:r1, c0:c1] = blob > 0
+    centroid = np.array([m["m10"] / m["m00"] + c0, m["m01"] / m["m00"] + r0])
+    contour = outer_contour(blob) + [c0, r0]
+    return Segmentation(rng, mask, contour, centroid, n, int(m["m00"]))

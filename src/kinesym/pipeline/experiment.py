@@ -26,6 +26,20 @@ from kinesym.sim.teacher import Teacher
 from kinesym.sim.world import READY_YAW, ObjectSpec, Placement, World
 from kinesym.types import Demonstration, ObjectObservation, RGBDFrame
 
+#: What the report's numbers mean (written into report.json).
+DEFINITIONS = {
+    "success": "physics judge: object lifted >= 5 cm and held 1 s, both fingers touching it and within their "
+               "joint limits (human target: grasp point within hand_tolerance_m of the perceived hand)",
+    "grasp_error_m": "distance from the hand's grasp point (between the fingertips) at the end of the reach to the "
+                     "grasp target derived from the perception (perceived grasp points + centroid, "
+                     "kinesym.sim.grasp_pose_from_points; for the human target: the perceived hand centroid)",
+    "midpoint_error_m": "distance to the raw midpoint of the two perceived grasp points; these are points of the "
+                        "visible surface, ~2 cm in front of / above the object's centre, so this is not a miss",
+    "pure_promp": "the conditioned ProMP's mean joint trajectory alone (clipped to the joint limits)",
+    "corrected": "the same with the IK correction of the perceived grasp pose faded in over the second half",
+    "region": "inside the demonstrated region or in the band up to margin_m outside it",
+}
+
 
 def _median(values: list[float]) -> float | None:
     finite = [v for v in values if v is not None and np.isfinite(v)]
@@ -43,7 +57,7 @@ class Experiment:
     def __init__(self, cfg: DemoConfig) -> None:
         self.cfg = cfg
         self.world = World()
-        self.camera = ChestCamera(cfg.width, cfg.height, seed=cfg.seed)
+        self.camera = ChestCamera(cfg.width, cfg.height, depth_noise=cfg.depth_noise, seed=cfg.seed)
         self.eye = self.camera.T_world_camera[:3, 3]
         perceive = self._perceive_hand if cfg.target == "human" else self._perceive_object
         self.teacher = Teacher(self.world, self.camera, perceive, seed=cfg.seed)
@@ -86,7 +100,8 @@ class Experiment:
 
     # --- reproduction --------------------------------------------------------------------
 
-    def _place(self, spec: ObjectSpec, placement: Placement) -> int:
+    def place(self, spec: ObjectSpec, placement: Placement) -> int:
+        """Empty the table, ready the arm, put ``spec`` at ``placement`` and let it settle; body id."""
         self.world.clear()
         self.world.reset_robot()
         body = self.world.add_object(spec, placement)
@@ -110,7 +125,7 @@ class Experiment:
         """Perceive, condition, execute (pure and corrected), grasp and judge one placement."""
         cfg, world = self.cfg, self.world
         spec = cfg.spec
-        body = self._place(spec, placement)
+        body = self.place(spec, placement)
         row: dict[str, Any] = {
             "position": world.object_pose(body)[0].tolist(), "orientation": placement.orientation,
             "yaw": placement.yaw, "region": region, "success": False, "grasp_error_m": None, "reason": "",
@@ -133,7 +148,7 @@ class Experiment:
         modes = [("pure_promp", plan.q_promp)] + ([("corrected", plan.q)] if cfg.correction else [])
         for k, (mode, q) in enumerate(modes):
             if k:
-                body = self._place(spec, placement)
+                body = self.place(spec, placement)
             last = k == len(modes) - 1
             hand = execute_reach(world, q, plan.t, on_record=self._recorder(record and last))
             result = grasp_lift_hold(world, body)
@@ -220,6 +235,7 @@ def summarize(cfg: DemoConfig, demos: list[Demonstration], rows: list[dict[str, 
                                                 if "grasp" in d.meta]),
                     "median_reach_error_m": _median([d.meta.get("reach_error_m") for d in demos])},
         "config": cfg.to_dict(),
+        "definitions": DEFINITIONS,
         "trials": rows,
     }
     if rows and "midpoint_error_m" in rows[0]:

@@ -57,6 +57,8 @@ class DemoConfig:
     hand_tolerance_m : float
         Success radius of the human reach.
     hand_color : str
+    depth_noise : float
+        Kinect-like depth noise, σ = depth_noise · z² (m); 0.0015 is ~1.5 mm at 1 m.
     """
 
     n_demos: int = 18
@@ -75,6 +77,7 @@ class DemoConfig:
     n_basis: int = 12
     hand_tolerance_m: float = 0.02
     hand_color: str = "yellow"
+    depth_noise: float = 0.0015
 
     def __post_init__(self) -> None:
         if self.target not in ("object", "human"):

@@ -67,7 +67,7 @@ def action_name(operator: Operator, k: int) -> str:
 def determinize(
     problem: PlanningProblem, scale: int = COST_SCALE
 ) -> tuple[DeterministicAction, ...]:
-    """All-outcomes determinization of ``problem`` (the remainder "no change" mass is dropped).
+    """All-outcomes determinization of ``problem`` (no-op outcomes and the remainder are dropped).
 
     Parameters
     ----------
@@ -78,14 +78,15 @@ def determinize(
     Returns
     -------
     tuple of DeterministicAction
-        In operator order, then outcome order; outcomes of probability 0 are skipped.
+        In operator order, then outcome order; outcomes of probability 0 and outcomes that
+        change nothing are skipped.
     """
     validate_problem(problem)
     actions = []
     for i, op in enumerate(problem.operators):
         for k, out in enumerate(op.outcomes):
-            if out.probability <= 0.0:
-                continue
+            if out.probability <= 0.0 or not (out.add or out.delete):
+                continue  # impossible, or a no-op no classical plan needs
             actions.append(
                 DeterministicAction(
                     name=action_name(op, k),

@@ -3,7 +3,10 @@
 * PPDDL (Younes & Littman, "PPDDL1.0", CMU-CS-04-167, 2004): 0-ary predicates, one action
   per operator whose effect is ``(probabilistic p1 e1 p2 e2 ...)``, rewards as
   ``(increase|decrease (reward) x)``. Probabilities are written as exact decimals by
-  :func:`round_probabilities`, so each is in (0, 1] and their sum never exceeds 1.
+  :func:`round_probabilities`, so each is in (0, 1] and their sum never exceeds 1. If the
+  problem has the ``notfailed`` predicate, an operator's remaining mass is written as an
+  explicit ``(not (notfailed))`` outcome (as Konidaris et al. 2018 do; the planners read
+  missing mass as failure too, see :mod:`kinesym.planning.space`).
 * PDDL: the all-outcomes determinization (:mod:`kinesym.planning.determinize`) with
   ``:action-costs`` (``(increase (total-cost) c)``, ``(:metric minimize (total-cost))``),
   the STRIPS subset Fast Downward and the ``pddl`` package both read.
@@ -22,6 +25,9 @@ from kinesym.planning.determinize import DeterministicAction, determinize, valid
 from kinesym.types import PlanningProblem
 
 _IDENT = re.compile(r"^[a-z][a-z0-9_-]*$")
+
+#: The predicate every learned operator requires; its outcome remainder deletes it.
+FAILURE = "notfailed"
 
 
 def pddl_names(names: Iterable[str], prefix: str = "s") -> dict[str, str]:
@@ -103,6 +109,12 @@ def _fmt_num(x: float) -> str:
     return f"{abs(x):.6g}"
 
 
+def _reward(r: float) -> list[str]:
+    if not r:
+        return []
+    return [f"({'increase' if r > 0 else 'decrease'} (reward) {_fmt_num(r)})"]
+
+
 def _conj(pos: Iterable[str], neg: Iterable[str] = (), extra: Iterable[str] = ()) -> str:
     parts = [f"({s})" for s in sorted(pos)] + [f"(not ({s}))" for s in sorted(neg)] + list(extra)
     return "(and " + " ".join(parts) + ")" if parts else "(and)"
@@ -137,11 +149,11 @@ def ppddl_domain(problem: PlanningProblem, domain_name: str, digits: int = 4) ->
         ]
         lines.append("    :effect (probabilistic")
         for q, o in zip(qs, outs, strict=True):
-            rew = []
-            if o.reward:
-                verb = "increase" if o.reward > 0 else "decrease"
-                rew = [f"({verb} (reward) {_fmt_num(o.reward)})"]
-            lines.append(f"      {_fmt_prob(q, digits)} {_conj(o.add, o.delete - o.add, rew)}")
+            lines.append(f"      {_fmt_prob(q, digits)} {_conj(o.add, o.delete - o.add, _reward(o.reward))}")
+        fail = 10**digits - sum(qs)
+        if fail > 0 and FAILURE in problem.predicates:
+            worst = min((o.reward for o in outs), default=0.0)
+            lines.append(f"      {_fmt_prob(fail, digits)} {_conj((), [FAILURE], _reward(worst))}")
         lines[-1] += "))"
     lines.append(")")
     return "\n".join(lines) + "\n"

@@ -23,6 +23,7 @@ from kinesym.planning.determinize import (
     determinize,
     validate_problem,
 )
+from kinesym.planning.diagnose import explain_unreachable
 from kinesym.planning.space import State, successor
 from kinesym.types import Operator, PlanningProblem
 
@@ -63,7 +64,8 @@ def plan_success_probability(
     """Probability that executing ``operators`` open loop from ``init`` reaches the goal.
 
     Propagates the distribution over abstract states through the plan; an operator whose
-    precondition fails in a state loses that state's mass; reaching the goal early counts.
+    precondition fails in a state loses that state's mass, and so does an operator's
+    remainder (failure, as in :mod:`kinesym.planning.space`); reaching the goal early counts.
     """
     dist: dict[State, float] = {frozenset(init): 1.0}
     reached = 0.0
@@ -74,13 +76,9 @@ def plan_success_probability(
         for x, p in dist.items():
             if problem.goal <= x or not op.precondition <= x:
                 continue
-            rest = 1.0
             for out in op.outcomes:
                 y = successor(x, out.add, out.delete - out.add)
                 nxt[y] = nxt.get(y, 0.0) + p * out.probability
-                rest -= out.probability
-            if rest > 1e-12:
-                nxt[x] = nxt.get(x, 0.0) + p * rest
         dist = nxt
     return min(1.0, reached + sum(p for x, p in dist.items() if problem.goal <= x))
 
@@ -104,6 +102,7 @@ def plan(problem: PlanningProblem, planner: str = "vi", init: State | None = Non
         if p <= 0.0:
             raise UnsolvableGoal(
                 f"goal {sorted(problem.goal)} unreachable from the start state under the model"
+                + _why(problem, start)
             )
         names = value_iteration.most_likely_path(problem, policy, start)
         by_name = {op.name: op for op in problem.operators}
@@ -119,7 +118,10 @@ def plan(problem: PlanningProblem, planner: str = "vi", init: State | None = Non
             {"n_states": policy.space.n_states, "iterations": policy.iterations},
         )
     solver = _classical(planner)
-    found = solver(problem, start)
+    try:
+        found = solver(problem, start)
+    except UnsolvableGoal as exc:
+        raise UnsolvableGoal(f"{exc}{_why(problem, start)}") from None
     ops = [problem.operators[a.operator] for a in found.actions]
     return PlanResult(
         planner,
@@ -130,6 +132,11 @@ def plan(problem: PlanningProblem, planner: str = "vi", init: State | None = Non
         time.perf_counter() - t0,
         {"cost": found.cost, "outcome_probability": found.probability},
     )
+
+
+def _why(problem: PlanningProblem, start: State) -> str:
+    why = explain_unreachable(problem, start)
+    return f" ({why})" if why else ""
 
 
 def _most_likely(op: Operator) -> int:

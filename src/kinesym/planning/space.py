@@ -1,9 +1,14 @@
 """The reachable abstract state space of a probabilistic propositional task, as arrays.
 
 An abstract state is the frozenset of symbols that hold. Applying operator ``o`` in ``x``
-(when ``precondition(o) ⊆ x``) yields ``(x − delete_k) ∪ add_k`` with probability ``p_k``;
-the remainder ``1 − Σ p_k`` leaves ``x`` unchanged (PPDDL semantics of an incomplete
-``probabilistic`` effect). Goal states (``goal ⊆ x``) are absorbing and not expanded.
+(when ``precondition(o) ⊆ x``) yields ``(x − delete_k) ∪ add_k`` with probability ``p_k``.
+The remainder ``1 − Σ p_k`` is, by default, *failure* (``remainder="fail"``): a learned
+operator's missing mass mixes "nothing happened" with "the option could not run here"
+(precondition uncertainty, which Konidaris et al. 2018 write as a ``(not (notfailed))``
+outcome), so counting on retries would overrate unreliable operators. Closed-loop
+execution still retries when nothing changed, since it re-plans from the observed state.
+``remainder="stay"`` instead leaves ``x`` unchanged (plain PPDDL semantics of an
+incomplete ``probabilistic`` effect). Goal states (``goal ⊆ x``) are absorbing.
 """
 
 from __future__ import annotations
@@ -14,10 +19,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kinesym.errors import PlanningError
+from kinesym.errors import InvalidParameterError, PlanningError
 from kinesym.types import PlanningProblem
 
 State = frozenset[str]
+
+#: The absorbing dead-end state that failures (remainder mass) lead to.
+FAILED: State = frozenset({"__failed__"})
+REMAINDERS = ("fail", "stay")
 
 
 def successor(state: State, add: frozenset[str], delete: frozenset[str]) -> State:
@@ -61,7 +70,10 @@ class StateSpace:
 
 
 def explore(
-    problem: PlanningProblem, starts: Iterable[State], max_states: int = 200_000
+    problem: PlanningProblem,
+    starts: Iterable[State],
+    max_states: int = 200_000,
+    remainder: str = "fail",
 ) -> StateSpace:
     """Breadth-first enumeration of the abstract states reachable from ``starts``.
 
@@ -72,12 +84,18 @@ def explore(
         Start states (at least one).
     max_states : int
         Safety cap on the reachable set.
+    remainder : {"fail", "stay"}
+        Meaning of an operator's missing outcome mass (module docstring).
 
     Raises
     ------
     PlanningError
         If there is no start state or more than ``max_states`` states are reachable.
+    InvalidParameterError
+        For an unknown ``remainder``.
     """
+    if remainder not in REMAINDERS:
+        raise InvalidParameterError(f"remainder must be one of {REMAINDERS}, got {remainder!r}")
     goal = problem.goal
     states: list[State] = []
     index: dict[State, int] = {}
@@ -104,7 +122,7 @@ def explore(
     while queue:
         i = queue.popleft()
         x = states[i]
-        if goal <= x:
+        if goal <= x or x == FAILED:
             continue
         for o, op in enumerate(operators):
             if not op.precondition <= x:
@@ -123,7 +141,7 @@ def explore(
                 tr_rew.append(out.reward)
             if rest > 1e-9:
                 tr_pair.append(pair)
-                tr_next.append(i)
+                tr_next.append(i if remainder == "stay" else intern(FAILED))
                 tr_prob.append(rest)
                 tr_rew.append(min((o.reward for o in op.outcomes), default=0.0))
     is_goal = np.array([goal <= x for x in states], dtype=bool)

@@ -118,6 +118,7 @@ def solve(
     tol: float = 1e-6,
     max_iterations: int = 100_000,
     max_states: int = 200_000,
+    remainder: str = "fail",
 ) -> Policy:
     """Value iteration (2)–(3) over the states reachable from ``starts`` (default ``problem.init``).
 
@@ -133,12 +134,16 @@ def solve(
         Stop when no state value changes by more than ``tol`` (reward units).
     max_iterations, max_states : int
         Safety caps.
+    remainder : {"fail", "stay"}
+        Meaning of missing outcome mass, see :mod:`kinesym.planning.space`.
 
     Returns
     -------
     Policy
     """
-    space = explore(problem, [problem.init] if starts is None else starts, max_states=max_states)
+    space = explore(
+        problem, [problem.init] if starts is None else starts, max_states=max_states, remainder=remainder
+    )
     floor = -float(give_up_penalty)
     v = np.where(space.is_goal, 0.0, floor)
     iterations = 0
@@ -152,7 +157,8 @@ def solve(
     argbest = _state_argmax(space, _pair_q(space, v, step_cost))
     gives_up = (v <= floor + 1e-9 * give_up_penalty) | space.is_goal
     chosen = np.where(gives_up, -1, argbest)
-    action = np.where(chosen >= 0, space.sa_operator[np.maximum(chosen, 0)], -1)
+    action = np.full(space.n_states, -1, dtype=np.int64)
+    action[chosen >= 0] = space.sa_operator[chosen[chosen >= 0]]
     success = _evaluate(space, chosen, space.is_goal.astype(float), rewards=False, tol=1e-12)
     reward = _evaluate(space, chosen, np.zeros(space.n_states), rewards=True, tol=1e-9)
     return Policy(space=space, action=action, success=success, reward=reward, iterations=iterations)

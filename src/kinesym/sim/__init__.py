@@ -1,1 +1,35 @@
-"""kinesym.sim."""
+"""kinesym.sim — the simulated experiment: Baxter, table, coloured objects, chest RGB-D camera.
+
+* :class:`World` (``world.py``) — PyBullet DIRECT scene: floor, table, Baxter, objects
+  (:class:`ObjectSpec` boxes/cylinders, :class:`Placement` standing/lying at any yaw), stepping.
+* :class:`Baxter` (``robot.py``) — right arm (7 joints, URDF limits), iterated IK raising
+  :class:`~kinesym.errors.UnreachableTarget`, position-controlled tracking, widened gripper.
+* :class:`ChestCamera` (``camera.py``) — Kinect-2-like registered RGB-D frames (TinyRenderer).
+* ``grasp_exec.py`` — close, lift, hold and judge a grasp from physics (:class:`GraspResult`);
+  :func:`grasp_pose_from_points` turns perceived grasp points into a gripper pose.
+* :class:`Teacher` (``teacher.py``) — scripted kinesthetic demonstrations recorded as y_t.
+
+Nothing here imports perception's detection or the ProMP (the camera reuses only the pure camera
+maths of :mod:`kinesym.perception.camera`); the pipeline (:mod:`kinesym.pipeline`) wires them.
+"""
+
+from kinesym.sim.camera import ChestCamera
+from kinesym.sim.grasp_exec import GraspResult, grasp_lift_hold, grasp_pose_from_points
+from kinesym.sim.robot import Baxter, top_down_quaternion
+from kinesym.sim.teacher import Teacher, TeacherConfig
+from kinesym.sim.world import ObjectSpec, Placement, World, random_placements
+
+__all__ = [
+    "Baxter",
+    "ChestCamera",
+    "GraspResult",
+    "ObjectSpec",
+    "Placement",
+    "Teacher",
+    "TeacherConfig",
+    "World",
+    "grasp_lift_hold",
+    "grasp_pose_from_points",
+    "random_placements",
+    "top_down_quaternion",
+]

@@ -19,8 +19,11 @@ Facts used here were measured for this URDF (see ``SIM-NOTES.md``):
 
 from __future__ import annotations
 
+import contextlib
+import os
 import site
-from collections.abc import Callable
+import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -50,6 +53,28 @@ def baxter_urdf() -> tuple[Path, Path]:
         if urdf.is_file():
             return urdf, share
     raise SimulationError("Baxter's URDF not found: install the 'example-robot-data' package")
+
+
+@contextlib.contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """Silence C-level writes to stdout (Bullet's URDF importer prints link names there).
+
+    stdout must stay machine-readable for ``--json``; the file descriptor is restored after.
+    """
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # no real descriptor (e.g. captured by a test)
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(fd)
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), fd)
+            yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
 
 
 def top_down_quaternion(yaw_rad: float) -> tuple[float, float, float, float]:
@@ -95,7 +120,8 @@ class Baxter:
         urdf, share = baxter_urdf()
         p.setAdditionalSearchPath(str(share), physicsClientId=client)
         try:
-            self.body = p.loadURDF(str(urdf), useFixedBase=True, flags=0, physicsClientId=client)
+            with _quiet_stdout():
+                self.body = p.loadURDF(str(urdf), useFixedBase=True, flags=0, physicsClientId=client)
         except p.error as exc:  # pragma: no cover - depends on the installation
             raise SimulationError(f"PyBullet could not load {urdf}: {exc}") from None
         names = {}

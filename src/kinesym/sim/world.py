@@ -51,7 +51,7 @@ class ObjectSpec:
         ``"box"`` or ``"cylinder"``.
     size : tuple of float
         Box: ``(width, depth, length)``; cylinder: ``(radius, length)``; metres. ``length``
-        is the long axis (up when standing).
+        is the long axis (up when standing); a lying box has its width vertical.
     color : str
         A key of :data:`COLORS`.
     mass_kg : float
@@ -82,7 +82,7 @@ class ObjectSpec:
         """Height of the centre above the table when placed with ``orientation`` (m)."""
         if orientation == "vertical":
             return self.length / 2
-        return float(self.size[0]) if self.shape == "cylinder" else float(self.size[1]) / 2
+        return float(self.size[0]) if self.shape == "cylinder" else float(self.size[0]) / 2
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,14 @@ from kinesym.symbols.data import OptionDataset
 from kinesym.symbols.density import fit_density, overlaps
 from kinesym.symbols.learn import InitiationClassifier, fit_initiation, training_set
 from kinesym.symbols.model import Symbol, SymbolicModel
-from kinesym.symbols.partition import Partition, PartitionResult, partition_options, sample_masks
+from kinesym.symbols.precondition import AbstractCounts, select_factors
+from kinesym.symbols.partition import (
+    Partition,
+    PartitionResult,
+    context_variables,
+    partition_options,
+    sample_masks,
+)
 from kinesym.types import Operator, Outcome
 
 log = logging.getLogger(__name__)
@@ -77,12 +84,16 @@ def _scale_floor(data: OptionDataset) -> np.ndarray:
 def build_symbols(
     data: OptionDataset, result: PartitionResult, factors: list[tuple[int, ...]], seed: int = 0
 ) -> tuple[list[Symbol], dict[int, dict[int, int]]]:
-    """Effect symbols and, per partition, its effect symbol on every factor of its mask."""
+    """Effect symbols and, per partition, its effect symbol on every factor of its mask.
+
+    A projection's density covers only the factor's variables that the option sets
+    reproducibly; variables fixed by the episode (:func:`context_variables`) are left
+    unconstrained (our deviation, see :class:`~kinesym.symbols.model.Symbol`).
+    """
     rng = np.random.default_rng(seed)
     floor = _scale_floor(data)
-    pooled: list[np.ndarray] = []
-    members: list[list[int]] = []
-    densities, sym_factor = [], []
+    ranges = floor / SCALE_FLOOR_FRACTION
+    found: list[dict] = []  # factor, constrained, pooled raw samples, density, partitions
     effects: dict[int, dict[int, int]] = {}
     for p in result.partitions:
         effects[p.index] = {}
@@ -90,28 +101,36 @@ def build_symbols(
             if not set(variables) <= set(p.mask):
                 continue
             X = data.s_next[np.ix_(p.samples, list(variables))]
-            dens = fit_density(X, floor[list(variables)], rng)
-            match = next((i for i in range(len(densities)) if sym_factor[i] == f and overlaps(densities[i], dens)), None)
+            context = context_variables(X, data.episode[p.samples])
+            constrained = tuple(v for v, c in zip(variables, context, strict=True) if not c)
+            cols = [j for j, c in enumerate(context) if not c]
+            dens = fit_density(X[:, cols], floor[list(constrained)], rng) if cols else None
+            match = next((i for i, s in enumerate(found) if s["factor"] == f and s["constrained"] == constrained
+                          and (dens is None or overlaps(s["density"], dens))), None)
             if match is None:
-                densities.append(dens)
-                sym_factor.append(f)
-                pooled.append(X)
-                members.append([p.index])
-                match = len(densities) - 1
+                found.append({"factor": f, "constrained": constrained, "X": X, "density": dens, "parts": [p.index]})
+                match = len(found) - 1
             else:
-                pooled[match] = np.vstack([pooled[match], X])
-                members[match].append(p.index)
-                densities[match] = fit_density(pooled[match], floor[list(variables)], rng)
+                s = found[match]
+                s["X"] = np.vstack([s["X"], X])
+                s["parts"].append(p.index)
+                if cols:
+                    s["density"] = fit_density(s["X"][:, cols], floor[list(constrained)], rng)
             effects[p.index][f] = match
     labels = [factor_label([data.state_names[v] for v in f]) for f in factors]
     counts = {lab: labels.count(lab) for lab in labels}
     labels = [lab if counts[lab] == 1 else f"{lab}_f{f}" for f, lab in enumerate(labels)]
     per_factor: dict[int, int] = {}
     symbols = []
-    for i, f in enumerate(sym_factor):
+    for s in found:
+        f = s["factor"]
         k = per_factor.get(f, 0)
         per_factor[f] = k + 1
-        symbols.append(Symbol(f"{labels[f]}_s{k}", f, factors[f], densities[i], tuple(members[i])))
+        X = s["X"] if len(s["X"]) <= 300 else s["X"][np.sort(rng.choice(len(s["X"]), 300, replace=False))]
+        free = [v for v in factors[f] if v not in s["constrained"]]
+        log_volume = (s["density"].entropy + float(np.log(ranges[free]).sum())) if s["density"] else float("inf")
+        symbols.append(Symbol(f"{labels[f]}_s{k}", f, factors[f], s["constrained"], s["density"], X,
+                              tuple(s["parts"]), log_volume))
     return symbols, effects
 
 
@@ -135,48 +154,48 @@ def _group_training(data: OptionDataset, result: PartitionResult, masks_of: list
 
 
 def _fit_group(X, y, factors, mean, scale, seed) -> InitiationClassifier:
-    return fit_initiation(X, y, factors, mean, scale, seed)
+    if not factors:
+        return InitiationClassifier.constant()
+    return fit_initiation(X, y, factors, mean, scale, seed, select=False)
 
 
 def build_operators(
-    data: OptionDataset, result: PartitionResult, model: SymbolicModel,
-    effects: dict[int, dict[int, int]], *, precondition_threshold: float = 0.5, seed: int = 0,
+    data: OptionDataset, result: PartitionResult, model: SymbolicModel, effects: dict[int, dict[int, int]],
+    counts: dict[int, AbstractCounts], *, precondition_threshold: float = 0.3, seed: int = 0,
 ) -> tuple[Operator, ...]:
     """The abstract operators of every probabilistic option (module docstring)."""
     rng = np.random.default_rng(seed)
-    labels = model.label(data.s)
     operators: list[Operator] = []
     factor_symbols = [{s.name for s in model.factor_symbols(f)} for f in range(len(model.factors))]
-    reward = {p.index: float(data.reward[p.samples].mean()) for p in result.partitions}
     for g, parts in sorted(result.groups.items()):
-        clf = model.classifiers.get(g)
-        if clf is None:
+        clf, cnt = model.classifiers.get(g), counts.get(g)
+        if clf is None or cnt is None:
             continue
         o = parts[0].option
-        F = list(clf.factors)
-        executed = np.flatnonzero(data.option == o)
-        pos = np.concatenate([p.samples for p in parts])
-        combos = np.unique(labels[np.ix_(pos, F)], axis=0) if F else np.zeros((1, 0), int)
-        for k, combo in enumerate(c for c in combos if (c >= 0).all()):
-            in_state = executed[(labels[np.ix_(executed, F)] == combo).all(axis=1)] if F else executed
-            if F and _precondition_probability(model, clf, combo, F, rng) < precondition_threshold:
+        availability = cnt.availability()
+        k = 0
+        for c in np.flatnonzero(cnt.in_group > 0):
+            combo = cnt.combos[c]
+            if (combo < 0).any():
+                continue
+            if cnt.factors and _precondition_probability(model, clf, combo, cnt.factors, rng) < precondition_threshold:
                 continue
             outcomes = []
             for p in parts:
-                n = int(np.isin(p.samples, in_state).sum())
+                n = int((cnt.key[p.samples] == c).sum())
                 if n == 0:
                     continue
                 add = frozenset(model.symbols[effects[p.index][f]].name for f in effects[p.index])
                 changed = set().union(*(factor_symbols[f] for f in effects[p.index]))
-                outcomes.append(Outcome(n / in_state.size, add, frozenset(changed - add), reward[p.index]))
-            if not outcomes:
-                continue
+                reward = float(data.reward[p.samples].mean())
+                outcomes.append(Outcome(availability[c] * n / cnt.executed[c], add, frozenset(changed - add), reward))
             total = sum(out.probability for out in outcomes)
             if total >= SUCCESS_CERTAIN:
                 outcomes = [Outcome(out.probability / total, out.add, out.delete, out.reward) for out in outcomes]
-            outcomes = _cap_sum(outcomes)
             pre = frozenset(model.symbols[i].name for i in combo)
-            operators.append(Operator(f"{data.options[o]}_g{g}_c{k}", data.options[o], pre, tuple(outcomes), g))
+            operators.append(Operator(f"{data.options[o]}_g{g}_c{k}", data.options[o], pre,
+                                      tuple(_cap_sum(outcomes)), g))
+            k += 1
     return tuple(operators)
 
 
@@ -191,7 +210,7 @@ def _cap_sum(outcomes: list[Outcome]) -> list[Outcome]:
 def _precondition_probability(model, clf, combo, F, rng) -> float:
     X = np.zeros((PRECONDITION_SAMPLES, len(model.state_names)))
     for f, sym in zip(F, combo, strict=True):
-        X[:, list(model.factors[f])] = model.symbols[sym].density.sample(PRECONDITION_SAMPLES, rng)
+        X[:, list(model.factors[f])] = model.symbols[sym].sample(PRECONDITION_SAMPLES, rng)
     return float(clf.probability(X).mean())
 
 
@@ -201,7 +220,7 @@ def learn_model(
     seed: int = 0,
     jobs: int = 1,
     min_samples: int = 5,
-    precondition_threshold: float = 0.5,
+    precondition_threshold: float = 0.3,
     on_stage: Callable[[str], None] | None = None,
 ) -> SymbolicModel:
     """Learn the symbolic model of ``data`` (partition -> classifiers -> symbols -> operators).
@@ -238,19 +257,21 @@ def learn_model(
     factors = compute_factors(result.partitions, len(data.state_names))
     seconds["partition"] = time.perf_counter() - t
 
-    t = stage("initiation")
-    classifiers = _fit_classifiers(data, result, factors, seed, jobs)
-    seconds["initiation"] = time.perf_counter() - t
-
     t = stage("symbols")
     symbols, effects = build_symbols(data, result, factors, seed)
-    seconds["symbols"] = time.perf_counter() - t
-
     parts_info = [{"option": data.options[p.option], "mask": list(map(int, p.mask)), "n_samples": int(p.samples.size),
                    "group": int(p.group), "reward": float(data.reward[p.samples].mean())} for p in result.partitions]
-    model = SymbolicModel(data.domain, data.state_names, data.options, factors, symbols, (), parts_info, classifiers)
+    model = SymbolicModel(data.domain, data.state_names, data.options, factors, symbols, (), parts_info)
+    labels = model.label(data.s)
+    seconds["symbols"] = time.perf_counter() - t
+
+    t = stage("initiation")
+    counts = _precondition_counts(data, result, labels)
+    model.classifiers = _fit_classifiers(data, result, factors, counts, seed, jobs)
+    seconds["initiation"] = time.perf_counter() - t
+
     t = stage("operators")
-    model.operators = build_operators(data, result, model, effects,
+    model.operators = build_operators(data, result, model, effects, counts,
                                       precondition_threshold=precondition_threshold, seed=seed)
     seconds["operators"] = time.perf_counter() - t
     seconds["total"] = sum(seconds.values())
@@ -263,17 +284,34 @@ def learn_model(
     return model
 
 
-def _fit_classifiers(data, result, factors, seed, jobs) -> dict[int, InitiationClassifier]:
+def _precondition_counts(data: OptionDataset, result: PartitionResult, labels: np.ndarray) -> dict[int, AbstractCounts]:
+    out = {}
+    for g, parts in result.groups.items():
+        o = parts[0].option
+        in_group = np.zeros(len(data), dtype=bool)
+        for p in parts:
+            in_group[p.samples] = True
+        out[g] = select_factors(labels, data.available[:, o], data.option == o, in_group)
+    return out
+
+
+def _fit_classifiers(data, result, factors, counts, seed, jobs) -> dict[int, InitiationClassifier]:
     masks = sample_masks(data.s, data.s_next)
     masks_of = [tuple(np.flatnonzero(m)) for m in masks]
     states = data.s
     mean = states.mean(axis=0)
     scale = np.maximum(states.std(axis=0), 1e-6)
-    jobs_args = []
+    args = []
     for g, (pos, neg_exec, unavailable) in sorted(_group_training(data, result, masks_of).items()):
+        F = counts[g].factors
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(g,)))
-        X, y = training_set(states, pos, neg_exec, unavailable, rng, scale)
-        jobs_args.append((g, X, y, int(rng.integers(2**31))))
+        X, y = training_set(states, pos, neg_exec, unavailable, rng, scale, data.episode)
+        args.append((g, F, X, y, int(rng.integers(2**31))))
     parallel = joblib.Parallel(n_jobs=jobs) if jobs != 1 else joblib.Parallel(n_jobs=1)
-    fitted = parallel(joblib.delayed(_fit_group)(X, y, factors, mean, scale, s) for _, X, y, s in jobs_args)
-    return {g: c for (g, *_), c in zip(jobs_args, fitted, strict=True)}
+    fitted = parallel(joblib.delayed(_fit_group)(X, y, [factors[f] for f in F], mean, scale, s)
+                      for _, F, X, y, s in args)
+    out = {}
+    for (g, F, *_), clf in zip(args, fitted, strict=True):
+        clf.factors = tuple(F)  # the selected factors, by global index
+        out[g] = clf
+    return out

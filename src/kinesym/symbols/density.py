@@ -24,7 +24,7 @@ from scipy.special import logsumexp
 
 #: Bandwidth grid in standardized units (leave-one-out CV picks one).
 BANDWIDTHS = (0.15, 0.25, 0.4, 0.6, 0.9, 1.3)
-MAX_SAMPLES = 300
+MAX_SAMPLES = 150
 LEVEL_QUANTILE = 0.02
 LEVEL_MARGIN = 3.0
 
@@ -43,6 +43,9 @@ class Density:
         Kernel width in standardized units.
     threshold : float
         Log density (raw units) bounding the level set used for membership.
+    entropy : float
+        Differential entropy estimate ``-mean(leave-one-out log p)`` in raw units (nats);
+        small for a narrow set.
     """
 
     samples: np.ndarray
@@ -50,6 +53,7 @@ class Density:
     scale: np.ndarray
     bandwidth: float
     threshold: float
+    entropy: float = 0.0
 
     @property
     def dim(self) -> int:
@@ -120,13 +124,13 @@ def fit_density(
     if m < 3:
         h = BANDWIDTHS[len(BANDWIDTHS) // 2]
         own = _log_kde(Z, Z, h) - log_scale
-        return Density(Z, center, scale, h, float(own.min()) - LEVEL_MARGIN)
+        return Density(Z, center, scale, h, float(own.min()) - LEVEL_MARGIN, -float(own.mean()))
     d2 = _sq_dists(Z, Z)
     scores = [float(_loo_log_density(d2, h, d).mean()) for h in BANDWIDTHS]
     h = BANDWIDTHS[int(np.argmax(scores))]
     loo = _loo_log_density(d2, h, d) - log_scale
     threshold = float(np.quantile(loo, LEVEL_QUANTILE)) - LEVEL_MARGIN
-    return Density(Z, center, scale, h, threshold)
+    return Density(Z, center, scale, h, threshold, -float(loo.mean()))
 
 
 def overlaps(a: Density, b: Density, fraction: float = 0.9) -> bool:

@@ -5,8 +5,11 @@ probabilistic classifier — an RBF support vector machine with Platt-scaled pro
 from positive start states (executions in the partition's group) against negatives:
 executions of the same option that ended in another group or changed nothing, and visited
 states where the option was unavailable. Feature selection over *factors* gives the
-precondition's mask: starting from all factors, a factor is dropped when leaving it out
-costs at most ``SELECTION_TOLERANCE`` of 3-fold CV balanced accuracy (one backward pass).
+precondition's mask: a filter keeps the variables that alone separate the classes
+(:func:`relevant_variables`); then, starting from all factors with a relevant variable
+and reading only relevant variables, one backward pass drops each factor whose
+removal keeps the 3-fold CV balanced accuracy within ``SELECTION_TOLERANCE`` of the
+all-factor score (measured against the full score, so small losses cannot accumulate).
 
 The fitted model is exported to arrays and evaluated with numpy:
 ``f(x) = sum_i alpha_i exp(-gamma |z - sv_i|^2) + b`` on standardized ``z`` and
@@ -25,8 +28,13 @@ from sklearn.calibration import CalibratedClassifierCV
 from sklearn.model_selection import StratifiedKFold, cross_val_score
 from sklearn.neighbors import NearestNeighbors
 from sklearn.svm import SVC
+from sklearn.tree import DecisionTreeClassifier
+
+from kinesym.symbols.partition import context_variables
 
 MAX_POSITIVES = 400
+HARD_NEIGHBOURS = 5
+RELEVANCE_ACCURACY = 0.7
 MAX_NEGATIVES = 800
 SELECTION_POINTS = 300
 SELECTION_TOLERANCE = 0.01
@@ -104,6 +112,7 @@ def _platt(f: np.ndarray, a: float, b: float) -> np.ndarray:
 def training_set(
     states: np.ndarray, positives: np.ndarray, executed_negatives: np.ndarray,
     unavailable: np.ndarray, rng: np.random.Generator, scale: np.ndarray,
+    episodes: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Rows of ``states`` and 0/1 labels for one initiation classifier.
 
@@ -116,11 +125,15 @@ def training_set(
         where the option was unavailable.
     scale : ndarray, shape (n,)
         Per-variable scale for the nearest-neighbour choice of hard negatives.
+    episodes : ndarray, shape (N,), optional
+        Episode of each sample; variables fixed by the episode at the positives
+        (:func:`context_variables`) are ignored when looking for hard negatives.
 
     Notes
     -----
     Positives are capped at ``MAX_POSITIVES``; negatives at ``MAX_NEGATIVES``: executed
-    ones first, then the unavailable states nearest to the positives, then random ones.
+    ones first, then the unavailable states nearest to the positives (hard negatives,
+    ``HARD_NEIGHBOURS`` per positive, up to 3/4 of the room), then random ones.
     """
     pos = _cap(positives, MAX_POSITIVES, rng)
     neg_exec = _cap(executed_negatives, MAX_NEGATIVES // 2, rng)
@@ -128,10 +141,12 @@ def training_set(
     neg_un = np.zeros(0, dtype=int)
     if unavailable.size and room > 0:
         pool = _cap(unavailable, 5000, rng)
-        k = min(3, pool.size)
-        _, near = NearestNeighbors(n_neighbors=k).fit(states[pool] / scale).kneighbors(states[pos] / scale)
+        k = min(HARD_NEIGHBOURS, pool.size)
+        keep = ~context_variables(states[pos], episodes[pos]) if episodes is not None else slice(None)
+        P = states[:, keep] / scale[keep]
+        _, near = NearestNeighbors(n_neighbors=k).fit(P[pool]).kneighbors(P[pos])
         hard = np.unique(pool[near.ravel()])
-        hard = _cap(hard, room // 2, rng)
+        hard = _cap(hard, (3 * room) // 4, rng)
         rest = np.setdiff1d(pool, hard)
         neg_un = np.concatenate([hard, _cap(rest, room - hard.size, rng)])
     neg = np.concatenate([neg_exec, neg_un]).astype(int)
@@ -183,10 +198,14 @@ def fit_initiation(
     rng = np.random.default_rng(seed)
     Zall = (X - mean) / scale
     sel = _selection_subset(y, rng)
+    relevant = relevant_variables(Zall[sel], y[sel], seed)
+    for vs in factors:  # a factor without a relevant variable is read whole
+        if not relevant[list(vs)].any():
+            relevant[list(vs)] = True
     chosen = list(range(len(factors)))
 
     def cols(fs: list[int]) -> list[int]:
-        return sorted(v for f in fs for v in factors[f])
+        return sorted(v for f in fs for v in factors[f] if relevant[v])
 
     def score(fs: list[int]) -> float:
         if not fs:
@@ -194,13 +213,13 @@ def fit_initiation(
         c = cols(fs)
         return _cv_score(Zall[np.ix_(sel, c)], y[sel], 10.0, 1.0 / len(c), seed)
 
-    best = score(chosen)
-    if select and np.isfinite(best):
+    full = best = score(chosen)
+    if select and np.isfinite(full):
         for f in list(chosen):
             trial = [g for g in chosen if g != f]
             s = score(trial)
-            if np.isfinite(s) and s >= best - SELECTION_TOLERANCE:
-                chosen, best = trial, max(best, s) if trial else s
+            if np.isfinite(s) and s >= full - SELECTION_TOLERANCE:
+                chosen, best = trial, s
         if not chosen:
             return InitiationClassifier.constant()
     c = cols(chosen)
@@ -211,6 +230,27 @@ def fit_initiation(
         scores = [_cv_score(Z[sel], y[sel], Ci, gi, seed) for Ci, gi in grid]
         C, gamma = grid[int(np.nanargmax(scores))] if np.isfinite(scores).any() else (C, gamma)
     return _fit_calibrated(Z, y, C, gamma, tuple(c), tuple(chosen), mean[c], scale[c], seed, best)
+
+
+def relevant_variables(Z: np.ndarray, y: np.ndarray, seed: int = 0) -> np.ndarray:
+    """Bool (n_state,): variables that alone separate ``y`` (filter step of the selection).
+
+    A variable is relevant when a depth-3, class-balanced decision tree on it alone
+    (leaves >= 5 samples) reaches a training balanced accuracy of ``RELEVANCE_ACCURACY``.
+    This drops the many variables an RBF kernel would drown in (e.g. the Playroom's
+    offsets to objects an option does not involve) before the wrapper selection.
+    """
+    out = np.zeros(Z.shape[1], dtype=bool)
+    w = _balanced_weights(y)
+    for v in range(Z.shape[1]):
+        if np.ptp(Z[:, v]) == 0:
+            continue
+        tree = DecisionTreeClassifier(max_depth=3, min_samples_leaf=5, random_state=seed)
+        pred = tree.fit(Z[:, v:v + 1], y, sample_weight=w).predict(Z[:, v:v + 1])
+        tpr = (pred[y == 1] == 1).mean()
+        tnr = (pred[y == 0] == 0).mean()
+        out[v] = 0.5 * (tpr + tnr) >= RELEVANCE_ACCURACY
+    return out
 
 
 def _selection_subset(y: np.ndarray, rng: np.random.Generator) -> np.ndarray:

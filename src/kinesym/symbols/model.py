@@ -4,9 +4,10 @@ A *factor* is a set of state variables that the same partitions change; a *symbo
 density over one factor's variables (an effect distribution projected onto the factor,
 Konidaris et al. 2018, §3.4); an abstract state is a set of symbols, at most one per
 factor. :meth:`SymbolicModel.abstract_state` grounds a real state: for each factor, the
-symbol with the highest density at the state's values among those whose level set holds
-them (:mod:`kinesym.symbols.density`); a factor none of whose symbols holds the state
-contributes nothing.
+most specific symbol (smallest log volume) whose level set holds the state's values
+(:mod:`kinesym.symbols.density`), else the factor's unconstrained symbol (one whose
+variables are all fixed by the episode's context, e.g. "the hand is at none of these
+objects"), else nothing.
 
 Files: ``DIR/model.npz`` — every density and classifier as plain arrays, the structure
 (factors, symbols, partitions, operators, stats) as JSON metadata; kind
@@ -43,17 +44,40 @@ class Symbol:
         PDDL identifier, named after the factor's variables (``light_s0``, ``player_x_s3``).
     factor : int
     variables : tuple of int
-        State indices (the factor's variables).
-    density : Density
+        State indices of the factor.
+    constrained : tuple of int
+        The state indices the density reads: the factor's variables minus those fixed by
+        the episode rather than by the option (:func:`kinesym.symbols.partition.context_variables`).
+        Empty means the symbol constrains nothing — it holds wherever no other symbol of
+        its factor does.
+    density : Density or None
+        KDE over ``constrained`` (None when it is empty).
+    examples : ndarray, shape (m, len(variables))
+        Raw effect samples, used to draw the unconstrained variables.
     partitions : tuple of int
         Partitions whose effect projects onto this symbol.
+    log_volume : float
+        Size of the set it denotes over the whole factor: the density's entropy plus the
+        log range of every unconstrained variable (inf when nothing is constrained).
+        Grounding prefers the smallest (most specific) symbol that holds.
     """
 
     name: str
     factor: int
     variables: tuple[int, ...]
-    density: Density
+    constrained: tuple[int, ...]
+    density: Density | None
+    examples: np.ndarray
     partitions: tuple[int, ...] = ()
+    log_volume: float = float("inf")
+
+    def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """Draw ``n`` values of the factor's variables, shape (n, len(variables))."""
+        out = self.examples[rng.integers(0, self.examples.shape[0], size=n)].copy()
+        if self.density is not None:
+            cols = [self.variables.index(v) for v in self.constrained]
+            out[:, cols] = self.density.sample(n, rng)
+        return out
 
 
 @dataclass(eq=False)
@@ -105,21 +129,28 @@ class SymbolicModel:
     def label(self, X: np.ndarray, factors: list[int] | None = None) -> np.ndarray:
         """Symbol index per factor for each row of ``X`` (n, n_state) -> int (n, len(factors)).
 
-        -1 where no symbol of the factor holds the row. ``factors`` defaults to all.
+        Per factor: among the symbols whose level set holds the row, the most specific
+        (smallest ``log_volume``); else the factor's unconstrained symbol if it has one;
+        else -1. ``factors`` defaults to all.
         """
         X = np.atleast_2d(np.asarray(X, float))
         fs = range(len(self.factors)) if factors is None else factors
         out = np.full((X.shape[0], len(fs)), -1, dtype=int)
         for j, f in enumerate(fs):
-            members = self._by_factor[f]
-            if not members:
-                continue
-            Xf = X[:, list(self.factors[f])]
-            logp = np.stack([self.symbols[i].density.logpdf(Xf) for i in members], axis=1)
-            thr = np.array([self.symbols[i].density.threshold for i in members])
-            held = logp >= thr
-            best = np.argmax(np.where(held, logp, -np.inf), axis=1)
-            out[:, j] = np.where(held.any(axis=1), np.asarray(members)[best], -1)
+            members = sorted((i for i in self._by_factor[f] if self.symbols[i].density is not None),
+                             key=lambda i: self.symbols[i].log_volume)
+            free = [i for i in self._by_factor[f] if self.symbols[i].density is None]
+            column = np.full(X.shape[0], free[0] if free else -1)
+            open_rows = np.ones(X.shape[0], dtype=bool)
+            for i in members:  # most specific first; a row takes the first symbol that holds it
+                if not open_rows.any():
+                    break
+                sym = self.symbols[i]
+                rows = np.flatnonzero(open_rows)
+                held = sym.density.contains(X[np.ix_(rows, list(sym.constrained))])
+                column[rows[held]] = i
+                open_rows[rows[held]] = False
+            out[:, j] = column
         return out
 
     def abstract_state(self, s: np.ndarray) -> frozenset[str]:
@@ -128,18 +159,19 @@ class SymbolicModel:
         return frozenset(self.symbols[i].name for i in self.label(s[None, :])[0] if i >= 0)
 
     def symbol_probabilities(self, s: np.ndarray) -> dict[str, float]:
-        """Per symbol: its share of the factor's density at ``s`` (0 outside its level set)."""
+        """Per symbol: 1 for the symbol :meth:`abstract_state` picks on its factor, else its
+        share of the held symbols' densities (0 outside its level set)."""
         s = self._check_state(s)
+        chosen = self.label(s[None, :])[0]
         out: dict[str, float] = {}
         for f, members in enumerate(self._by_factor):
-            if not members:
-                continue
-            x = s[list(self.factors[f])][None, :]
-            logp = np.array([self.symbols[i].density.logpdf(x)[0] for i in members])
-            held = logp >= np.array([self.symbols[i].density.threshold for i in members])
-            w = np.where(held, np.exp(logp - logp.max()), 0.0)
-            w = w / w.sum() if w.sum() > 0 else w
-            out.update({self.symbols[i].name: float(p) for i, p in zip(members, w, strict=True)})
+            for i in members:
+                sym = self.symbols[i]
+                if sym.density is None:
+                    out[sym.name] = 1.0 if chosen[f] == i else 0.0
+                    continue
+                margin = float(sym.density.logpdf(s[list(sym.constrained)][None, :])[0] - sym.density.threshold)
+                out[sym.name] = 1.0 if chosen[f] == i else float(np.clip(np.exp(margin), 0.0, 1.0)) * (margin >= 0)
         return out
 
     def _check_state(self, s: np.ndarray) -> np.ndarray:
@@ -154,10 +186,15 @@ class SymbolicModel:
         arrays: dict[str, np.ndarray] = {}
         symbols = []
         for i, sym in enumerate(self.symbols):
-            d = sym.density
-            arrays.update({f"sym{i}_samples": d.samples, f"sym{i}_center": d.center, f"sym{i}_scale": d.scale})
-            symbols.append({"name": sym.name, "factor": sym.factor, "variables": list(sym.variables),
-                            "bandwidth": d.bandwidth, "threshold": d.threshold, "partitions": list(sym.partitions)})
+            arrays[f"sym{i}_examples"] = sym.examples
+            entry = {"name": sym.name, "factor": sym.factor, "variables": list(sym.variables),
+                     "constrained": list(sym.constrained), "partitions": list(sym.partitions)}
+            if sym.density is not None:
+                d = sym.density
+                arrays.update({f"sym{i}_samples": d.samples, f"sym{i}_center": d.center, f"sym{i}_scale": d.scale})
+                entry.update({"bandwidth": d.bandwidth, "threshold": d.threshold, "entropy": d.entropy,
+                              "log_volume": sym.log_volume})
+            symbols.append(entry)
         classifiers = {}
         for g, c in self.classifiers.items():
             for key in ("mean", "scale", "support_vectors", "dual_coef"):
@@ -188,9 +225,12 @@ class SymbolicModel:
         arrays, meta = load_npz(path, KIND, versions=(VERSION,))
         try:
             symbols = [
-                Symbol(s["name"], int(s["factor"]), tuple(s["variables"]),
+                Symbol(s["name"], int(s["factor"]), tuple(s["variables"]), tuple(s["constrained"]),
                        Density(arrays[f"sym{i}_samples"], arrays[f"sym{i}_center"], arrays[f"sym{i}_scale"],
-                               float(s["bandwidth"]), float(s["threshold"])), tuple(s["partitions"]))
+                               float(s["bandwidth"]), float(s["threshold"]), float(s["entropy"]))
+                       if s["constrained"] else None,
+                       arrays[f"sym{i}_examples"], tuple(s["partitions"]),
+                       float(s["log_volume"]) if s["constrained"] else float("inf"))
                 for i, s in enumerate(meta["symbols"])
             ]
             classifiers = {

@@ -38,28 +38,14 @@ NOTFAILED = "notfailed"
 
 
 def symbol_pddl_names(model: Any) -> dict[str, str]:
-    """PDDL predicate name per model symbol: its factor's variables plus an index.
+    """PDDL predicate name per model symbol.
 
-    E.g. the second symbol over factor ``(light,)`` becomes ``light_1``; factors with more
-    than three variables are named by the first three and ``etc``.
+    The learner names symbols after their factor's variables (``light_s1``); names that are
+    PDDL identifiers already are kept (lower-cased), others are made so; ``notfailed`` is
+    reserved.
     """
-    state_names = list(getattr(model, "state_names", ()) or ())
-    per_factor: Counter[Any] = Counter()
-    raw = []
-    for sym in model.symbols:
-        vars_ = [
-            state_names[v] if isinstance(v, (int, np.integer)) and v < len(state_names) else str(v)
-            for v in getattr(sym, "variables", ())
-        ]
-        stem = "_".join(vars_[:3]) + ("_etc" if len(vars_) > 3 else "") if vars_ else "sym"
-        key = getattr(sym, "factor", stem)
-        raw.append((sym.name, f"{stem}_{per_factor[key]}"))
-        per_factor[key] += 1
-    safe = pddl_names([r for _, r in raw] + [NOTFAILED])
-    out = {name: safe[r] for name, r in raw}
-    if NOTFAILED in safe.values() and safe[NOTFAILED] != NOTFAILED:  # pragma: no cover - defensive
-        raise PlanningError("a symbol name collides with 'notfailed'")
-    return out
+    safe = pddl_names([NOTFAILED, *(sym.name for sym in model.symbols)])
+    return {sym.name: safe[sym.name] for sym in model.symbols if sym.name != NOTFAILED}
 
 
 def model_problem(
@@ -104,6 +90,18 @@ def abstraction(model: Any, names: dict[str, str]) -> Callable[[np.ndarray], fro
     return abstract
 
 
+def abstract_states(model: Any, states: np.ndarray) -> list[frozenset[str]]:
+    """Abstract state (model names) of each row of ``states`` (n, n_state), batched if the model can."""
+    X = np.asarray(states, float)
+    if len(X) == 0:
+        return []
+    label = getattr(model, "label", None)
+    if label is None:
+        return [frozenset(model.abstract_state(x)) for x in X]
+    idx = label(X)
+    return [frozenset(model.symbols[i].name for i in row if i >= 0) for row in idx]
+
+
 def ground_init(
     model: Any, domain: Any, seed: int = 0, n_starts: int = 20
 ) -> tuple[frozenset[str], dict]:
@@ -113,15 +111,21 @@ def ground_init(
     -------
     init : frozenset of str
     info : dict
-        ``{"n_starts": n, "frequency": fraction of starts in the chosen state}``.
+        ``n_starts``, ``frequency`` (fraction of starts in the chosen state), ``n_distinct``
+        and ``starts``: every distinct start state (model names) with its count.
     """
     if n_starts < 1:
         raise InvalidParameterError(f"n_starts must be >= 1, got {n_starts}")
-    counts = Counter(
-        frozenset(model.abstract_state(domain.reset(seed + i))) for i in range(n_starts)
-    )
+    starts = np.array([domain.reset(seed + i) for i in range(n_starts)], dtype=float)
+    counts = Counter(abstract_states(model, starts))
     init, hits = max(counts.items(), key=lambda kv: (kv[1], sorted(kv[0])))
-    return init, {"n_starts": n_starts, "frequency": hits / n_starts, "n_distinct": len(counts)}
+    ranked = sorted(counts.items(), key=lambda kv: (-kv[1], sorted(kv[0])))
+    return init, {
+        "n_starts": n_starts,
+        "frequency": hits / n_starts,
+        "n_distinct": len(counts),
+        "starts": [[sorted(x), c] for x, c in ranked],
+    }
 
 
 def random_states(
@@ -159,11 +163,16 @@ def split_goal_states(domain: Any, data: Any, seed: int, max_other: int = 2000) 
 
 
 def ground_goal(
-    model: Any, goal_states: np.ndarray, other_states: np.ndarray, min_fraction: float = 0.9
+    model: Any,
+    goal_states: np.ndarray,
+    other_states: np.ndarray,
+    min_fraction: float = 0.9,
+    achievable: Iterable[str] | None = None,
 ) -> frozenset[str]:
     """Goal symbols (model names) characterizing ``goal_states`` against ``other_states``.
 
-    Candidates are symbols holding in at least ``min_fraction`` of the goal states; then,
+    Candidates are symbols holding in at least ``min_fraction`` of the goal states (and,
+    if ``achievable`` is given, among those: a goal no operator can make true is useless);
     greedily, the candidate that excludes the most still-unexcluded non-goal abstract states
     is added until none is left or no candidate helps (at least one symbol is kept).
 
@@ -172,16 +181,19 @@ def ground_goal(
     PlanningError
         If there are no goal states or no symbol is common to them.
     """
-    goal_abs = [frozenset(model.abstract_state(s)) for s in np.asarray(goal_states)]
+    goal_abs = abstract_states(model, goal_states)
     if not goal_abs:
         raise PlanningError("no goal states to ground the goal from (give one with goal=...)")
     freq = Counter(x for a in goal_abs for x in a)
-    cands = sorted(x for x, c in freq.items() if c >= min_fraction * len(goal_abs))
+    ok = None if achievable is None else set(achievable)
+    cands = sorted(
+        x for x, c in freq.items() if c >= min_fraction * len(goal_abs) and (ok is None or x in ok)
+    )
     if not cands:
         raise PlanningError(
             f"no symbol holds in {min_fraction:.0%} of the {len(goal_abs)} goal states"
         )
-    rest = {frozenset(model.abstract_state(s)) for s in np.asarray(other_states)}
+    rest = set(abstract_states(model, other_states))
     chosen: list[str] = []
     while True:
         gain = {x: sum(x not in a for a in rest) for x in cands if x not in chosen}
@@ -258,7 +270,8 @@ def write_planning_files(
             goal_states, sampled = random_states(domain, n_goal_episodes, max_options, seed)
             other_states = sampled if other_states is None else other_states
         other = np.zeros((0, 0)) if other_states is None else other_states
-        goal_syms = ground_goal(model, goal_states, other)
+        reachable = set(init).union(*(o.add for op in model.operators for o in op.outcomes))
+        goal_syms = ground_goal(model, goal_states, other, achievable=reachable)
         source = f"grounded from {len(goal_states)} goal states"
     problem = model_problem(model, init, goal_syms, names)
     dname = pddl_names([getattr(model, "domain_name", "model")], prefix="d")[

@@ -1,0 +1,104 @@
+"""Precondition factors from abstract-state counts.
+
+The issue asks for "feature selection giving each partition's precondition mask". We
+select *factors* greedily (forward) by how well the abstract states over the chosen
+factors predict that the probabilistic option runs and ends in its group. Every visited
+state (every sample's start state) is grounded with the symbols; for a factor set F and
+an abstract state c over F,
+
+    q(c) = P(option available | c) * P(outcome in the group | executed in c)
+         = (n_avail(c) + 1/2) / (n_visit(c) + 1) * n_group(c) / (n_exec(c) + 1)
+
+(a slightly pessimistic estimate so that abstract states seen a few times cannot look
+certain). The score of F is the mean of ``q`` over the group's own executions; the best
+factor is added while it multiplies the score by at least ``GAIN_RATIO`` (and adds at
+least ``MIN_GAIN``): a conjunction such as "hand and eye on the button, light on, music
+off" raises ``q`` step by step from near zero, each step by a large factor. Unlike accuracy-based
+wrappers around the classifier, this keeps factors that matter for a small but vital
+share of the states (e.g. "the light is on" for the Playroom's green button).
+The SVM initiation classifier is then fit on the selected factors' variables
+(:mod:`kinesym.symbols.learn`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+MIN_GAIN = 0.002
+GAIN_RATIO = 1.25
+MAX_FACTORS = 6
+TARGET = 0.99
+
+
+@dataclass(frozen=True)
+class AbstractCounts:
+    """Counts per abstract state (rows of ``combos``) over the factors ``factors``."""
+
+    factors: tuple[int, ...]
+    combos: np.ndarray  # (k, len(factors)) symbol indices (-1: none)
+    visits: np.ndarray  # (k,)
+    available: np.ndarray
+    executed: np.ndarray
+    in_group: np.ndarray
+    key: np.ndarray  # (N,) abstract state index of each visited state
+
+    def availability(self) -> np.ndarray:
+        """Raw P(option available | abstract state), shape (k,)."""
+        return self.available / np.maximum(self.visits, 1)
+
+    def score(self) -> float:
+        """Mean pessimistic ``q`` over the group's executions."""
+        q = (self.available + 0.5) / (self.visits + 1.0) * self.in_group / (self.executed + 1.0)
+        total = self.in_group.sum()
+        return float((q * self.in_group).sum() / total) if total else 0.0
+
+
+def count(labels: np.ndarray, factors: tuple[int, ...], available: np.ndarray,
+          executed: np.ndarray, in_group: np.ndarray) -> AbstractCounts:
+    """Counts of visits, availability, executions and group outcomes per abstract state.
+
+    Parameters
+    ----------
+    labels : ndarray, shape (N, n_factors)
+        Symbol index per factor of every visited state (-1: none).
+    factors : tuple of int
+    available, executed, in_group : ndarray of bool, shape (N,)
+        Option available at the state; executed there; and ended in the group.
+    """
+    n = labels.shape[0]
+    if factors:
+        combos, key = np.unique(labels[:, list(factors)], axis=0, return_inverse=True)
+        key = key.ravel()
+    else:
+        combos, key = np.zeros((1, 0), dtype=int), np.zeros(n, dtype=int)
+    k = combos.shape[0]
+
+    def tally(mask: np.ndarray) -> np.ndarray:
+        return np.bincount(key[mask], minlength=k).astype(float)
+
+    return AbstractCounts(tuple(factors), combos, tally(np.ones(n, bool)), tally(available),
+                          tally(executed), tally(in_group), key)
+
+
+def select_factors(labels: np.ndarray, available: np.ndarray, executed: np.ndarray,
+                   in_group: np.ndarray) -> AbstractCounts:
+    """Greedy forward selection of precondition factors (module docstring)."""
+    chosen: tuple[int, ...] = ()
+    best = count(labels, chosen, available, executed, in_group)
+    best_score = best.score()
+    candidates = [f for f in range(labels.shape[1]) if np.unique(labels[:, f]).size > 1]
+    while len(chosen) < MAX_FACTORS and best_score < TARGET:
+        trials = [(count(labels, chosen + (f,), available, executed, in_group), f)
+                  for f in candidates if f not in chosen]
+        if not trials:
+            break
+        scores = [c.score() for c, _ in trials]
+        j = int(np.argmax(scores))
+        if scores[j] < best_score + MIN_GAIN or scores[j] < GAIN_RATIO * best_score:
+            break
+        best, best_score = trials[j][0], scores[j]
+        chosen = tuple(sorted(chosen + (trials[j][1],)))
+        best = count(labels, chosen, available, executed, in_group)
+    return best
