@@ -94,7 +94,8 @@ def bench_locate(n: int = 60) -> dict:
     return {
         "frame": "640x480", "median_ms": ms, "p90_ms": 1e3 * float(np.percentile(times, 90)),
         "median_cpu_ms": 1e3 * float(np.median(cpu)),
-        "budget_ms": 10.0, "within_budget": ms <= 10.0, "frame_period_ms": 1000 / 30,
+        "budget_ms": 10.0, "within_budget": ms <= 10.0, "within_budget_cpu": float(np.median(cpu)) * 1e3 <= 10.0,
+        "frame_period_ms": 1000 / 30,
         "force_closure": bool(obs.grasp.force_closure),
         "peer": "open3d PointCloud.create_from_depth_image (full frame, cloud only)",
         "peer_median_ms": peer_ms, "ratio_vs_peer": ms / peer_ms,
@@ -199,6 +200,7 @@ def bench_recognize(trials: int, voxel: float, seed: int = 0) -> dict:
     out["success_ratio_vs_peer"] = g["success_rate"] / r["success_rate"] if r["success_rate"] else None
     out["budget_ms"] = 300.0
     out["within_budget"] = g["median_ms"] <= 300.0
+    out["within_budget_cpu"] = g["median_cpu_ms"] <= 300.0
     return out
 
 

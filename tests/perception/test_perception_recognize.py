@@ -11,6 +11,7 @@ from scipy.spatial.transform import Rotation
 from kinesym.errors import DependencyError, InvalidParameterError, RecognitionError
 from kinesym.perception import ObjectModel, locate, recognize, recognize_detailed
 from kinesym.perception.grouping import consistency_matrix, group_correspondences, rigid_fit
+from kinesym.perception.model import open3d
 
 
 def _pose_error(T, T_true):
@@ -43,7 +44,9 @@ def test_recognize_finds_the_object_among_clutter(compound_model):
     rng = np.random.default_rng(1)
     T_true = _transform(Rotation.from_euler("xyz", [0.5, -0.3, 2.0]).as_matrix(), [0.05, -0.02, 0.6])
     obj = compound_model @ T_true[:3, :3].T + T_true[:3, 3]
-    obj = obj[obj[:, 2] < np.median(obj[:, 2])]  # only the near half is seen
+    o3d = open3d()
+    _, seen = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(obj)).hidden_point_removal(np.zeros(3), 100.0)
+    obj = obj[np.asarray(seen)]  # what a sensor at the origin sees (Katz et al. 2007)
     table = np.c_[rng.uniform(-0.3, 0.3, (8000, 2)), np.full(8000, 0.75)]
     box = rng.uniform(-0.03, 0.03, (3000, 3))
     box[np.arange(3000), rng.integers(0, 3, 3000)] = 0.03 * rng.choice([-1, 1], 3000)
@@ -104,3 +107,18 @@ def test_view_based_model_normals_point_outward_and_descriptors_cover_the_object
     assert covered.mean() > 0.95
     with pytest.raises(InvalidParameterError, match="voxel_size"):
         ObjectModel.from_points(sphere, voxel_size=0.0)
+
+
+def test_locate_recognises_a_plain_box_up_to_its_symmetry(two_object_scene):
+    he = np.array([0.025, 0.035, 0.05])  # the green box's half extents
+    rng = np.random.default_rng(5)
+    face = rng.choice(3, 5000, p=np.array([he[1] * he[2], he[0] * he[2], he[0] * he[1]]) / 0.003875)
+    pts = rng.uniform(-1, 1, (5000, 3))
+    pts[np.arange(5000), face] = rng.choice([-1.0, 1.0], 5000)
+    frame, _ = two_object_scene.render(640, 480)  # ~3 000 object pixels; at 320x240 (~750) it fails
+    world = locate(frame, "green", model=ObjectModel.from_points(pts * he), plan=False).to_world()
+    T_true = two_object_scene.pose("green_box")
+    flips = (np.eye(3), np.diag([1.0, -1, -1]), np.diag([-1.0, 1, -1]), np.diag([-1.0, -1, 1]))
+    dt = np.linalg.norm(world.pose[:3, 3] - T_true[:3, 3])
+    dr = min(_pose_error(_transform(world.pose[:3, :3] @ S, world.pose[:3, 3]), T_true)[1] for S in flips)
+    assert dt <= 0.005 and dr <= 2.0

@@ -39,7 +39,9 @@ def test_missing_outcome_mass_is_failure_unless_told_to_stay(problem):
     pb = PlanningProblem(problem.name, problem.predicates, ops, problem.init, problem.goal)
     # remainder 0.2 of "open" = failure: one try only
     assert value_iteration.solve(pb).success_probability(pb.init) == pytest.approx(0.8)
-    assert value_iteration.solve(pb, remainder="stay").success_probability(pb.init) == pytest.approx(1.0)
+    assert value_iteration.solve(pb, remainder="stay").success_probability(
+        pb.init
+    ) == pytest.approx(1.0)
 
 
 def test_vi_success_is_one_with_retries_and_classical_plan_is_point_eight(problem):
@@ -145,7 +147,9 @@ def test_replanning_from_a_later_state(problem):
 
 
 def test_no_applicable_operator_is_unsolvable_not_a_crash(problem):
-    pb = PlanningProblem(problem.name, problem.predicates, problem.operators, frozenset(), problem.goal)
+    pb = PlanningProblem(
+        problem.name, problem.predicates, problem.operators, frozenset(), problem.goal
+    )
     with pytest.raises(UnsolvableGoal):
         planner.plan(pb, "vi")
     policy = value_iteration.solve(pb)

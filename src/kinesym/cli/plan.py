@@ -115,10 +115,16 @@ def run(args: argparse.Namespace) -> int:
         controller = (
             OpenLoopController(operators) if open_loop else make_controller(problem, args.planner)
         )
+        goal_test, test_name = None, "domain goal"
+        if str(meta.get("goal_source", "")).startswith("given"):
+            # a user-chosen goal has no simulator test: judge it by the learned symbols
+            goal_test, test_name = (lambda s: problem.goal <= abstract(s)), "goal symbols hold"
         report = execute.evaluate(
-            domain, controller, abstract, args.trials, args.seed, args.max_options
+            domain, controller, abstract, args.trials, args.seed, args.max_options, goal_test
         )
-        payload.update(report.to_dict(), closed_loop=not open_loop, seed=args.seed)
+        payload.update(
+            report.to_dict(), closed_loop=not open_loop, seed=args.seed, goal_test=test_name
+        )
         console.print(f"executed {args.trials} episodes: success rate {report.success_rate:.2%}")
     if args.plot is not None:
         from kinesym.plots.planning import plot_plan_graph

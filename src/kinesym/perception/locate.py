@@ -104,7 +104,9 @@ def locate(
         Preset name (``red``, ``green``, ``blue``, ``yellow``, ``orange``, ``purple``) or a range.
     model : ndarray (M, 3), ObjectModel, or Open3D cloud / mesh, optional
         Known object model (its own frame, metres). If given, correspondence grouping fills
-        ``pose`` (model → camera) and filters the object's cloud with it.
+        ``pose`` (model → camera) and filters the object's cloud with it. Prepare it once with
+        :meth:`ObjectModel.from_points <kinesym.perception.model.ObjectModel.from_points>`
+        for repeated frames (preparation takes ~0.3 s; the recognition itself ~0.2–0.4 s).
     plan : bool
         Plan the grasp (``False`` leaves ``grasp=None`` and NaN ``grasp_points``).
     max_width_m : float, optional

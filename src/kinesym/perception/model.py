@@ -70,15 +70,25 @@ def estimate_normals(pcd: Any, voxel: float) -> None:
     pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=NORMAL_RADIUS * voxel, max_nn=NORMAL_MAX_NN))
 
 
-def describe(pcd: Any, voxel: float, *, viewpoint: np.ndarray) -> np.ndarray:
-    """Normals oriented towards ``viewpoint`` (in place) and FPFH over a ``5 v`` ball, shape (N, 33)."""
+def describe(pcd: Any, voxel: float, *, viewpoint: np.ndarray, indices: np.ndarray | None = None) -> np.ndarray:
+    """Normals oriented towards ``viewpoint`` (in place) and FPFH over a ``5 v`` ball.
+
+    Returns shape (N, 33), or (len(indices), 33) for the points ``indices`` only (their
+    neighbourhoods still use every point).
+    """
     o3d = open3d()
     estimate_normals(pcd, voxel)
     pcd.orient_normals_towards_camera_location(np.asarray(viewpoint, dtype=float))
-    fpfh = o3d.pipelines.registration.compute_fpfh_feature(
-        pcd, o3d.geometry.KDTreeSearchParamHybrid(radius=FPFH_RADIUS * voxel, max_nn=FPFH_MAX_NN)
-    )
+    param = o3d.geometry.KDTreeSearchParamHybrid(radius=FPFH_RADIUS * voxel, max_nn=FPFH_MAX_NN)
+    reg = o3d.pipelines.registration
+    fpfh = reg.compute_fpfh_feature(pcd, param) if indices is None else reg.compute_fpfh_feature(pcd, param, indices)
     return np.asarray(fpfh.data).T.copy()
+
+
+def grid_subset(points: np.ndarray, cell: float) -> np.ndarray:
+    """Indices of one point per ``cell``-sized voxel (the first in input order), sorted."""
+    _, first = np.unique(np.floor(points / cell).astype(np.int64), axis=0, return_index=True)
+    return np.sort(first)
 
 
 def fibonacci_directions(n: int) -> np.ndarray:

@@ -33,6 +33,7 @@ from kinesym.perception.model import (
     cloud,
     describe,
     estimate_normals,
+    grid_subset,
     open3d,
 )
 
@@ -80,29 +81,29 @@ def _view_score(T: np.ndarray, model: ObjectModel, tree: cKDTree, v: float) -> f
     return float(hit.sum() - 0.5 * (~hit).sum())
 
 
-def _coarse_grouping(model: ObjectModel, scene_down: Any, scene_feats: np.ndarray, gc_size: float,
+def _coarse_grouping(model: ObjectModel, scene_down: Any, keys: np.ndarray, scene_feats: np.ndarray, gc_size: float,
                      min_cluster: int, max_correspondences: int, n_verify: int = 20) -> tuple[list[np.ndarray], int, int, int]:
     """Geometric-consistency hypotheses: the ``n_verify`` with most inlier correspondences,
     re-ranked by :func:`_view_score`."""
     v = model.voxel_size
-    scene_kp = np.asarray(scene_down.points)
     dist, idx = cKDTree(model.features).query(scene_feats, k=1)
     order = np.argsort(dist, kind="stable")[:max_correspondences]
-    match = idx[order]
+    match, scene_idx = idx[order], keys[order]
     hyps = group_correspondences(
-        model.keypoints[match], scene_kp[order], eps=gc_size, inlier_m=2.0 * v, min_size=min_cluster,
-        model_normals=model.normals[match], scene_normals=np.asarray(scene_down.normals)[order],
+        model.keypoints[match], np.asarray(scene_down.points)[scene_idx], eps=gc_size, inlier_m=2.0 * v,
+        min_size=min_cluster, model_normals=model.normals[match],
+        scene_normals=np.asarray(scene_down.normals)[scene_idx],
     )
     if not hyps:
         raise RecognitionError(f"no geometrically consistent cluster of >= {min_cluster} correspondences")
-    tree = cKDTree(scene_kp)
+    tree = cKDTree(np.asarray(scene_down.points))
     best = hyps[:n_verify]  # sorted by inlier count; only the best-supported are verified
     scores = np.array([_view_score(h.transform, model, tree, v) for h in best])
     ranked = np.argsort(-scores, kind="stable")
     return [best[i].transform for i in ranked], len(order), int(best[ranked[0]].inliers.size), len(hyps)
 
 
-def _coarse_ransac(model: ObjectModel, scene_down: Any, scene_feats: np.ndarray) -> tuple[list[np.ndarray], int, int, int]:
+def _coarse_ransac(model: ObjectModel, scene_down: Any, keys: np.ndarray, scene_feats: np.ndarray) -> tuple[list[np.ndarray], int, int, int]:
     """Open3D's feature-matching RANSAC with the parameters of its global-registration tutorial,
     on the same view-based descriptors."""
     reg = open3d().pipelines.registration
@@ -111,7 +112,7 @@ def _coarse_ransac(model: ObjectModel, scene_down: Any, scene_feats: np.ndarray)
     dst_f.data = np.ascontiguousarray(scene_feats.T)
     dist = 1.5 * model.voxel_size
     res = reg.registration_ransac_based_on_feature_matching(
-        cloud(model.keypoints), scene_down, src_f, dst_f, True, dist,
+        cloud(model.keypoints), scene_down.select_by_index(keys), src_f, dst_f, True, dist,
         reg.TransformationEstimationPointToPoint(False), 3,
         [reg.CorrespondenceCheckerBasedOnEdgeLength(0.9), reg.CorrespondenceCheckerBasedOnDistance(dist)],
         reg.RANSACConvergenceCriteria(100000, 0.999),
@@ -119,9 +120,11 @@ def _coarse_ransac(model: ObjectModel, scene_down: Any, scene_feats: np.ndarray)
     return [np.asarray(res.transformation).copy()], len(model.features), len(res.correspondence_set), 0
 
 
-def _scene_keypoints(scene: np.ndarray, v: float, model_radius: float, remove_plane: bool) -> tuple[Any, np.ndarray]:
-    """Down-sampled scene and its FPFH; its dominant plane (a table) is dropped first if it spans
-    more than the model's diameter — no face of the object can."""
+def _scene_keypoints(scene: np.ndarray, v: float, model_radius: float, remove_plane: bool,
+                     keypoint_cell: float) -> tuple[Any, np.ndarray, np.ndarray]:
+    """Down-sampled scene (normals towards the sensor), its keypoint indices (one per
+    ``keypoint_cell`` voxel) and their FPFH. The dominant plane (a table) is dropped first if
+    it spans more than the model's diameter — no face of the object can."""
     down = cloud(scene).voxel_down_sample(v)
     if remove_plane and len(down.points) > 100:
         _, inl = down.segment_plane(distance_threshold=1.5 * v, ransac_n=3, num_iterations=200)
@@ -130,7 +133,8 @@ def _scene_keypoints(scene: np.ndarray, v: float, model_radius: float, remove_pl
             down = down.select_by_index(inl, invert=True)
     if len(down.points) < 10:
         raise RecognitionError("the scene has fewer than 10 points off its dominant plane")
-    return down, describe(down, v, viewpoint=np.zeros(3))
+    keys = grid_subset(np.asarray(down.points), keypoint_cell) if keypoint_cell > v else np.arange(len(down.points))
+    return down, keys, describe(down, v, viewpoint=np.zeros(3), indices=keys)
 
 
 def _pick(model: ObjectModel, scene_down: Any, starts: list[np.ndarray], n_refine: int) -> np.ndarray:
@@ -178,6 +182,7 @@ def recognize_detailed(
     remove_plane: bool = True,
     n_refine: int = 3,
     max_correspondences: int = 3000,
+    keypoint_voxels: float = 1.5,
     seed: int = 0,
 ) -> Recognition:
     """Like :func:`recognize`, returning a :class:`Recognition` with diagnostics."""
@@ -189,12 +194,12 @@ def recognize_detailed(
     v = model.voxel_size
     scene = check_points(scene_points, "scene_points")
     open3d().utility.random.seed(int(seed))
-    scene_down, scene_feats = _scene_keypoints(scene, v, model.radius, remove_plane)
+    scene_down, keys, scene_feats = _scene_keypoints(scene, v, model.radius, remove_plane, keypoint_voxels * v)
     if method == "grouping":
-        starts, n_corr, n_in, n_cl = _coarse_grouping(model, scene_down, scene_feats, gc_size or 2.0 * v,
+        starts, n_corr, n_in, n_cl = _coarse_grouping(model, scene_down, keys, scene_feats, gc_size or 2.0 * v,
                                                       min_cluster, max_correspondences)
     else:
-        starts, n_corr, n_in, n_cl = _coarse_ransac(model, scene_down, scene_feats)
+        starts, n_corr, n_in, n_cl = _coarse_ransac(model, scene_down, keys, scene_feats)
     T, fitness, rmse = _refine(model, scene, _pick(model, scene_down, starts, n_refine))
     if fitness < min_fitness:
         raise RecognitionError(f"best pose explains only {fitness:.1%} of the model (min_fitness {min_fitness:.1%})")
@@ -213,6 +218,7 @@ def recognize(
     remove_plane: bool = True,
     n_refine: int = 3,
     max_correspondences: int = 3000,
+    keypoint_voxels: float = 1.5,
     seed: int = 0,
 ) -> tuple[np.ndarray, float]:
     """Find a known object in a scene cloud: 6-DoF pose and fit.
@@ -242,7 +248,10 @@ def recognize(
         visibility-aware support (model points facing the sensor that the scene explains,
         minus half of those it does not) goes on to the fine ICP.
     max_correspondences : int
-        Only the most distinctive correspondences (Lowe's ratio) are grouped.
+        Only this many correspondences, lowest descriptor distance first, are grouped.
+    keypoint_voxels : float
+        Scene descriptors are computed at one keypoint per ``keypoint_voxels * v`` cell
+        (1 = every down-sampled point); their neighbourhoods use every point.
     seed : int
         Seed of Open3D's random generator (plane RANSAC, and the RANSAC baseline).
 
@@ -260,6 +269,6 @@ def recognize(
     """
     r = recognize_detailed(scene_points, model_points, voxel_size=voxel_size, method=method, gc_size=gc_size,
                            min_cluster=min_cluster, min_fitness=min_fitness, remove_plane=remove_plane, n_refine=n_refine,
-                           max_correspondences=max_correspondences,
+                           max_correspondences=max_correspondences, keypoint_voxels=keypoint_voxels,
                            seed=seed)
     return r.pose, r.fitness

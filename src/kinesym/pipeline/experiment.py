@@ -17,7 +17,7 @@ from kinesym.pipeline.job import (
     trial_placements,
 )
 from kinesym.pipeline.perceive import perceive_hand, perceive_object, to_world
-from kinesym.pipeline.reach import execute_reach, plan_reach
+from kinesym.pipeline.reach import OBJECT_NOISE_VAR, execute_reach, plan_reach
 from kinesym.promp import ProMP, save_demonstrations
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
@@ -64,6 +64,7 @@ class Experiment:
         self.promp: ProMP | None = None
         self.strip: list[tuple[float, np.ndarray]] = []
         self.example: tuple[RGBDFrame, ObjectObservation] | None = None
+        self.example_context: tuple[np.ndarray, list[int]] | None = None
 
     def close(self) -> None:
         self.world.close()
@@ -134,7 +135,7 @@ class Experiment:
             frame = self.camera.render(world.client)
             state9, obs = perceive_object(frame, spec.color)
             if record:
-                self.example = (frame, obs)
+                self.example, self.example_context = (frame, obs), (state9, list(range(9)))
             points = to_world(frame.T_world_camera, obs.grasp_points)
             target, yaw = grasp_pose_from_points(points, centroid=to_world(frame.T_world_camera, obs.centroid), eye=self.eye)
             plan = plan_reach(world.robot, self.promp, state9, target, top_down_quaternion(yaw),
@@ -174,7 +175,7 @@ class Experiment:
             frame = self.camera.render(world.client)
             state9, obs = perceive_hand(frame, cfg.hand_color)
             if record:
-                self.example = (frame, obs)
+                self.example, self.example_context = (frame, obs), (state9, list(range(3)))
             target = to_world(frame.T_world_camera, obs.centroid)
             plan = plan_reach(world.robot, self.promp, state9, target, top_down_quaternion(READY_YAW), dims=range(3),
                               correction=cfg.correction)
@@ -221,6 +222,7 @@ def summarize(cfg: DemoConfig, demos: list[Demonstration], rows: list[dict[str, 
     report: dict[str, Any] = {
         "target": cfg.target,
         "n_demos": len(demos),
+        "n_demos_requested": cfg.n_demos,
         "n_trials": len(rows),
         "success_rate": rate(rows),
         "success_rate_pure_promp": rate([r for r in rows if "pure_promp" in r], "pure_promp") if rows else None,
@@ -263,8 +265,12 @@ def run_demo(cfg: DemoConfig, out: str | Path, progress: Progress | None = None)
     finally:
         exp.close()
     report = summarize(cfg, demos, rows, time.perf_counter() - start)
-    plot_promp(promp, demos, path=out / "demos.png", dims=list(range(9, 16)),
-               title=f"{len(demos)} demonstrations (joints) and the ProMP ±2σ")
+    conditioned = None
+    if exp.example_context is not None:
+        state9, dims = exp.example_context
+        conditioned = promp.condition_context(state9[dims], dims=dims, noise=OBJECT_NOISE_VAR)
+    plot_promp(promp, demos, conditioned, path=out / "demos.png", dims=list(range(9, 16)),
+               title=f"{len(demos)} demonstrations (joints), the ProMP ±2σ and its conditioning on trial 0")
     if exp.example is not None:
         plot_observation(*exp.example, out / "grasp.png", title="chest camera: mask, contour, grasp points")
     shown = [(d.meta["placement"]["x"], d.meta["placement"]["y"]) if "placement" in d.meta

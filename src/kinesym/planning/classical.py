@@ -18,6 +18,11 @@ from kinesym.planning.space import State
 from kinesym.types import PlanningProblem
 
 
+#: Fast Downward's invariant synthesis (mutex groups) costs seconds on tasks with hundreds
+#: of 0-ary actions and buys nothing here; measured 7 s -> 0.05 s on a learned Playroom task.
+_FD_PARAMS = {"fast_downward_translate_options": ["--invariant-generation-max-candidates", "0"]}
+
+
 @dataclass(frozen=True)
 class ClassicalPlan:
     """A sequence of determinized actions that reaches the goal in the determinization.
@@ -123,9 +128,12 @@ def fast_downward(
     for s in sorted(problem.goal):
         up.add_goal(fluents[s])
     up.add_quality_metric(MinimizeActionCosts(costs))
+    params = dict(_FD_PARAMS)
+    if optimal:  # A* with the admissible LM-cut heuristic (what "fast-downward-opt" runs)
+        params["fast_downward_search_config"] = "astar(lmcut())"
     engine = "fast-downward-opt" if optimal else "fast-downward"
     try:
-        with OneshotPlanner(name=engine) as planner:
+        with OneshotPlanner(name="fast-downward", params=params) as planner:
             result = planner.solve(up)
     except Exception as exc:  # unified-planning raises many types; report one
         raise PlanningError(f"{engine} failed: {type(exc).__name__}: {exc}") from None

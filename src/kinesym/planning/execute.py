@@ -92,15 +92,21 @@ def run_episode(
     abstract: Callable[[np.ndarray], State],
     seed: int,
     max_options: int = 200,
+    goal_test: Callable[[np.ndarray], bool] | None = None,
 ) -> Episode:
-    """Run one episode from ``domain.reset(seed)`` until the goal, a stop, or ``max_options``."""
+    """Run one episode from ``domain.reset(seed)`` until the goal, a stop, or ``max_options``.
+
+    ``goal_test(s)`` decides success (default ``domain.is_goal``), e.g. a real-state test of
+    a user-chosen goal such as "the light is on".
+    """
+    is_goal = domain.is_goal if goal_test is None else goal_test
     s = domain.reset(seed)
     controller.reset()
     names = list(domain.options)
     ran: list[str] = []
     total = 0.0
     for _ in range(max_options):
-        if domain.is_goal(s):
+        if is_goal(s):
             return Episode(seed, True, ran, total, "goal")
         op = controller.act(abstract(s))
         if op is None:
@@ -114,9 +120,11 @@ def run_episode(
         s, r, done, _ = domain.step(op.option)
         ran.append(op.option)
         total += float(r)
-        if done and not domain.is_goal(s):
+        if is_goal(s):
+            return Episode(seed, True, ran, total, "goal")
+        if done:
             return Episode(seed, False, ran, total, "episode ended off the goal")
-    ok = bool(domain.is_goal(s))
+    ok = bool(is_goal(s))
     return Episode(seed, ok, ran, total, "goal" if ok else "option budget exhausted")
 
 
@@ -127,6 +135,7 @@ def evaluate(
     trials: int,
     seed: int = 0,
     max_options: int = 200,
+    goal_test: Callable[[np.ndarray], bool] | None = None,
 ) -> ExecutionReport:
     """Success rate of ``controller`` over episodes seeded ``seed, seed + 1, ..., seed + trials − 1``.
 

@@ -80,8 +80,13 @@ def min_jerk(tau: np.ndarray) -> np.ndarray:
 
 
 def reach_path(start: np.ndarray, target: np.ndarray, approach_axis: np.ndarray, *, approach_m: float,
-               lift_m: float, via_offset: np.ndarray, n: int = 400) -> tuple[np.ndarray, np.ndarray]:
+               lift_m: float, via_offset: np.ndarray, n: int = 400) -> tuple[np.ndarray, np.ndarray, float]:
     """A reach polyline: cubic Bézier to the pre-grasp point, then the straight approach.
+
+    The Bézier's first control point is a quarter of the way to the pre-grasp point in the
+    horizontal plane, raised by ``lift_m`` and displaced by ``via_offset``; the second lies on
+    the approach axis, 30 % of the transport distance before the pre-grasp point, so the hand
+    arrives moving along the approach axis.
 
     Parameters
     ----------
@@ -100,12 +105,14 @@ def reach_path(start: np.ndarray, target: np.ndarray, approach_axis: np.ndarray,
     -------
     points : ndarray, shape (n, 3)
     arc : ndarray, shape (n,)
-        Normalized arc length in [0, 1]; the pre-grasp point is where the Bézier ends.
+        Normalized arc length in [0, 1].
+    pre_arc : float
+        Normalized arc length of the pre-grasp point.
     """
     a = np.asarray(approach_axis, float) / np.linalg.norm(approach_axis)
     pre = target - approach_m * a
-    c1 = start + 0.5 * (pre - start) * np.array([0.5, 0.5, 0.0]) + np.array([0.0, 0.0, lift_m]) + via_offset
-    c2 = pre - 0.6 * np.linalg.norm(pre - start) * a * 0.5
+    c1 = start + 0.25 * (pre - start) * np.array([1.0, 1.0, 0.0]) + np.array([0.0, 0.0, lift_m]) + via_offset
+    c2 = pre - 0.3 * np.linalg.norm(pre - start) * a
     n_b = int(0.8 * n)
     s = np.linspace(0.0, 1.0, n_b)[:, None]
     bez = (1 - s) ** 3 * start + 3 * (1 - s) ** 2 * s * c1 + 3 * (1 - s) * s**2 * c2 + s**3 * pre
@@ -113,7 +120,7 @@ def reach_path(start: np.ndarray, target: np.ndarray, approach_axis: np.ndarray,
     pts = np.vstack([bez, line])
     seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     arc = np.concatenate([[0.0], np.cumsum(seg)])
-    return pts, arc / arc[-1]
+    return pts, arc / arc[-1], float(arc[n_b - 1] / arc[-1])
 
 
 class Teacher:
@@ -195,14 +202,13 @@ class Teacher:
         cfg, rng, world, robot = self.config, self.rng, self.world, self.world.robot
         duration = float(rng.uniform(*cfg.duration_s))
         start = np.array(READY_POSITION)
-        pts, arc = reach_path(start, target, axis, approach_m=float(rng.uniform(*cfg.approach_m)),
+        pts, arc, pre_arc = reach_path(start, target, axis, approach_m=float(rng.uniform(*cfg.approach_m)),
                               lift_m=float(rng.uniform(*cfg.lift_m)),
                               via_offset=rng.uniform(-cfg.via_jitter_m, cfg.via_jitter_m, size=3))
         n = max(int(duration * cfg.ik_hz), 10)
         t = np.linspace(0.0, duration, n)
         s = min_jerk(t / duration)
         pos = np.stack([np.interp(s, arc, pts[:, k]) for k in range(3)], axis=1)
-        pre_arc = arc[int(0.8 * len(arc)) - 1]
         q_start = quaternion_from_matrix(robot.grasp_pose()[1])
         qs = [world.ready_q]
         for k in range(1, n):

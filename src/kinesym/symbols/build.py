@@ -153,10 +153,10 @@ def _group_training(data: OptionDataset, result: PartitionResult, masks_of: list
     return out
 
 
-def _fit_group(X, y, factors, mean, scale, seed) -> InitiationClassifier:
+def _fit_group(X, y, factors, mean, scale, seed, context) -> InitiationClassifier:
     if not factors:
         return InitiationClassifier.constant()
-    return fit_initiation(X, y, factors, mean, scale, seed, select=False)
+    return fit_initiation(X, y, factors, mean, scale, seed, select=False, exclude=context)
 
 
 def build_operators(
@@ -306,10 +306,11 @@ def _fit_classifiers(data, result, factors, counts, seed, jobs) -> dict[int, Ini
         F = counts[g].factors
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(g,)))
         X, y = training_set(states, pos, neg_exec, unavailable, rng, scale, data.episode)
-        args.append((g, F, X, y, int(rng.integers(2**31))))
+        context = context_variables(states[pos], data.episode[pos])
+        args.append((g, F, X, y, int(rng.integers(2**31)), context))
     parallel = joblib.Parallel(n_jobs=jobs) if jobs != 1 else joblib.Parallel(n_jobs=1)
-    fitted = parallel(joblib.delayed(_fit_group)(X, y, [factors[f] for f in F], mean, scale, s)
-                      for _, F, X, y, s in args)
+    fitted = parallel(joblib.delayed(_fit_group)(X, y, [factors[f] for f in F], mean, scale, s, ctx)
+                      for _, F, X, y, s, ctx in args)
     out = {}
     for (g, F, *_), clf in zip(args, fitted, strict=True):
         clf.factors = tuple(F)  # the selected factors, by global index

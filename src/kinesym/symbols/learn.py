@@ -32,14 +32,14 @@ from sklearn.tree import DecisionTreeClassifier
 
 from kinesym.symbols.partition import context_variables
 
-MAX_POSITIVES = 400
+MAX_POSITIVES = 300
 HARD_NEIGHBOURS = 5
 RELEVANCE_ACCURACY = 0.7
-MAX_NEGATIVES = 800
-SELECTION_POINTS = 300
+MAX_NEGATIVES = 600
+SELECTION_POINTS = 200
 SELECTION_TOLERANCE = 0.01
 C_GRID = (1.0, 10.0, 100.0)
-GAMMA_FACTORS = (0.5, 2.0)
+GAMMA_FACTORS = (1.0,)
 
 
 @dataclass(eq=False)
@@ -177,7 +177,7 @@ def _cv_score(Z: np.ndarray, y: np.ndarray, C: float, gamma: float, seed: int) -
 
 def fit_initiation(
     X: np.ndarray, y: np.ndarray, factors: list[tuple[int, ...]], mean: np.ndarray,
-    scale: np.ndarray, seed: int = 0, *, select: bool = True,
+    scale: np.ndarray, seed: int = 0, *, select: bool = True, exclude: np.ndarray | None = None,
 ) -> InitiationClassifier:
     """Select factors and fit the Platt-calibrated RBF SVM (module docstring).
 
@@ -189,6 +189,10 @@ def fit_initiation(
         The candidate factors (state indices each).
     mean, scale : ndarray, shape (n_state,)
         Standardization of the state variables.
+    select : bool
+        Run the backward factor selection (else keep every factor).
+    exclude : ndarray of bool, shape (n_state,), optional
+        Variables never to read (e.g. those fixed by the episode at the positives).
     """
     y = np.asarray(y, int)
     if y.min() == 1:
@@ -199,10 +203,14 @@ def fit_initiation(
     Zall = (X - mean) / scale
     sel = _selection_subset(y, rng)
     relevant = relevant_variables(Zall[sel], y[sel], seed)
+    allowed = np.ones(X.shape[1], dtype=bool) if exclude is None else ~np.asarray(exclude, bool)
     for vs in factors:  # a factor without a relevant variable is read whole
         if not relevant[list(vs)].any():
             relevant[list(vs)] = True
-    chosen = list(range(len(factors)))
+    relevant &= allowed
+    chosen = [f for f, vs in enumerate(factors) if relevant[list(vs)].any()]
+    if not chosen:
+        return InitiationClassifier.constant()
 
     def cols(fs: list[int]) -> list[int]:
         return sorted(v for f in fs for v in factors[f] if relevant[v])
@@ -213,7 +221,7 @@ def fit_initiation(
         c = cols(fs)
         return _cv_score(Zall[np.ix_(sel, c)], y[sel], 10.0, 1.0 / len(c), seed)
 
-    full = best = score(chosen)
+    full = best = score(chosen) if select else float("nan")
     if select and np.isfinite(full):
         for f in list(chosen):
             trial = [g for g in chosen if g != f]
@@ -225,7 +233,7 @@ def fit_initiation(
     c = cols(chosen)
     Z = Zall[:, c]
     C, gamma = 10.0, 1.0 / len(c)
-    if np.isfinite(best):
+    if min(y[sel].sum(), (1 - y[sel]).sum()) >= 3:
         grid = [(Ci, g / len(c)) for Ci in C_GRID for g in GAMMA_FACTORS]
         scores = [_cv_score(Z[sel], y[sel], Ci, gi, seed) for Ci, gi in grid]
         C, gamma = grid[int(np.nanargmax(scores))] if np.isfinite(scores).any() else (C, gamma)
