@@ -150,7 +150,8 @@ def evaluate(
         raise InvalidParameterError(f"max_options must be >= 1, got {max_options}")
     start_replans = controller.replans
     episodes = [
-        run_episode(domain, controller, abstract, seed + i, max_options) for i in range(trials)
+        run_episode(domain, controller, abstract, seed + i, max_options, goal_test)
+        for i in range(trials)
     ]
     reasons: dict[str, int] = {}
     for e in episodes:

@@ -13,6 +13,11 @@ draws such a reach with random variation:
 * the gripper turns from the ready orientation to the grasp orientation (slerp) while
   transporting, and keeps it during the approach.
 
+The grasp the teacher reaches for is the one perception reports (the planned contacts'
+direction and width around the perceived object centre, :func:`grasp_pose_from_points`),
+so the demonstrations tie the perceived state to a grasp the robot can later find again;
+for the human variant the target is the perceived hand marker, approached from above.
+
 The Cartesian path becomes a joint path by IK seeded with the previous solution, is
 executed on the simulated arm, and the *measured* joint angles are recorded with the
 object state perceived on the chest camera before the reach (the paper's eq. 4,

@@ -13,18 +13,16 @@ all-factor score (measured against the full score, so small losses cannot accumu
 
 The fitted model is exported to arrays and evaluated with numpy:
 ``f(x) = sum_i alpha_i exp(-gamma |z - sv_i|^2) + b`` on standardized ``z`` and
-``p(x) = 1 / (1 + exp(A f(x) + B))`` (Platt 1999; scikit-learn's
-``CalibratedClassifierCV(SVC(), method="sigmoid", ensemble=False)``, checked equal in
-the tests), so models save without pickle.
+``p(x) = 1 / (1 + exp(A f(x) + B))`` — Platt (1999) scaling fit on out-of-fold decision
+values (:func:`platt_fit`), the decision function checked equal to scikit-learn's in the
+tests — so models save without pickle.
 """
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.calibration import CalibratedClassifierCV
 from sklearn.model_selection import StratifiedKFold, cross_val_score
 from sklearn.neighbors import NearestNeighbors
 from sklearn.svm import SVC
@@ -272,20 +270,54 @@ def _fit_calibrated(
 ) -> InitiationClassifier:
     weights = _balanced_weights(y)
     folds = int(min(3, y.sum(), (1 - y).sum()))
-    if folds >= 2:
-        model = CalibratedClassifierCV(SVC(C=C, gamma=gamma), method="sigmoid", ensemble=False,
-                                       cv=StratifiedKFold(folds, shuffle=True, random_state=seed))
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            model.fit(Z, y, sample_weight=weights)
-        inner = model.calibrated_classifiers_[0]
-        svc, cal = inner.estimator, inner.calibrators[0]
-        a, b = float(cal.a_), float(cal.b_)
+    if folds >= 2:  # Platt scaling on out-of-fold decision values, then the SVM on all data
+        f_oof = np.empty(len(y))
+        for train, test in StratifiedKFold(folds, shuffle=True, random_state=seed).split(Z, y):
+            svc = SVC(C=C, gamma=gamma).fit(Z[train], y[train], sample_weight=weights[train])
+            f_oof[test] = svc.decision_function(Z[test])
+        a, b = platt_fit(f_oof, y, weights)
     else:  # too few of one class for calibration: a steep fixed sigmoid on the SVM margin
-        svc = SVC(C=C, gamma=gamma).fit(Z, y, sample_weight=weights)
         a, b = -4.0, 0.0
+    svc = SVC(C=C, gamma=gamma).fit(Z, y, sample_weight=weights)
     return InitiationClassifier(
         features, factors, np.asarray(mean, float), np.asarray(scale, float),
         np.asarray(svc.support_vectors_, float), np.asarray(svc.dual_coef_[0], float),
         float(svc.intercept_[0]), float(gamma), a, b, cv_score,
     )
+
+
+def platt_fit(f: np.ndarray, y: np.ndarray, w: np.ndarray | None = None, iters: int = 100) -> tuple[float, float]:
+    """Platt's sigmoid ``p = 1 / (1 + exp(A f + B))`` fit to decision values ``f`` (n,).
+
+    Weighted maximum likelihood with Platt's (1999) smoothed targets
+    ``(N+ + 1) / (N+ + 2)`` and ``1 / (N- + 2)``, by Newton's method with backtracking
+    (Lin, Lin & Weng 2007). Returns ``(A, B)``.
+    """
+    w = np.ones_like(f) if w is None else np.asarray(w, float)
+    n_pos, n_neg = float(w[y == 1].sum()), float(w[y == 0].sum())
+    target = np.where(y == 1, (n_pos + 1.0) / (n_pos + 2.0), 1.0 / (n_neg + 2.0))
+    A, B = 0.0, float(np.log((n_neg + 1.0) / (n_pos + 1.0)))
+
+    def loss(a: float, b: float) -> float:
+        z = a * f + b
+        return float((w * (np.logaddexp(0.0, z) - (1.0 - target) * z)).sum())
+
+    current = loss(A, B)
+    for _ in range(iters):
+        p = 1.0 / (1.0 + np.exp(np.clip(A * f + B, -500, 500)))
+        d1 = w * (target - p)  # d loss / d z
+        d2 = w * p * (1.0 - p)
+        gA, gB = float((f * d1).sum()), float(d1.sum())
+        hAA, hAB, hBB = float((f * f * d2).sum()) + 1e-12, float((f * d2).sum()), float(d2.sum()) + 1e-12
+        det = hAA * hBB - hAB * hAB
+        dA, dB = -(hBB * gA - hAB * gB) / det, -(-hAB * gA + hAA * gB) / det
+        step = 1.0
+        while step > 1e-8:
+            new = loss(A + step * dA, B + step * dB)
+            if new < current:
+                break
+            step *= 0.5
+        if step <= 1e-8 or abs(step * dA) + abs(step * dB) < 1e-9:
+            break
+        A, B, current = A + step * dA, B + step * dB, new
+    return float(A), float(B)

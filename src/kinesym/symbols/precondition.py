@@ -68,17 +68,18 @@ def count(labels: np.ndarray, factors: tuple[int, ...], available: np.ndarray,
         Option available at the state; executed there; and ended in the group.
     """
     n = labels.shape[0]
-    if factors:
-        combos, key = np.unique(labels[:, list(factors)], axis=0, return_inverse=True)
-        key = key.ravel()
-    else:
-        combos, key = np.zeros((1, 0), dtype=int), np.zeros(n, dtype=int)
-    k = combos.shape[0]
+    code = np.zeros(n, dtype=np.int64)
+    for f in factors:  # mixed-radix code of the abstract state over ``factors``
+        code = code * (int(labels[:, f].max()) + 2) + (labels[:, f] + 1)
+    uniq, first, key = np.unique(code, return_index=True, return_inverse=True)
+    key = key.ravel()
+    combos = labels[np.ix_(first, list(factors))] if factors else np.zeros((uniq.size, 0), dtype=int)
+    k = uniq.size
 
-    def tally(mask: np.ndarray) -> np.ndarray:
-        return np.bincount(key[mask], minlength=k).astype(float)
+    def tally(mask: np.ndarray | None) -> np.ndarray:
+        return np.bincount(key if mask is None else key[mask], minlength=k).astype(float)
 
-    return AbstractCounts(tuple(factors), combos, tally(np.ones(n, bool)), tally(available),
+    return AbstractCounts(tuple(factors), combos, tally(None), tally(available),
                           tally(executed), tally(in_group), key)
 
 
@@ -88,9 +89,9 @@ def select_factors(labels: np.ndarray, available: np.ndarray, executed: np.ndarr
     chosen: tuple[int, ...] = ()
     best = count(labels, chosen, available, executed, in_group)
     best_score = best.score()
-    candidates = [f for f in range(labels.shape[1]) if np.unique(labels[:, f]).size > 1]
+    candidates = [f for f in range(labels.shape[1]) if labels[:, f].min() != labels[:, f].max()]
     while len(chosen) < MAX_FACTORS and best_score < TARGET:
-        trials = [(count(labels, chosen + (f,), available, executed, in_group), f)
+        trials = [(count(labels, tuple(sorted(chosen + (f,))), available, executed, in_group), f)
                   for f in candidates if f not in chosen]
         if not trials:
             break
@@ -99,6 +100,5 @@ def select_factors(labels: np.ndarray, available: np.ndarray, executed: np.ndarr
         if scores[j] < best_score + MIN_GAIN or scores[j] < GAIN_RATIO * best_score:
             break
         best, best_score = trials[j][0], scores[j]
-        chosen = tuple(sorted(chosen + (trials[j][1],)))
-        best = count(labels, chosen, available, executed, in_group)
+        chosen = best.factors
     return best
