@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 
 import numpy as np
+from matplotlib.patches import Rectangle
 
 from kinesym.perception.camera import project
 from kinesym.plots._common import new_figure, save_figure
@@ -51,9 +52,28 @@ def draw_observation(ax, frame: RGBDFrame, obs: ObjectObservation, *, title: str
 
 
 def plot_observation(frame: RGBDFrame, obs: ObjectObservation, path: str | os.PathLike[str], *,
-                     title: str | None = None) -> None:
-    """Save the overlay of :func:`draw_observation` to ``path`` (PNG/PDF by suffix, atomic)."""
+                     title: str | None = None, zoom: bool = True) -> None:
+    """Save the overlay of :func:`draw_observation` to ``path`` (PNG/PDF by suffix, atomic).
+
+    With ``zoom`` and an object smaller than a quarter of the frame, a second panel shows
+    the same overlay cropped to the object's bounding box (with a margin), so the contour
+    and the grasp contacts stay legible on a full-size Kinect frame.
+    """
     h, w = frame.shape
-    fig, ax = new_figure(figsize=(6.0, 6.0 * h / w + 0.4))
+    rows, cols = np.nonzero(obs.mask)
+    small = rows.size > 0 and (np.ptp(rows) + 1) * (np.ptp(cols) + 1) < 0.25 * h * w
+    if not (zoom and small):
+        fig, ax = new_figure(figsize=(6.0, 6.0 * h / w + 0.4))
+        draw_observation(ax, frame, obs, title=title)
+        save_figure(fig, path)
+        return
+    fig, (ax, ax_zoom) = new_figure(1, 2, figsize=(11.0, 5.5 * h / w + 0.4),
+                                    gridspec_kw={"width_ratios": [w / h, 1.0]})
     draw_observation(ax, frame, obs, title=title)
+    draw_observation(ax_zoom, frame, obs, title="zoom on the object")
+    half = 0.75 * max(np.ptp(rows), np.ptp(cols), 8) + 6
+    cu, cv = 0.5 * (cols.min() + cols.max()), 0.5 * (rows.min() + rows.max())
+    ax_zoom.set_xlim(cu - half, cu + half)
+    ax_zoom.set_ylim(cv + half, cv - half)
+    ax.add_patch(Rectangle((cu - half, cv - half), 2 * half, 2 * half, fill=False, ec="white", lw=0.8))
     save_figure(fig, path)

@@ -1,0 +1,116 @@
+"""``kinesym symbols collect|learn``: option data and learned symbolic models.
+
+``collect`` writes an option data set (``.npz``); ``learn`` collects (``--samples``) or
+loads (``--data``) one, learns the symbolic model and writes ``DIR/model.npz``,
+``DIR/stats.json`` and the planning files (``domain.ppddl``, ``domain.pddl``,
+``problem.pddl``, by :func:`kinesym.symbols.ppddl.write_planning_files`). Both print one
+JSON line on stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+from pathlib import Path
+
+from kinesym.cli._common import add_seed, console, emit_json, progress
+from kinesym.domains import DOMAINS, make_domain
+from kinesym.errors import InvalidParameterError
+from kinesym.io import save_json
+
+log = logging.getLogger(__name__)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("symbols", help="collect option data and learn symbolic models")
+    sub = parser.add_subparsers(dest="symbols_command", metavar="ACTION")
+
+    collect = sub.add_parser("collect", help="collect option executions by random exploration")
+    _add_common(collect)
+    collect.add_argument("--samples", type=int, required=True, help="number of (s, o, r, s') samples")
+    collect.add_argument("--out", required=True, help="data set file (.npz)")
+    collect.set_defaults(handler=_collect)
+
+    learn = sub.add_parser("learn", help="learn a symbolic model (and its PPDDL/PDDL files)")
+    _add_common(learn)
+    source = learn.add_mutually_exclusive_group(required=True)
+    source.add_argument("--samples", type=int, help="collect this many samples first")
+    source.add_argument("--data", help="a data set written by 'kinesym symbols collect'")
+    learn.add_argument("--out", required=True, help="output directory")
+    learn.add_argument("--min-samples", type=int, default=5, help="smallest partition kept (default 5)")
+    learn.add_argument("--plot", action="store_true", help="also write figures to DIR/plots/")
+    learn.set_defaults(handler=_learn)
+    parser.set_defaults(handler=lambda args: (parser.print_help(), 2)[1])
+
+
+def _add_common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--domain", required=True, choices=sorted(DOMAINS), help="option domain")
+    add_seed(parser)
+    parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1; -1: all cores)")
+    parser.add_argument("--backend", default="loky", choices=("loky", "threading", "sequential", "ray"),
+                        help="joblib backend for collection (ray needs the [ray] extra)")
+    parser.add_argument("--episode-length", type=int, default=None, help="options per episode")
+
+
+def _collect_data(args: argparse.Namespace, n_samples: int):
+    from kinesym.symbols.data import collect
+
+    if n_samples < 1:
+        raise InvalidParameterError(f"--samples must be >= 1, got {n_samples}")
+    with progress() as bar:
+        task = bar.add_task(f"collecting {args.domain}", total=n_samples)
+        data = collect(args.domain, n_samples, seed=args.seed, jobs=args.jobs, backend=args.backend,
+                       episode_length=args.episode_length,
+                       on_progress=lambda done, total: bar.update(task, completed=done))
+    return data
+
+
+def _collect(args: argparse.Namespace) -> int:
+    t0 = time.perf_counter()
+    data = _collect_data(args, args.samples)
+    data.save(args.out)
+    emit_json({"domain": args.domain, "samples": len(data), "episodes": data.meta["n_episodes"],
+               "goals": int(data.done.sum()), "seconds": round(time.perf_counter() - t0, 3), "out": args.out})
+    return 0
+
+
+def _learn(args: argparse.Namespace) -> int:
+    from kinesym.symbols.build import learn_model
+    from kinesym.symbols.data import OptionDataset, check_dataset_domain
+
+    t0 = time.perf_counter()
+    domain = make_domain(args.domain)
+    if args.data is not None:
+        data = OptionDataset.load(args.data)
+        check_dataset_domain(data, domain)
+    else:
+        data = _collect_data(args, args.samples)
+    t_collect = time.perf_counter() - t0
+    with console.status("learning the symbolic model") as status:
+        model = learn_model(data, seed=args.seed, jobs=args.jobs, min_samples=args.min_samples,
+                            on_stage=lambda name: status.update(f"learning: {name}"))
+    model.stats["seconds"]["collect"] = t_collect if args.data is None else 0.0
+    out = Path(args.out)
+    model.save(out)
+    save_json(out / "stats.json", "symbols-stats", model.stats)
+    files = _planning_files(model, out, domain, args.seed, data)
+    if args.plot:
+        from kinesym.plots.symbols import plot_model
+
+        files.update(plot_model(model, data, out / "plots"))
+    table = {k: model.stats[k] for k in ("n_samples", "n_partitions", "n_factors", "n_symbols", "n_operators")}
+    console.print(f"[bold]{args.domain}[/]: " + ", ".join(f"{k[2:]} {v}" for k, v in table.items()))
+    emit_json({"domain": args.domain, **table, "seconds": round(time.perf_counter() - t0, 3),
+               "out": str(out), "files": sorted(str(p) for p in files.values())})
+    return 0
+
+
+def _planning_files(model, out: Path, domain, seed: int, data) -> dict[str, Path]:
+    try:
+        from kinesym.symbols.ppddl import write_planning_files
+    except ImportError:
+        log.warning("kinesym.symbols.ppddl is not available; skipping the PPDDL/PDDL files")
+        console.print("[yellow]kinesym.symbols.ppddl not available: planning files skipped[/]")
+        return {}
+    return dict(write_planning_files(model, out, domain=domain, seed=seed, data=data))
