@@ -7,6 +7,7 @@ import pytest
 from kinesym.errors import InvalidParameterError, PlanningError
 from kinesym.planning import execute, planner
 from kinesym.planning.planfile import read_plan_file, write_plan_file
+from kinesym.types import Operator, Outcome, PlanningProblem
 
 
 @pytest.mark.parametrize("name", ["vi", "fd"])
@@ -68,3 +69,26 @@ def test_bad_plan_file_and_trials(tmp_path, corridor, problem, abstract):
         read_plan_file(bad, problem)
     with pytest.raises(InvalidParameterError, match="trials"):
         execute.evaluate(corridor, planner.OpenLoopController([]), abstract, trials=0)
+
+
+@pytest.mark.parametrize("name", ["vi", "fd"])
+def test_a_wrong_precondition_is_blocked_and_planned_around(corridor, problem, abstract, name):
+    # the model wrongly believes the goal is one walk away from home
+    shortcut = Operator(
+        "shortcut",
+        "to_goal",
+        frozenset({"x_start"}),
+        (Outcome(1.0, frozenset({"x_goal"}), frozenset({"x_start"}), -2.0),),
+    )
+    pb = PlanningProblem(
+        problem.name, problem.predicates, (shortcut, *problem.operators), problem.init, problem.goal
+    )
+    assert planner.plan(pb, name).plan == ["shortcut"]
+    report = execute.evaluate(
+        corridor, planner.make_controller(pb, name), abstract, trials=10, seed=0
+    )
+    assert report.success_rate == 1.0
+    blind = execute.evaluate(
+        corridor, planner.OpenLoopController([shortcut]), abstract, trials=3, seed=0
+    )
+    assert blind.success_rate == 0.0 and blind.reasons == {"option unavailable: to_goal": 3}

@@ -13,7 +13,8 @@ Options (9): ``go_left``, ``go_right``, ``up_ladder``, ``down_ladder``, ``down_l
 ``down_right``, ``jump_left``, ``jump_right``, ``interact``. Motion is made of primitive
 ticks of 4 px, each covering U(2, 4) px (a move of v covers U(v/2, v)); a walk or climb
 stops on the tick that would reach its target, so it ends within 4 px short of the cell
-centre. Falls move 8 px per tick and land exactly on the row. A jump lasts 22 or 23
+centre. Stepping off a ledge moves exactly one cell over (keeping that offset); the fall
+then moves 8 px per tick and lands exactly on the row. A jump lasts 22 or 23
 ticks, lands on the target row, 0-4 px short of the target column's centre.
 ``interact`` next to a handle flips both handles with probability 0.8 (which swaps the
 open one of doors 1 and 2), otherwise re-draws that handle's angle within its band; at
@@ -149,8 +150,9 @@ class TreasureGame(OptionDomain):
             steps = self._climb(w, lv.cell_center(c, row)[1])
             reward = -float(steps)
         elif name in ("down_left", "down_right"):
-            col, row = lv.fall_target(c, r, -1 if name == "down_left" else 1, sw)
-            steps = self._walk(w, lv.cell_center(col, r)[0], overshoot=True)
+            direction = -1 if name == "down_left" else 1
+            col, row = lv.fall_target(c, r, direction, sw)
+            steps = self._walk(w, w.px + direction * lv.CELL_PX, overshoot=True)
             steps += self._fall(w, lv.cell_center(col, row)[1])
             reward = -float(steps)
         elif name in ("jump_left", "jump_right"):

@@ -17,7 +17,6 @@ from kinesym.planning.determinize import DeterministicAction, determinize
 from kinesym.planning.space import State
 from kinesym.types import PlanningProblem
 
-
 #: Fast Downward's invariant synthesis (mutex groups) costs seconds on tasks with hundreds
 #: of 0-ary actions and buys nothing here; measured 7 s -> 0.05 s on a learned Playroom task.
 _FD_PARAMS = {"fast_downward_translate_options": ["--invariant-generation-max-candidates", "0"]}

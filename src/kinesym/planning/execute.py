@@ -32,7 +32,10 @@ class OptionDomain(Protocol):
 
 
 class Controller(Protocol):
-    """Chooses the next operator from the current abstract state (None = stop)."""
+    """Chooses the next operator from the current abstract state (None = stop).
+
+    Closed-loop controllers may also offer ``block(state, operator)`` (see :func:`run_episode`).
+    """
 
     replans: int
 
@@ -93,11 +96,14 @@ def run_episode(
     seed: int,
     max_options: int = 200,
     goal_test: Callable[[np.ndarray], bool] | None = None,
+    max_blocks: int = 5,
 ) -> Episode:
     """Run one episode from ``domain.reset(seed)`` until the goal, a stop, or ``max_options``.
 
     ``goal_test(s)`` decides success (default ``domain.is_goal``), e.g. a real-state test of
-    a user-chosen goal such as "the light is on".
+    a user-chosen goal such as "the light is on". When the chosen option is unavailable in
+    the real state, a controller with ``block(state, operator)`` is told and asked again
+    (at most ``max_blocks`` times per step); otherwise the episode fails.
     """
     is_goal = domain.is_goal if goal_test is None else goal_test
     s = domain.reset(seed)
@@ -115,8 +121,20 @@ def run_episode(
             return Episode(
                 seed, False, ran, total, f"operator {op.name} names unknown option {op.option}"
             )
-        if not bool(np.asarray(domain.available(s))[names.index(op.option)]):
-            return Episode(seed, False, ran, total, f"option unavailable: {op.option}")
+        avail = np.asarray(domain.available(s), bool)
+        blocks = 0
+        while not avail[names.index(op.option)]:
+            # the model's precondition is wrong here: tell a closed-loop controller, ask again
+            block = getattr(controller, "block", None)
+            if block is None or blocks >= max_blocks:
+                return Episode(seed, False, ran, total, f"option unavailable: {op.option}")
+            block(abstract(s), op)
+            blocks += 1
+            op = controller.act(abstract(s))
+            if op is None:
+                return Episode(seed, False, ran, total, "no plan avoiding unavailable options")
+            if op.option not in names:
+                return Episode(seed, False, ran, total, f"operator {op.name} names unknown option")
         s, r, done, _ = domain.step(op.option)
         ran.append(op.option)
         total += float(r)

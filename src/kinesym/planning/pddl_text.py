@@ -149,7 +149,9 @@ def ppddl_domain(problem: PlanningProblem, domain_name: str, digits: int = 4) ->
         ]
         lines.append("    :effect (probabilistic")
         for q, o in zip(qs, outs, strict=True):
-            lines.append(f"      {_fmt_prob(q, digits)} {_conj(o.add, o.delete - o.add, _reward(o.reward))}")
+            lines.append(
+                f"      {_fmt_prob(q, digits)} {_conj(o.add, o.delete - o.add, _reward(o.reward))}"
+            )
         fail = 10**digits - sum(qs)
         if fail > 0 and FAILURE in problem.predicates:
             worst = min((o.reward for o in outs), default=0.0)

@@ -155,15 +155,28 @@ def _classical(planner: str) -> Callable[..., classical.ClassicalPlan]:
 
 
 class PolicyController:
-    """Closed-loop execution of the value-iteration policy, re-solving from unseen states."""
+    """Closed-loop execution of the value-iteration policy, re-solving from unseen states.
+
+    :meth:`block` marks an operator as inapplicable in an abstract state for the rest of
+    the episode (the simulator said its option is unavailable there) and re-solves.
+    """
 
     def __init__(self, problem: PlanningProblem) -> None:
         self.problem = problem
         self.policies: list[value_iteration.Policy] = []
+        self.banned: set[tuple[State, str]] = set()
         self.replans = 0
 
     def reset(self) -> None:
-        """Start a new episode (policies are kept: they do not depend on the episode)."""
+        """Start a new episode: forget blocked pairs (policies without any are kept)."""
+        if self.banned:
+            self.policies = []
+        self.banned = set()
+
+    def block(self, state: State, operator: Operator) -> None:
+        """Treat ``operator`` as inapplicable in ``state`` from now on in this episode."""
+        self.banned.add((frozenset(state), operator.name))
+        self.policies = []
 
     def act(self, state: State) -> Operator | None:
         """The policy's operator for the re-estimated abstract ``state`` (None: goal or give up)."""
@@ -172,7 +185,7 @@ class PolicyController:
             if x in policy.space.index:
                 return policy.operator_for(self.problem, x)
         self.replans += 1
-        policy = value_iteration.solve(self.problem, [x])
+        policy = value_iteration.solve(self.problem, [x], banned=frozenset(self.banned))
         self.policies.append(policy)
         return policy.operator_for(self.problem, x)
 
@@ -187,14 +200,20 @@ class ReplanningController:
         self.problem = problem
         self.solver = _classical(planner)
         self.actions: tuple[DeterministicAction, ...] = determinize(problem)
-        self.cache: dict[State, tuple[DeterministicAction, ...] | None] = {}
+        self.cache: dict[tuple[State, frozenset[str]], tuple[DeterministicAction, ...] | None] = {}
         self.replans = 0
         self.reset()
 
     def reset(self) -> None:
-        """Forget the current plan."""
+        """Forget the current plan and the blocked pairs."""
         self.queue: list[DeterministicAction] = []
         self.expected: State | None = None
+        self.banned: set[tuple[State, str]] = set()
+
+    def block(self, state: State, operator: Operator) -> None:
+        """Plan from ``state`` without ``operator`` for the rest of the episode."""
+        self.banned.add((frozenset(state), operator.name))
+        self.queue = []
 
     def act(self, state: State) -> Operator | None:
         """Next planned operator; replans if ``state`` is not the state the plan predicted."""
@@ -202,13 +221,18 @@ class ReplanningController:
         if self.problem.goal <= x:
             return None
         if not self.queue or x != self.expected:
-            if x not in self.cache:  # plans depend only on the state: solve each state once
+            banned = frozenset(n for y, n in self.banned if y == x)
+            key = (x, banned)
+            if key not in self.cache:  # plans depend only on these: solve each once
                 self.replans += 1
+                allowed = [
+                    a for a in self.actions if self.problem.operators[a.operator].name not in banned
+                ]
                 try:
-                    self.cache[x] = self.solver(self.problem, x, actions=self.actions).actions
+                    self.cache[key] = self.solver(self.problem, x, actions=allowed).actions
                 except UnsolvableGoal:
-                    self.cache[x] = None
-            found = self.cache[x]
+                    self.cache[key] = None
+            found = self.cache[key]
             if not found:
                 return None
             self.queue = list(found)

@@ -74,6 +74,7 @@ def explore(
     starts: Iterable[State],
     max_states: int = 200_000,
     remainder: str = "fail",
+    banned: frozenset[tuple[State, str]] = frozenset(),
 ) -> StateSpace:
     """Breadth-first enumeration of the abstract states reachable from ``starts``.
 
@@ -86,6 +87,8 @@ def explore(
         Safety cap on the reachable set.
     remainder : {"fail", "stay"}
         Meaning of an operator's missing outcome mass (module docstring).
+    banned : set of (state, operator name)
+        Pairs to treat as inapplicable (e.g. the option turned out unavailable there).
 
     Raises
     ------
@@ -125,7 +128,7 @@ def explore(
         if goal <= x or x == FAILED:
             continue
         for o, op in enumerate(operators):
-            if not op.precondition <= x:
+            if not op.precondition <= x or (x, op.name) in banned:
                 continue
             pair = len(sa_state)
             sa_state.append(i)

@@ -119,6 +119,7 @@ def solve(
     max_iterations: int = 100_000,
     max_states: int = 200_000,
     remainder: str = "fail",
+    banned: frozenset[tuple[State, str]] = frozenset(),
 ) -> Policy:
     """Value iteration (2)–(3) over the states reachable from ``starts`` (default ``problem.init``).
 
@@ -136,13 +137,19 @@ def solve(
         Safety caps.
     remainder : {"fail", "stay"}
         Meaning of missing outcome mass, see :mod:`kinesym.planning.space`.
+    banned : set of (state, operator name)
+        (State, operator) pairs treated as inapplicable.
 
     Returns
     -------
     Policy
     """
     space = explore(
-        problem, [problem.init] if starts is None else starts, max_states=max_states, remainder=remainder
+        problem,
+        [problem.init] if starts is None else starts,
+        max_states=max_states,
+        remainder=remainder,
+        banned=frozenset(banned),
     )
     floor = -float(give_up_penalty)
     v = np.where(space.is_goal, 0.0, floor)

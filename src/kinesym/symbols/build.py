@@ -4,8 +4,8 @@ Konidaris, Kaelbling & Lozano-Pérez (2018), "From Skills to Symbols", JAIR 61:
 
 * **Factors** (§3.4): state variables grouped by the set of partitions that change them.
 * **Symbols** (§3.4, §4.2): each partition's effect distribution projected onto every
-  factor of its mask (a KDE); projections describing the same set (each holding 90 % of
-  the other's samples in its level set) are merged into one symbol.
+  factor of its mask (a KDE); projections describing the same set (see
+  :func:`~kinesym.symbols.density.overlaps`) are merged into one symbol.
 * **Operators** (§3.5): one per probabilistic option and precondition. The precondition's
   factors are those its initiation classifier selected; candidate preconditions are the
   combinations of symbols over those factors that ground its observed start states, kept
@@ -46,7 +46,7 @@ log = logging.getLogger(__name__)
 SUCCESS_CERTAIN = 0.95
 PRECONDITION_SAMPLES = 40
 #: Relative width of a symbol's narrowest kernel: a share of the variable's visited range.
-SCALE_FLOOR_FRACTION = 0.02
+SCALE_FLOOR_FRACTION = 0.03
 
 
 def compute_factors(partitions: list[Partition], n_vars: int) -> list[tuple[int, ...]]:
@@ -117,6 +117,7 @@ def build_symbols(
                 if cols:
                     s["density"] = fit_density(s["X"][:, cols], floor[list(constrained)], rng)
             effects[p.index][f] = match
+    _add_start_symbols(data, factors, found, floor, rng)
     labels = [factor_label([data.state_names[v] for v in f]) for f in factors]
     counts = {lab: labels.count(lab) for lab in labels}
     labels = [lab if counts[lab] == 1 else f"{lab}_f{f}" for f, lab in enumerate(labels)]
@@ -132,6 +133,26 @@ def build_symbols(
         symbols.append(Symbol(f"{labels[f]}_s{k}", f, factors[f], s["constrained"], s["density"], X,
                               tuple(s["parts"]), log_volume))
     return symbols, effects
+
+
+def _add_start_symbols(data: OptionDataset, factors, found: list[dict], floor: np.ndarray, rng) -> None:
+    """Symbols for factors' *initial* values when the reset sets them tightly (our addition).
+
+    No option produces the key lying where it starts or the bolt locked, so no effect
+    symbol could say "not carrying the key". The states that start episodes are treated
+    like one more effect (of ``reset``) on each factor whose start values all lie within
+    two kernel-scale floors; duplicates of existing symbols are merged as usual.
+    """
+    first = np.flatnonzero(np.r_[True, data.episode[1:] != data.episode[:-1]])
+    for f, variables in enumerate(factors):
+        X = data.s[np.ix_(first, list(variables))]
+        if X.std(axis=0).max() > 2 * floor[list(variables)].min():
+            continue
+        dens = fit_density(X, floor[list(variables)], rng)
+        match = next((s for s in found if s["factor"] == f and s["constrained"] == tuple(variables)
+                      and overlaps(s["density"], dens)), None)
+        if match is None:
+            found.append({"factor": f, "constrained": tuple(variables), "X": X, "density": dens, "parts": []})
 
 
 def _group_training(data: OptionDataset, result: PartitionResult, masks_of: list[tuple[int, ...]]):

@@ -23,7 +23,7 @@ import numpy as np
 from scipy.special import logsumexp
 
 #: Bandwidth grid in standardized units (leave-one-out CV picks one).
-BANDWIDTHS = (0.15, 0.25, 0.4, 0.6, 0.9, 1.3)
+BANDWIDTHS = (0.4, 0.6, 0.9, 1.3)
 MAX_SAMPLES = 150
 LEVEL_QUANTILE = 0.02
 LEVEL_MARGIN = 3.0
@@ -133,8 +133,14 @@ def fit_density(
     return Density(Z, center, scale, h, threshold, -float(loo.mean()))
 
 
-def overlaps(a: Density, b: Density, fraction: float = 0.9) -> bool:
-    """Whether two densities describe the same set: each holds ``fraction`` of the other's centres."""
-    in_b = b.contains(a.raw_samples()).mean()
-    in_a = a.contains(b.raw_samples()).mean()
-    return bool(in_b >= fraction and in_a >= fraction)
+def overlaps(a: Density, b: Density, fraction: float = 0.9, other: float = 0.3) -> bool:
+    """Whether two densities describe the same set.
+
+    True when one holds at least ``fraction`` of the other's centres in its level set and
+    the other at least ``other`` of the first's: equal sets, or a narrow set inside a
+    slightly wider one (a position reached exactly by falling and within a few pixels by
+    walking).
+    """
+    in_b = float(b.contains(a.raw_samples()).mean())
+    in_a = float(a.contains(b.raw_samples()).mean())
+    return max(in_a, in_b) >= fraction and min(in_a, in_b) >= other

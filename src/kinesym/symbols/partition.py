@@ -20,10 +20,10 @@ Episode context (our addition): a variable whose value after (or before) the opt
 fixed by the episode rather than by the option — in the Playroom ``hand - red`` after
 ``move_hand_light`` is set by that episode's object layout — would shatter an effect into
 one cluster per episode, so such variables are left out of the clustering (see
-:func:`context_variables`). And a cluster is a reproducible outcome only if it recurs in
-several episodes (at least ``max(2, 10 %)`` of those the group spans): when clusters
-confined to fewer hold most samples the group is one cluster; else together they are
-one more cluster if they hold at least 10 % of the samples, or outliers otherwise.
+:func:`context_variables`). And, for groups spanning at least ``MIN_CONTEXT_EPISODES``
+episodes, a cluster is a reproducible outcome only if it recurs in ``max(2, 10 %)`` of
+them: when clusters confined to fewer hold most samples the group is one cluster; else
+together they are one more cluster if they hold 10 % of the samples, or outliers.
 """
 
 from __future__ import annotations
@@ -47,6 +47,8 @@ MAX_CLUSTER_POINTS = 2000
 #: A tree leaf is "mixed" when neither set holds more than this weighted share of it.
 OVERLAP_PURITY = 0.9
 CONTEXT_RATIO = 0.25
+#: Episodes (with two or more samples) needed before a variable can count as context.
+MIN_CONTEXT_EPISODES = 8
 
 
 @dataclass(eq=False)
@@ -114,14 +116,14 @@ def context_variables(X: np.ndarray, episodes: np.ndarray | None) -> np.ndarray:
     if episodes is None or len(np.unique(episodes)) < 2:
         return np.zeros(d, dtype=bool)
     _, inverse, counts = np.unique(episodes, return_inverse=True, return_counts=True)
-    if counts.max() < 2:
+    if (counts >= 2).sum() < MIN_CONTEXT_EPISODES:
         return np.zeros(d, dtype=bool)
     sums = np.zeros((counts.size, d))
     np.add.at(sums, inverse, X)
     means = sums / counts[:, None]
     within = np.sqrt(((X - means[inverse]) ** 2).sum(axis=0) / max(len(X) - counts.size, 1))
     total = X.std(axis=0)
-    return (total > 0) & (within < CONTEXT_RATIO * total)
+    return (total > 1e-9) & (within < CONTEXT_RATIO * total)
 
 
 def cluster(
@@ -133,14 +135,14 @@ def cluster(
     nearest-neighbour distance (at least ``EPS_FLOOR``); noise points join the nearest
     cluster when within two radii, else get -1; no cluster at all means one cluster. With
     ``episodes`` (shape (n,)), context-determined columns (:func:`context_variables`) are
-    left out and the episode check of the module docstring applies.
+    left out and the recurrence check of the module docstring applies.
     """
     if episodes is not None:
         X = X[:, ~context_variables(X, episodes)]
     if X.shape[1] == 0:
         return np.zeros(X.shape[0], dtype=int)
     labels, _ = _dbscan(X, min_samples, rng)
-    if episodes is None or labels.max() <= 0 or len(np.unique(episodes)) < 2:
+    if episodes is None or labels.max() <= 0 or len(np.unique(episodes)) < MIN_CONTEXT_EPISODES:
         return labels
     need = max(2, int(np.ceil(0.1 * len(np.unique(episodes)))))
     recurring = [c for c in range(labels.max() + 1) if len(np.unique(episodes[labels == c])) >= need]

@@ -81,11 +81,30 @@ def model_problem(
     )
 
 
-def abstraction(model: Any, names: dict[str, str]) -> Callable[[np.ndarray], frozenset[str]]:
-    """Real state → abstract state in PDDL names (the model's symbols that hold, plus ``notfailed``)."""
+def holding_symbols(model: Any, s: np.ndarray, every: bool = True) -> frozenset[str]:
+    """Model symbols holding in the real state ``s``.
+
+    With ``every`` (default), all symbols whose grounding contains ``s`` — a state can lie
+    in the level sets of two overlapping symbols of one factor, and both are then true
+    (symbols are sets of states; Konidaris et al. 2018, §3); otherwise the model's single
+    best symbol per factor (``model.abstract_state``). Picking one of two overlapping
+    symbols makes closed-loop execution loop: the option just run added the other one.
+    """
+    probs = getattr(model, "symbol_probabilities", None)
+    if every and probs is not None:
+        return frozenset(name for name, p in probs(s).items() if p > 0.0)
+    return frozenset(model.abstract_state(s))
+
+
+def abstraction(
+    model: Any, names: dict[str, str], every: bool = True
+) -> Callable[[np.ndarray], frozenset[str]]:
+    """Real state → abstract state in PDDL names (:func:`holding_symbols` plus ``notfailed``)."""
 
     def abstract(s: np.ndarray) -> frozenset[str]:
-        return frozenset(names[x] for x in model.abstract_state(s) if x in names) | {NOTFAILED}
+        return frozenset(names[x] for x in holding_symbols(model, s, every) if x in names) | {
+            NOTFAILED
+        }
 
     return abstract
 
@@ -116,8 +135,7 @@ def ground_init(
     """
     if n_starts < 1:
         raise InvalidParameterError(f"n_starts must be >= 1, got {n_starts}")
-    starts = np.array([domain.reset(seed + i) for i in range(n_starts)], dtype=float)
-    counts = Counter(abstract_states(model, starts))
+    counts = Counter(holding_symbols(model, domain.reset(seed + i)) for i in range(n_starts))
     init, hits = max(counts.items(), key=lambda kv: (kv[1], sorted(kv[0])))
     ranked = sorted(counts.items(), key=lambda kv: (-kv[1], sorted(kv[0])))
     return init, {
@@ -152,7 +170,9 @@ def random_states(
     return as_arr(goals), as_arr(others)
 
 
-def split_goal_states(domain: Any, data: Any, seed: int, max_other: int = 2000) -> tuple[np.ndarray, np.ndarray]:
+def split_goal_states(
+    domain: Any, data: Any, seed: int, max_other: int = 2000
+) -> tuple[np.ndarray, np.ndarray]:
     """States of an option data set where ``domain.is_goal`` holds, and up to ``max_other`` others."""
     states = np.concatenate([np.asarray(data.s, float), np.asarray(data.s_next, float)])
     is_goal = np.array([bool(domain.is_goal(x)) for x in states], dtype=bool)

@@ -11,9 +11,11 @@ an abstract state c over F,
 
 (a slightly pessimistic estimate so that abstract states seen a few times cannot look
 certain). The score of F is the mean of ``q`` over the group's own executions; the best
-factor is added while it multiplies the score by at least ``GAIN_RATIO`` (and adds at
-least ``MIN_GAIN``): a conjunction such as "hand and eye on the button, light on, music
-off" raises ``q`` step by step from near zero, each step by a large factor. Unlike accuracy-based
+factor is added while it multiplies the score by at least ``GAIN_RATIO`` or divides the
+shortfall ``1 - score`` by ``GAIN_RATIO**2`` (and adds at least ``MIN_GAIN``): a
+conjunction such as "hand and eye on the button, light on, music
+off" raises ``q`` step by step from near zero, each step by a large factor; "not carrying
+the key" turns 0.94 into 1. Unlike accuracy-based
 wrappers around the classifier, this keeps factors that matter for a small but vital
 share of the states (e.g. "the light is on" for the Playroom's green button).
 The SVM initiation classifier is then fit on the selected factors' variables
@@ -97,7 +99,8 @@ def select_factors(labels: np.ndarray, available: np.ndarray, executed: np.ndarr
             break
         scores = [c.score() for c, _ in trials]
         j = int(np.argmax(scores))
-        if scores[j] < best_score + MIN_GAIN or scores[j] < GAIN_RATIO * best_score:
+        gained = scores[j] >= GAIN_RATIO * best_score or 1.0 - scores[j] <= (1.0 - best_score) / GAIN_RATIO ** 2
+        if scores[j] < best_score + MIN_GAIN or not gained:
             break
         best, best_score = trials[j][0], scores[j]
         chosen = best.factors
