@@ -205,7 +205,9 @@ class Experiment:
         rows = []
         for i, (job, region) in enumerate(jobs):
             run = self.object_trial if cfg.target == "object" else self.human_trial
-            rows.append(run(job, region, record=i == 0))
+            row = run(job, region, record=i == 0)
+            row["failure_reason"] = row["reason"] or None
+            rows.append(row)
             if progress:
                 progress("trials", i + 1, len(jobs))
         return rows
