@@ -34,7 +34,9 @@ from kinesym.symbols.ppddl import abstraction, write_planning_files
 DEFAULT_SAMPLES = {"playroom": 20_000, "treasure": 32_000}
 
 
-def bench_domain(name: str, n_samples: int, trials: int, seed: int, jobs: int) -> dict:
+def bench_domain(
+    name: str, n_samples: int, trials: int, seed: int, jobs: int, max_options: int
+) -> dict:
     """Every figure for one domain (errors are reported, not raised)."""
     out: dict = {"samples": n_samples}
     t0 = time.perf_counter()
@@ -69,18 +71,30 @@ def bench_domain(name: str, n_samples: int, trials: int, seed: int, jobs: int) -
     for planner in ("vi", "fd"):
         if planner not in plans:
             continue
-        rep = evaluate(make_domain(name), make_controller(problem, planner), abstract, trials, seed + 1000)
-        out[planner]["closed_loop"] = rep.to_dict()
+        t0 = time.perf_counter()
+        rep = evaluate(
+            make_domain(name),
+            make_controller(problem, planner),
+            abstract,
+            trials,
+            seed + 1000,
+            max_options,
+        )
+        out[planner]["closed_loop"] = {**rep.to_dict(), "seconds": time.perf_counter() - t0}
     if "fd" in plans:
         by_name = {op.name: op for op in problem.operators}
         ops = [by_name[n] for n in plans["fd"].plan]
-        rep = evaluate(make_domain(name), OpenLoopController(ops), abstract, trials, seed + 1000)
+        rep = evaluate(
+            make_domain(name), OpenLoopController(ops), abstract, trials, seed + 1000, max_options
+        )
         out["open_loop_most_probable_plan"] = rep.to_dict()
         closed = out.get("vi", {}).get("closed_loop", {}).get("success_rate")
         if closed is not None:
             out["ratio_closed_vs_open_loop_success"] = closed / max(rep.success_rate, 1.0 / trials)
     if "vi" in plans and "fd" in plans:
-        out["ratio_fd_vs_vi_planning_seconds"] = plans["fd"].seconds / max(plans["vi"].seconds, 1e-6)
+        out["ratio_fd_vs_vi_planning_seconds"] = plans["fd"].seconds / max(
+            plans["vi"].seconds, 1e-6
+        )
     return out
 
 
@@ -91,6 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--trials", type=int, default=50)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--max-options", type=int, default=100)
     args = parser.parse_args(argv)
     samples = args.samples or [DEFAULT_SAMPLES.get(d, 20_000) for d in args.domains]
     if len(samples) != len(args.domains):
@@ -102,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
         "note": "timings on a shared 2-core machine are noisy",
     }
     for name, n in zip(args.domains, samples, strict=True):
-        result[name] = bench_domain(name, n, args.trials, args.seed, args.jobs)
+        result[name] = bench_domain(name, n, args.trials, args.seed, args.jobs, args.max_options)
     sys.stdout.write(json.dumps(result, default=float) + "\n")
     return 0
 

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from kinesym.domains import DOMAINS
+from kinesym.errors import PlanningError
 from kinesym.planning import OpenLoopController, evaluate, make_controller, plan
 from kinesym.planning.problem_io import load_problem
 from kinesym.symbols import collect, learn_model
@@ -42,8 +44,6 @@ def _symbol_for(learned, s, factor_var):
 
 
 def test_learned_operators_are_the_corridors(learned):
-    import numpy as np
-
     problem = learned["problem"]
     options = {op.option for op in problem.operators}
     assert {"to_home", "to_key", "to_door", "drop", "open", "to_goal"} <= options
@@ -96,3 +96,26 @@ def test_open_loop_is_worse_than_closed_loop_when_the_door_sticks(learned):
         learned["domain"](), OpenLoopController(ops), learned["abstract"], trials=30, seed=500
     )
     assert 0.5 <= report.success_rate < 1.0  # one door attempt: succeeds ~80 % of the time
+
+
+def test_goal_is_grounded_to_the_behind_the_door_symbol(learned):
+    behind = _symbol_for(learned, np.array([0.9, 1.0, 1.0]), 0)
+    assert learned["problem"].goal == {behind}
+    assert learned["meta"]["goal_source"].startswith("grounded from")
+
+
+def test_bad_goals_raise_but_domain_files_are_written(learned, tmp_path):
+    model, corridor = learned["model"], learned["domain"]
+    with pytest.raises(PlanningError, match="not symbols of the model"):
+        write_planning_files(model, tmp_path / "a", domain=corridor(), goal=["no_such_symbol"])
+    with pytest.raises(PlanningError, match="no goal states"):
+        write_planning_files(
+            model,
+            tmp_path / "b",
+            domain=corridor(),
+            goal_states=np.zeros((0, 3)),
+            n_goal_episodes=0,
+        )
+    assert (tmp_path / "b" / "domain.ppddl").is_file() and not (
+        tmp_path / "b" / "problem.pddl"
+    ).exists()

@@ -57,7 +57,9 @@ def test_missing_mass_is_written_as_a_notfailed_failure_outcome():
         Operator(op.name, op.option, op.precondition | {"notfailed"}, op.outcomes[:1], op.partition)
         for op in pb.operators
     )
-    pb = PlanningProblem(pb.name, (*pb.predicates, "notfailed"), ops, pb.init | {"notfailed"}, pb.goal)
+    pb = PlanningProblem(
+        pb.name, (*pb.predicates, "notfailed"), ops, pb.init | {"notfailed"}, pb.goal
+    )
     tree = sexp(ppddl_domain(pb, "corridor", digits=3))
     actions = {a[1]: a for a in tree if a and a[0] == ":action"}
     effect = actions["open_0"][actions["open_0"].index(":effect") + 1]

@@ -58,3 +58,14 @@ def test_bad_arguments_raise_specific_errors():
         collect("playroom", 0)
     with pytest.raises(InvalidParameterError, match="backend"):
         collect("playroom", 10, backend="dask", jobs=2)
+
+
+def test_ray_backend_without_ray_is_a_dependency_error():
+    import importlib.util
+
+    from kinesym.errors import DependencyError
+
+    if importlib.util.find_spec("ray") is not None:
+        return  # the real Ray path is tested in test_symbols_ray_backend.py
+    with pytest.raises(DependencyError, match=r"\[ray\]"):
+        collect("playroom", 10, jobs=2, backend="ray")

@@ -46,3 +46,11 @@ def test_learning_rejects_bad_arguments():
         learn_model(data, precondition_threshold=1.5)
     with pytest.raises(InvalidParameterError, match="min_samples"):
         learn_model(data, min_samples=1)
+
+
+def test_learning_depends_on_the_seed_not_on_jobs():
+    data = collect("playroom", 3000, seed=5)
+    a = learn_model(data, seed=1, jobs=1)
+    b = learn_model(data, seed=1, jobs=2)
+    assert a.operators == b.operators
+    assert [s.name for s in a.symbols] == [s.name for s in b.symbols]

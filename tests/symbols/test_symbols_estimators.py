@@ -56,7 +56,7 @@ def test_svm_decision_equals_sklearn_and_platt_fit_is_the_maximum_likelihood():
 def test_initiation_classifier_learns_a_box_from_its_factor():
     rng = np.random.default_rng(3)
     X = rng.uniform(0, 1, size=(600, 3))
-    y = ((np.abs(X[:, 1] - 0.5) < 0.15)).astype(int)
+    y = (np.abs(X[:, 1] - 0.5) < 0.15).astype(int)
     clf = fit_initiation(X, y, [(0,), (1,), (2,)], X.mean(0), X.std(0), seed=0)
     assert 1 in clf.factors and clf.cv_score > 0.9
     p = clf.probability(np.array([[0.1, 0.5, 0.9], [0.1, 0.05, 0.9]]))

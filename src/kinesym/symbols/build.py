@@ -32,7 +32,6 @@ from kinesym.symbols.data import OptionDataset
 from kinesym.symbols.density import fit_density, overlaps
 from kinesym.symbols.learn import InitiationClassifier, fit_initiation, training_set
 from kinesym.symbols.model import Symbol, SymbolicModel
-from kinesym.symbols.precondition import AbstractCounts, select_factors
 from kinesym.symbols.partition import (
     Partition,
     PartitionResult,
@@ -40,6 +39,7 @@ from kinesym.symbols.partition import (
     partition_options,
     sample_masks,
 )
+from kinesym.symbols.precondition import AbstractCounts, select_factors
 from kinesym.types import Operator, Outcome
 
 log = logging.getLogger(__name__)

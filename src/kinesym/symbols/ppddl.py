@@ -166,8 +166,9 @@ def random_states(
             if done:
                 (goals if domain.is_goal(s) else others).append(np.asarray(s, float))
                 break
-    as_arr = lambda xs: np.asarray(xs, float).reshape(len(xs), -1)  # noqa: E731
-    return as_arr(goals), as_arr(others)
+    n = len(getattr(domain, "state_names", ()))
+    shaped = [np.asarray(xs, float) if xs else np.zeros((0, n)) for xs in (goals, others)]
+    return shaped[0], shaped[1]
 
 
 def split_goal_states(
@@ -278,6 +279,16 @@ def write_planning_files(
     names = symbol_pddl_names(model)
     back = {v: k for k, v in names.items()}
     init, init_info = ground_init(model, domain, seed, n_starts)
+    dname = pddl_names([getattr(model, "domain_name", "model")], prefix="d")[
+        getattr(model, "domain_name", "model")
+    ]
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {k: out / k for k in ("domain.ppddl", "domain.pddl", "problem.pddl", "problem.json")}
+    # the domain files do not depend on the goal: write them even if grounding it fails
+    domain_only = model_problem(model, init, [NOTFAILED], names)
+    atomic_write_text(paths["domain.ppddl"], ppddl_domain(domain_only, dname, digits))
+    atomic_write_text(paths["domain.pddl"], pddl_domain(domain_only, dname))
     if goal is not None:
         unknown = [g for g in goal if g not in names and g not in back]
         if unknown:
@@ -291,17 +302,14 @@ def write_planning_files(
             other_states = sampled if other_states is None else other_states
         other = np.zeros((0, 0)) if other_states is None else other_states
         reachable = set(init).union(*(o.add for op in model.operators for o in op.outcomes))
-        goal_syms = ground_goal(model, goal_states, other, achievable=reachable)
+        try:
+            goal_syms = ground_goal(model, goal_states, other, achievable=reachable)
+        except PlanningError as exc:
+            raise PlanningError(
+                f"{exc}; domain.ppddl and domain.pddl were written to {out}"
+            ) from None
         source = f"grounded from {len(goal_states)} goal states"
     problem = model_problem(model, init, goal_syms, names)
-    dname = pddl_names([getattr(model, "domain_name", "model")], prefix="d")[
-        getattr(model, "domain_name", "model")
-    ]
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = {k: out / k for k in ("domain.ppddl", "domain.pddl", "problem.pddl", "problem.json")}
-    atomic_write_text(paths["domain.ppddl"], ppddl_domain(problem, dname, digits))
-    atomic_write_text(paths["domain.pddl"], pddl_domain(problem, dname))
     atomic_write_text(paths["problem.pddl"], pddl_problem(problem, dname, f"{dname}-problem"))
     meta = {
         "domain": getattr(model, "domain_name", None),
