@@ -92,3 +92,25 @@ def test_a_wrong_precondition_is_blocked_and_planned_around(corridor, problem, a
         corridor, planner.OpenLoopController([shortcut]), abstract, trials=3, seed=0
     )
     assert blind.success_rate == 0.0 and blind.reasons == {"option unavailable: to_goal": 3}
+
+
+def test_an_option_that_never_does_what_the_model_says_is_blocked_after_repeats(
+    corridor, problem, abstract
+):
+    # the model wrongly believes walking home picks up the key (cheaper than fetching it)
+    fake = Operator(
+        "fake_key",
+        "to_home",
+        frozenset({"x_start", "key_no"}),
+        (Outcome(1.0, frozenset({"x_key", "key_yes"}), frozenset({"x_start", "key_no"}), -0.1),),
+    )
+    pb = PlanningProblem(
+        problem.name, problem.predicates, (fake, *problem.operators), problem.init, problem.goal
+    )
+    assert planner.plan(pb, "vi").plan[0] == "fake_key"
+    report = execute.evaluate(
+        corridor, planner.make_controller(pb, "vi"), abstract, trials=5, seed=0
+    )
+    assert report.success_rate == 1.0
+    # four futile walks home, then the real route (4 options plus door retries)
+    assert all(e.options[:5] == ["to_home"] * 4 + ["to_key"] for e in report.episodes)

@@ -14,9 +14,10 @@ of at most 0.05 plus Gaussian noise (σ = 0.005 per axis) until both offsets are
 ``ARRIVE`` = 0.03, so it ends *near* the object; always available. ``interact_<object>``
 is available when hand and eye are both on the object (``|dx|, |dy| <= ON`` = 0.05):
 the switch toggles the light; while the light is on the green button turns the music on
-and the red one off; with the marker on the bell the ball flies to the bell (landing
-within 0.02 of it) and the bell rings; the monkey cries when the bell rings while the
-light is off and the music is on. Interactions that change nothing are still available
+and the red one off; with the marker on the bell the ball flies to the bell, rings it
+and rolls back to its place (our choice: the ball's position never changes, so a ring
+that does not make the monkey cry changes nothing in the state); the monkey cries when
+the bell rings while the light is off and the music is on. Interactions that change nothing are still available
 (they are legal, just useless). Reward: -1 per primitive step; the goal (crying) ends
 the episode.
 
@@ -178,9 +179,6 @@ class Playroom(OptionDomain):
             mx, my = self._eff[EFFECTORS.index("marker")]
             bx, by = self._obj[OBJECTS.index("bell")]
             if abs(mx - bx) <= ON and abs(my - by) <= ON:
-                ball = self._obj[OBJECTS.index("ball")]
-                ball[0] = bx + self._rng.uniform(-0.02, 0.02)
-                ball[1] = by + self._rng.uniform(-0.02, 0.02)
                 if light < 0.5 and music > 0.5:
                     self._flags[2] = 1.0
                 return {"bell": True}

@@ -98,7 +98,7 @@ class TreasureGame(OptionDomain):
     name = "treasure"
     options = _OPTIONS
     state_names = _NAMES
-    episode_length = 400
+    episode_length = 1200
 
     def _reset(self) -> np.ndarray:
         x, y = lv.cell_center(*lv.START)

@@ -97,13 +97,16 @@ def run_episode(
     max_options: int = 200,
     goal_test: Callable[[np.ndarray], bool] | None = None,
     max_blocks: int = 5,
+    max_repeats: int = 4,
 ) -> Episode:
     """Run one episode from ``domain.reset(seed)`` until the goal, a stop, or ``max_options``.
 
     ``goal_test(s)`` decides success (default ``domain.is_goal``), e.g. a real-state test of
     a user-chosen goal such as "the light is on". When the chosen option is unavailable in
     the real state, a controller with ``block(state, operator)`` is told and asked again
-    (at most ``max_blocks`` times per step); otherwise the episode fails.
+    (at most ``max_blocks`` times per step); otherwise the episode fails. An operator run
+    ``max_repeats`` times in a row from the same abstract state without changing it is
+    blocked there too (the model expected a change; retrying a loop wastes the budget).
     """
     is_goal = domain.is_goal if goal_test is None else goal_test
     s = domain.reset(seed)
@@ -111,6 +114,7 @@ def run_episode(
     names = list(domain.options)
     ran: list[str] = []
     total = 0.0
+    repeats, last = 0, None
     for _ in range(max_options):
         if is_goal(s):
             return Episode(seed, True, ran, total, "goal")
@@ -135,9 +139,17 @@ def run_episode(
                 return Episode(seed, False, ran, total, "no plan avoiding unavailable options")
             if op.option not in names:
                 return Episode(seed, False, ran, total, f"operator {op.name} names unknown option")
+        before = abstract(s)
         s, r, done, _ = domain.step(op.option)
         ran.append(op.option)
         total += float(r)
+        # an option that keeps leaving the abstract state unchanged, against the model's
+        # prediction, is treated like an unavailable one (block it here and replan)
+        repeats = repeats + 1 if (abstract(s) == before and last == (before, op.name)) else 0
+        last = (before, op.name)
+        if repeats + 1 >= max_repeats and hasattr(controller, "block"):
+            controller.block(before, op)
+            repeats, last = 0, None
         if is_goal(s):
             return Episode(seed, True, ran, total, "goal")
         if done:
