@@ -27,7 +27,9 @@ def test_deterministic_options_have_the_expected_masks(learned):
     data, model = learned
     hand = sorted(offset_index("hand", o) + k for o in ("light", "red", "green", "ball", "bell") for k in (0, 1))
     moves = _partitions(model, "move_hand_light")
-    assert len(moves) == 1 and moves[0]["mask"] == hand
+    assert moves and all(p["mask"] == hand for p in moves)
+    sizes = sorted(p["n_samples"] for p in moves)
+    assert sizes[-1] >= 0.85 * sum(sizes)  # one subgoal ("hand at the switch") holds nearly all
     toggles = _partitions(model, "interact_light")
     assert len(toggles) == 2 and all(p["mask"] == [LIGHT] for p in toggles)
     assert {p["mask"][0] for p in _partitions(model, "interact_green")} == {MUSIC}

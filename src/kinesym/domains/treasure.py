@@ -21,6 +21,10 @@ open one of doors 1 and 2), otherwise re-draws that handle's angle within its ba
 the bolt while holding the key it unlocks the bolt (opening door 3) and uses up the key.
 The key and the gold are picked up within 24 px and then move with the player.
 Rewards: -1 per tick of walking, climbing or falling and per interaction; -5 per jump.
+
+Data collection uses episodes of ``episode_length`` = 1200 random options: reaching the
+goal ends an episode, and with 400-option episodes only 1-5 of 32 000 samples reach it
+(16-23 with 1200), too few for the final partition.
 """
 
 from __future__ import annotations

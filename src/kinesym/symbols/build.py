@@ -7,10 +7,11 @@ Konidaris, Kaelbling & Lozano-Pérez (2018), "From Skills to Symbols", JAIR 61:
   factor of its mask (a KDE); projections describing the same set (see
   :func:`~kinesym.symbols.density.overlaps`) are merged into one symbol.
 * **Operators** (§3.5): one per probabilistic option and precondition. The precondition's
-  factors are those its initiation classifier selected; candidate preconditions are the
-  combinations of symbols over those factors that ground its observed start states, kept
-  when the classifier's mean probability on samples drawn from the symbols' product
-  reaches ``precondition_threshold``. Each partition of the option is an outcome: it adds
+  factors come from abstract-state counts (:mod:`kinesym.symbols.precondition`); the
+  initiation classifier (:mod:`kinesym.symbols.learn`) is fit on their variables.
+  Candidate preconditions are the combinations of symbols over those factors that ground
+  its observed start states, kept when the classifier's mean probability on samples drawn
+  from the symbols' product reaches ``precondition_threshold`` (default 0.3). Each partition of the option is an outcome: it adds
   its effect symbols and deletes every other symbol of the factors it changes; its
   probability is the share of the option's executions *in that abstract state* that
   ended in it (counts, so they sum to <= 1; the rest is failure). When they sum to at

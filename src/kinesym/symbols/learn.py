@@ -4,12 +4,14 @@ Konidaris et al. (2018, §4.2): each partitioned option's initiation set is lear
 probabilistic classifier — an RBF support vector machine with Platt-scaled probabilities —
 from positive start states (executions in the partition's group) against negatives:
 executions of the same option that ended in another group or changed nothing, and visited
-states where the option was unavailable. Feature selection over *factors* gives the
-precondition's mask: a filter keeps the variables that alone separate the classes
-(:func:`relevant_variables`); then, starting from all factors with a relevant variable
-and reading only relevant variables, one backward pass drops each factor whose
-removal keeps the 3-fold CV balanced accuracy within ``SELECTION_TOLERANCE`` of the
-all-factor score (measured against the full score, so small losses cannot accumulate).
+states where the option was unavailable (hard negatives: those nearest the positives).
+Feature selection: a filter keeps the variables that alone separate the classes
+(:func:`relevant_variables`), minus any the caller excludes (variables fixed by the
+episode). :func:`learn_model` passes the precondition factors chosen from abstract-state
+counts (:mod:`kinesym.symbols.precondition`) with ``select=False``; with ``select=True``
+a wrapper also runs: one backward pass drops each factor whose removal keeps the 3-fold
+CV balanced accuracy within ``SELECTION_TOLERANCE`` of the all-factor score. ``C`` is
+chosen by a 3-fold CV over ``C_GRID`` on at most 2 x ``SELECTION_POINTS`` samples.
 
 The fitted model is exported to arrays and evaluated with numpy:
 ``f(x) = sum_i alpha_i exp(-gamma |z - sv_i|^2) + b`` on standardized ``z`` and
