@@ -29,3 +29,15 @@ def test_console_script_runs_as_a_module():
     out = subprocess.run([sys.executable, "-m", "kinesym.cli", "--help"], capture_output=True, text=True)
     assert out.returncode == 0
     assert "usage: kinesym" in out.stdout
+
+
+def test_usage_errors_are_one_line_with_exit_code_2(capsys):
+    for argv in (["nosuch"], ["promp", "fit"], ["grasp", "x.csv", "--order", "abc"]):
+        try:
+            main(argv)
+        except SystemExit as exc:
+            assert exc.code == 2
+        else:  # pragma: no cover - argparse always exits on usage errors
+            raise AssertionError(f"{argv} did not exit")
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "error:" in err[0]

@@ -72,6 +72,10 @@ class UnreachableTarget(KinesymError):
     """Inverse kinematics cannot bring the end effector to the requested pose."""
 
 
+class PlacementOffTable(InvalidParameterError, UnreachableTarget):
+    """An object placement is not on the table (so also out of the robot's reach)."""
+
+
 # --- symbols and planning -------------------------------------------------------------
 class DomainError(KinesymError, ValueError):
     """An unknown domain, an unavailable option, or a state of the wrong shape."""

@@ -16,6 +16,13 @@ from kinesym.errors import DemonstrationError, FrameError
 # --- perception ------------------------------------------------------------------------
 
 
+def _float_array(value: Any, name: str) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise FrameError(f"{name} must be a numeric matrix, got {type(value).__name__}") from None
+
+
 @dataclass(frozen=True, eq=False)
 class RGBDFrame:
     """One registered colour + depth image from a pinhole RGB-D sensor.
@@ -46,10 +53,9 @@ class RGBDFrame:
             raise FrameError(f"depth shape {depth.shape} does not match rgb {rgb.shape[:2]}")
         if not np.issubdtype(depth.dtype, np.floating):
             raise FrameError(f"depth must be float metres, got {depth.dtype}")
-        K = np.asarray(self.K, dtype=float)
+        K, T = _float_array(self.K, "K"), _float_array(self.T_world_camera, "T_world_camera")
         if K.shape != (3, 3) or not np.all(np.isfinite(K)) or K[0, 0] <= 0 or K[1, 1] <= 0:
             raise FrameError("K must be a finite (3, 3) intrinsics matrix with fx, fy > 0")
-        T = np.asarray(self.T_world_camera, dtype=float)
         if T.shape != (4, 4) or not np.all(np.isfinite(T)):
             raise FrameError("T_world_camera must be a finite (4, 4) matrix")
         object.__setattr__(self, "rgb", rgb)

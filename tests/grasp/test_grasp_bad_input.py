@@ -58,6 +58,19 @@ def test_crossing_test_ignores_touching_edges_and_finds_a_bowtie():
     assert self_crossings(circle(n=1200), chunk=100).shape == (0, 2)  # chunked path agrees
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_sweep_crossing_test_equals_the_dense_one(seed):
+    """Long polylines test only bounding-box-overlapping pairs; the result must not change."""
+    rng = np.random.default_rng(seed)
+    for n in (6, 40, 150):
+        for pts in (rng.normal(size=(n, 2)), rng.integers(0, 6, size=(n, 2)).astype(float)):
+            dense = self_crossings(pts, chunk=10**6)
+            assert np.array_equal(self_crossings(pts, chunk=3), dense)
+    big = circle(100.0, 20000)
+    big[[5000, 15000]] = big[[15000, 5000]]  # swap two far points: four edges now cross
+    assert self_crossings(big).shape[0] >= 2 and self_crossings(circle(100.0, 20000)).shape == (0, 2)
+
+
 def test_model_loop_from_a_one_pixel_protrusion_is_handled_not_fatal():
     mask = box_mask(80, 40)
     mask[120:150, 100] = 1  # a hair traced out and back: the order-20 model loops, the polygon does not
@@ -77,6 +90,8 @@ def test_model_loop_from_a_one_pixel_protrusion_is_handled_not_fatal():
         ({"max_width": 5.0, "min_width": 10.0}, "max_width"), ({"max_width": 0.0}, "max_width"),
         ({"threshold": 0.0}, "threshold"), ({"ranking": "best"}, "ranking"),
         ({"width_tolerance": -1.0}, "width_tolerance"),
+        ({"min_width": "0"}, "min_width"), ({"max_width": "50"}, "max_width"),
+        ({"threshold": None}, "threshold"),
     ],
 )
 def test_bad_parameters_raise_invalid_parameter_error_naming_the_argument(kwargs, name):
@@ -108,3 +123,15 @@ def test_contour_files_are_read_or_rejected_with_the_path(tmp_path):
     with pytest.raises(ContourFileError, match="readable"):
         load_contour(tmp_path / "junk.png")
     assert issubclass(ContourFileError, KinesymError)
+
+
+def test_csv_header_naming_x_and_y_selects_those_columns(tmp_path):
+    """A pandas-style ``,x,y`` header (index column first) or reordered ``y;x`` columns."""
+    pts = circle(n=20)
+    indexed = tmp_path / "indexed.csv"
+    indexed.write_text(",x,y\n" + "\n".join(f"{i},{x},{y}" for i, (x, y) in enumerate(pts)))
+    swapped = tmp_path / "swapped.csv"
+    swapped.write_text('"y";"x"\n' + "\n".join(f"{y};{x}" for x, y in pts))
+    for path in (indexed, swapped):
+        points, _ = load_contour(path)
+        np.testing.assert_array_equal(points, pts)

@@ -36,3 +36,19 @@ def test_csv_contour_and_one_line_errors(tmp_path, capsys):
     assert main(["grasp", str(csv), "--max-width", "5"]) == 2
     assert main(["grasp", str(tmp_path / "missing.csv")]) == 2
     assert "no such file" in capsys.readouterr().err
+
+
+def test_zero_one_png_and_lossy_jpeg_masks_give_the_same_grasp_as_a_clean_png(tmp_path, capsys):
+    """The object is what is brighter than half the maximum: 0/1 masks work, JPEG ringing is background."""
+    mask = box_mask(90, 36, 10)
+    paths = [tmp_path / "m255.png", tmp_path / "m01.png", tmp_path / "m.jpg"]
+    cv2.imwrite(str(paths[0]), 255 * mask)
+    cv2.imwrite(str(paths[1]), mask)
+    cv2.imwrite(str(paths[2]), 255 * mask, [cv2.IMWRITE_JPEG_QUALITY, 60])
+    results = []
+    for path in paths:
+        assert main(["grasp", str(path), "--json", "--n-samples", "100"]) == 0
+        results.append(json.loads(capsys.readouterr().out.strip().splitlines()[-1]))
+    assert results[0]["n_points"] == results[1]["n_points"] == results[2]["n_points"]
+    for other in results[1:]:
+        assert other["grasp"]["width"] == results[0]["grasp"]["width"]

@@ -185,6 +185,16 @@ def test_frictionless_pairs_are_never_force_closure():
     assert pair.width == pytest.approx(39.0, abs=1.5)
 
 
+@pytest.mark.parametrize("ccw", [True, False])
+def test_frictionless_is_never_force_closure_even_for_exactly_opposed_normals(ccw):
+    """On a circle cos θ rounds to 1 (+1 ulp): that must not pass ``θ < atan 0``."""
+    contour = circle(25.0, 400, centre=(100.0, 90.0), ccw=ccw)
+    with pytest.raises(NoGraspFound, match="frictionless"):
+        plan_grasp(contour, friction=0.0)
+    pair = plan_grasp(contour, friction=0.0, require_force_closure=False)
+    assert not pair.force_closure and pair.margin_rad <= 0
+
+
 def test_literal_paper_ranking_prefers_curvature_and_picks_corners():
     contour = mask_contour(box_mask(80, 40))
     literal = plan_grasp(contour, ranking="curvature")

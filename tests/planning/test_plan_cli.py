@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from kinesym.cli import main
@@ -73,3 +74,12 @@ def test_bad_input_exits_2_with_one_line(tmp_path, model_dir, problem, capsys):
     save_problem(empty / "problem.json", stuck, {})
     assert main(["plan", str(empty), "--planner", "fd"]) == 2
     assert "unreachable" in capsys.readouterr().err
+
+
+def test_a_model_of_another_version_is_refused_before_planning(model_dir, capsys):
+    from kinesym.io import save_npz
+
+    save_npz(model_dir / "model.npz", "symbolic-model", {"x": np.zeros(1)}, {}, version=99)
+    assert main(["plan", str(model_dir), "--json"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "version" in err[0] and "model.npz" in err[0]

@@ -162,3 +162,9 @@ def test_unsolvable_message_names_the_blocking_precondition(problem):
     with pytest.raises(UnsolvableGoal, match=r"x_goal: to_goal_0 needs \['door_open'\]"):
         planner.plan(pb, "vi")
     assert relaxed_reachable(pb) == {"x_start", "key_no", "door_closed", "x_door"}
+
+
+@pytest.mark.parametrize("name", ["vi", "fd", "pyperplan"])
+def test_start_state_with_unknown_symbols_is_a_planning_error(problem, name):
+    with pytest.raises(PlanningError, match="not predicates"):
+        planner.plan(problem, name, init=frozenset({"no_such_symbol", *problem.init}))

@@ -108,3 +108,15 @@ def test_conditioned_mean_passes_through_a_precise_observation(random_promp):
     assert post.mean_trajectory(0.4)[0, 1] == pytest.approx(2.5, abs=1e-5)
     assert post.std_trajectory(0.4, include_noise=False)[0, 1] < 1e-4
     np.testing.assert_array_equal(post.weight_cov, post.weight_cov.T)
+
+
+def test_dims_as_a_zero_d_array_and_one_dof_values_as_a_vector_over_phases(random_promp):
+    """``dims=np.array(1)`` is dim 1; for one DOF a (n,) vector is one value per phase."""
+    model = random_promp()
+    z = np.array([0.1, 0.5, 0.9])
+    vals = np.array([0.3, -0.2, 0.4])
+    ref = model.condition([1], vals[:, None], phases=z, noise=1e-3)
+    for post in (model.condition(np.array(1), vals, phases=z, noise=1e-3), model.condition(1, vals, phases=z, noise=1e-3)):
+        np.testing.assert_allclose(post.weight_mean, ref.weight_mean, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(post.weight_cov, ref.weight_cov, rtol=0, atol=1e-12)
+    _close(ref, dense_posterior(model, [1], z, vals[:, None], 1e-3))

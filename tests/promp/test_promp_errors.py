@@ -97,3 +97,29 @@ def test_bad_context_and_likelihood_requests(fitted):
         fitted.condition_context([1.0, 2.0], dims=[0])
     with pytest.raises(ConditioningError, match="shape"):
         fitted.log_likelihood(np.zeros((5, 3)), dims=[0, 1])
+
+
+@pytest.mark.parametrize(
+    ("call", "error", "match"),
+    [
+        (lambda m: ProMP(4, width="wide"), InvalidParameterError, "width"),
+        (lambda m: ProMP(4).fit(_trajs(), durations=["a", "b", "c"]), DemonstrationError, "durations"),
+        (lambda m: ProMP(4).fit(_trajs(), times=[["a"] * 20] * 3), DemonstrationError, "time stamps"),
+        (lambda m: m.condition(None, [1.0]), ConditioningError, "dims"),
+        (lambda m: m.log_likelihood([["a"] * 4] * 3), ConditioningError, "values"),
+        (lambda m: m.condition([0], [1.0], phases="start"), ConditioningError, "phases"),
+        (lambda m: m.mean_trajectory("end"), InvalidParameterError, "phases"),
+        (lambda m: m.mean_velocity(0.5, duration="long"), InvalidParameterError, "duration"),
+    ],
+)
+def test_wrongly_typed_arguments_raise_kinesym_errors(call, error, match):
+    """Strings and None where numbers belong never escape as bare numpy ValueError/TypeError."""
+    model = ProMP(4).fit(_trajs())
+    with pytest.raises(error, match=match):
+        call(model)
+
+
+def test_values_whose_variance_overflows_are_rejected_not_fitted_to_nan():
+    trajs = [t * 1e300 for t in _trajs()]
+    with pytest.raises(DemonstrationError, match="too large"):
+        ProMP(4).fit(trajs)

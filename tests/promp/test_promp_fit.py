@@ -136,3 +136,22 @@ def test_a_dof_that_never_varies_is_handled():
     assert np.all(np.isfinite(model.weight_cov)) and np.linalg.eigvalsh(model.weight_cov).min() > 0
     post = model.condition([0, 1], [0.8, 0.3], phases=0.5, noise=1e-6)
     assert np.all(np.isfinite(post.std_trajectory(z)))
+
+
+def test_mean_is_basis_times_dim_major_weights_with_no_hidden_offset():
+    """Eq. 5 on raw blocks despite internal standardization; block d is DOF d's own fit."""
+    rng = np.random.default_rng(4)
+    scale, offset = np.array([1e-3, 1.0, 50.0, 1e3]), np.array([0.0, -7.0, 300.0, 1e4])
+    trajs = [rng.normal(size=(n, 4)).cumsum(axis=0) * scale + offset for n in (21, 26, 30, 35, 24)]
+    k = 5
+    model = ProMP(n_basis=k).fit(trajs, durations=[1.0, 1.5, 2.0, 2.5, 3.0])
+    z = np.linspace(0.0, 1.0, 13)
+    phi = model.basis(z)
+    for d in range(4):
+        block = slice(d * k, (d + 1) * k)
+        np.testing.assert_allclose(model.mean_trajectory(z)[:, d], phi @ model.weight_mean[block],
+                                   rtol=0, atol=1e-12 * (1 + abs(offset[d])))
+        alone = ProMP(n_basis=k).fit([t[:, d:d + 1] for t in trajs])
+        np.testing.assert_allclose(model.weight_mean[block], alone.weight_mean, rtol=1e-10, atol=1e-12 * scale[d])
+        np.testing.assert_allclose(model.weight_cov[block, block], alone.weight_cov, rtol=1e-9,
+                                   atol=1e-12 * scale[d] ** 2)

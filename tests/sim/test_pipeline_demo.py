@@ -105,3 +105,14 @@ def test_cli_demo_writes_the_report_and_figures(tmp_path, capsys):
         assert trial["orientation"] in ("vertical", "horizontal") and len(trial["position"]) == 3
     for name in ("demos.png", "grasp.png", "trials.png", "frames.png", "demos.npz", "promp.npz"):
         assert (out / name).stat().st_size > 0
+
+
+def test_figures_do_not_depend_on_the_first_trial_succeeding(taught):
+    exp, _ = taught
+    exp.strip, exp.example = [], None
+    row = exp.object_trial(Placement(1.0, 0.35, 0.0, "vertical"), "outside", record=True)  # out of reach
+    assert not row["success"] and not exp.strip  # nothing executed: the next trial records the strip
+    exp.example = None
+    exp.ensure_example()  # nothing perceived in any trial: the figures use a demonstrated placement
+    frame, obs = exp.example
+    assert obs.color == "green" and obs.mask.shape == frame.shape and np.all(np.isfinite(obs.state9()))

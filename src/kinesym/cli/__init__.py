@@ -13,6 +13,7 @@ import importlib
 import pkgutil
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from kinesym import __version__
 from kinesym.errors import KinesymError
@@ -22,9 +23,16 @@ EXIT_FAILURE = 1
 EXIT_BAD_INPUT = 2
 
 
+class _OneLineErrorParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose usage errors are one line on stderr and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every discovered subcommand registered."""
-    parser = argparse.ArgumentParser(
+    parser = _OneLineErrorParser(
         prog="kinesym",
         description="Kinesthetic demonstrations to robot skills a planner can sequence.",
     )

@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 from typing import Any
 
 from rich.table import Table
 
 from kinesym.cli._common import add_seed, console, emit_json, progress
+from kinesym.errors import InvalidParameterError
 
 #: The objects of ``--object``: ObjectSpec arguments (shape, size m, colour); PyBullet loads lazily.
 OBJECTS = {"cylinder": ("cylinder", (0.02, 0.10), "green"), "box": ("box", (0.04, 0.04, 0.10), "blue")}
@@ -81,6 +83,8 @@ def _run(args: argparse.Namespace) -> int:
     from kinesym.pipeline import DemoConfig, run_demo
     from kinesym.sim.world import ObjectSpec
 
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise InvalidParameterError(f"--out {args.out!r} exists and is not a directory")
     cfg = DemoConfig(n_demos=args.demos, n_trials=args.trials, seed=args.seed, width=args.width,
                      height=args.height, target=args.target, correction=not args.no_correction,
                      spec=ObjectSpec(*OBJECTS[args.object]))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from kinesym.cli._common import add_seed, emit_json
+from kinesym.cli.symbols import os_errors_as_kinesym
 from kinesym.domains import DOMAINS, make_domain
 from kinesym.errors import InvalidParameterError
 
@@ -17,7 +18,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     render.add_argument("--out", required=True, help="image file (.png, .svg)")
     render.add_argument("--steps", type=int, default=0, help="random available options to run first")
     add_seed(render)
-    render.set_defaults(handler=_render)
+    render.set_defaults(handler=os_errors_as_kinesym(_render))
     parser.set_defaults(handler=lambda args: (parser.print_help(), 2)[1])
 
 

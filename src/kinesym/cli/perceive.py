@@ -46,23 +46,30 @@ def _parse_intrinsics(text: str) -> np.ndarray:
     return intrinsics(fx, fy, cx, cy)
 
 
+def _imread(path: Path, flags: int, what: str) -> np.ndarray:
+    """Decode an image file (no OpenCV warning on stderr for a missing or empty file)."""
+    try:
+        data = np.fromfile(path, dtype=np.uint8)
+    except OSError as exc:
+        raise FrameError(f"cannot read the {what} {str(path)!r}: {exc.strerror or exc}") from None
+    img = cv2.imdecode(data, flags) if data.size else None
+    if img is None:
+        raise FrameError(f"cannot read the {what} {str(path)!r} (empty or not an image)")
+    return img
+
+
 def _read_rgb(path: Path) -> np.ndarray:
-    bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
-    if bgr is None:
-        raise FrameError(f"cannot read the colour image {str(path)!r}")
-    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+    return cv2.cvtColor(_imread(path, cv2.IMREAD_COLOR, "colour image"), cv2.COLOR_BGR2RGB)
 
 
 def _read_depth(path: Path, scale: float | None) -> np.ndarray:
     if path.suffix.lower() == ".npy":
         try:
             raw = np.load(path, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise FrameError(f"cannot read the depth array {str(path)!r}: {exc}") from None
+        except (OSError, ValueError, EOFError) as exc:  # EOFError: empty file
+            raise FrameError(f"cannot read the depth array {str(path)!r}: {exc or 'empty file'}") from None
     else:
-        raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-        if raw is None:
-            raise FrameError(f"cannot read the depth image {str(path)!r}")
+        raw = _imread(path, cv2.IMREAD_UNCHANGED, "depth image")
     if raw.ndim == 3:
         raise FrameError(f"depth {str(path)!r} must be single-channel, got shape {raw.shape}")
     if not (np.issubdtype(raw.dtype, np.integer) or np.issubdtype(raw.dtype, np.floating)):
@@ -74,10 +81,21 @@ def _read_depth(path: Path, scale: float | None) -> np.ndarray:
     return (raw.astype(np.float64) * scale).astype(np.float32)
 
 
+def _finite(value: Any) -> Any:
+    """``value`` with every non-finite float (e.g. the NaN grasp points of ``--no-grasp``) as None."""
+    if isinstance(value, np.ndarray | list | tuple):
+        return [_finite(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, float | np.floating):
+        return float(value) if np.isfinite(value) else None
+    return value
+
+
 def observation_payload(obs: Any) -> dict[str, Any]:
-    """JSON-ready summary of an :class:`~kinesym.types.ObjectObservation`."""
+    """JSON-ready summary of an :class:`~kinesym.types.ObjectObservation` (non-finite numbers → null)."""
     extra = {k: v for k, v in obs.extra.items() if k != "mask"}
-    return {
+    return _finite({
         "color": obs.color,
         "frame": obs.frame,
         "centroid_m": obs.centroid,
@@ -87,7 +105,7 @@ def observation_payload(obs: Any) -> dict[str, Any]:
         "grasp": None if obs.grasp is None else obs.grasp.to_dict(),
         "n_contour_px": int(len(obs.contour_px)),
         **extra,
-    }
+    })
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -97,7 +115,12 @@ def _run(args: argparse.Namespace) -> int:
     if args.plot is not None:
         from kinesym.plots.perception import plot_observation
 
-        plot_observation(frame, obs, args.plot)
+        if args.plot.is_dir():
+            raise InvalidParameterError(f"--plot {str(args.plot)!r} is a directory; give a file name such as overlay.png")
+        try:
+            plot_observation(frame, obs, args.plot)
+        except (OSError, ValueError) as exc:  # unwritable place, unknown image format
+            raise InvalidParameterError(f"cannot write --plot {str(args.plot)!r}: {exc}") from None
     x, y, z = obs.centroid
     msg = f"{obs.color}: {obs.extra['area_px']} px, centroid ({x:.3f}, {y:.3f}, {z:.3f}) m"
     if obs.grasp is not None:

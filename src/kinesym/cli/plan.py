@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from kinesym.cli._common import add_seed, console, emit_json
+from kinesym.cli.symbols import os_errors_as_kinesym
 from kinesym.errors import InvalidParameterError, ModelFileError
 from kinesym.planning import execute
 from kinesym.planning.planfile import read_plan_file, write_plan_file
@@ -59,18 +60,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--plot", type=Path, default=None, metavar="PNG", help="draw the plan/policy graph"
     )
-    p.set_defaults(handler=run)
+    p.set_defaults(handler=os_errors_as_kinesym(run))
 
 
-def _execution_glue(directory: Path, meta: dict[str, Any]) -> tuple[Any, Any]:
+def _load_model(directory: Path) -> Any:
+    """The model in ``directory`` (ModelFileError if missing, foreign or of another version)."""
+    from kinesym.symbols import SymbolicModel
+
+    return SymbolicModel.load(directory)
+
+
+def _execution_glue(directory: Path, meta: dict[str, Any], model: Any = None) -> tuple[Any, Any]:
     """The domain simulator and the abstraction of the model stored in ``directory``."""
     from kinesym.domains import make_domain
-    from kinesym.symbols import SymbolicModel
     from kinesym.symbols.ppddl import abstraction
 
     if not meta.get("domain"):
         raise ModelFileError(f"{directory}/problem.json names no domain to execute in")
-    model = SymbolicModel.load(directory)
+    model = _load_model(directory) if model is None else model
     names = {model_name: pddl for pddl, model_name in dict(meta.get("symbols") or {}).items()}
     return make_domain(meta["domain"]), abstraction(model, names)
 
@@ -82,7 +89,12 @@ def run(args: argparse.Namespace) -> int:
         raise ModelFileError(f"{directory}: no such model directory")
     if args.trials < 1:
         raise InvalidParameterError(f"--trials must be >= 1, got {args.trials}")
+    if not (directory / "problem.json").is_file():
+        hint = " (too little data to ground a goal?)" if (directory / "domain.ppddl").is_file() else ""
+        raise ModelFileError(f"{directory / 'problem.json'}: no such file{hint}")
     problem, meta = load_problem(directory / "problem.json")
+    # a model written by another kinesym version is refused up front, not only at execution
+    model = _load_model(directory) if (directory / "model.npz").exists() else None
     payload: dict[str, Any] = {"planner": args.planner, "domain": meta.get("domain")}
     if args.plan is not None:
         operators = read_plan_file(args.plan, problem)
@@ -110,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
         f"[bold]{payload['planner']}[/]: {len(names)} options, model success probability {success_p:.3f}"
     )
     if args.execute:
-        domain, abstract = _execution_glue(directory, meta)
+        domain, abstract = _execution_glue(directory, meta, model)
         open_loop = args.open_loop or args.plan is not None
         controller = (
             OpenLoopController(operators) if open_loop else make_controller(problem, args.planner)

@@ -10,16 +10,32 @@ JSON line on stdout.
 from __future__ import annotations
 
 import argparse
+import functools
 import logging
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from kinesym.cli._common import add_seed, console, emit_json, progress
 from kinesym.domains import DOMAINS, make_domain
-from kinesym.errors import InvalidParameterError
+from kinesym.errors import InvalidParameterError, ModelFileError, PlanningError
 from kinesym.io import save_json
 
 log = logging.getLogger(__name__)
+
+
+def os_errors_as_kinesym(handler: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
+    """Wrap a CLI handler so an unwritable/unreadable path is a one-line ModelFileError, not a traceback."""
+
+    @functools.wraps(handler)
+    def wrapped(args: argparse.Namespace) -> int:
+        try:
+            return handler(args)
+        except OSError as exc:
+            where = exc.filename if exc.filename is not None else "file"
+            raise ModelFileError(f"cannot use {where}: {exc.strerror or type(exc).__name__}") from None
+
+    return wrapped
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -30,7 +46,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _add_common(collect)
     collect.add_argument("--samples", type=int, required=True, help="number of (s, o, r, s') samples")
     collect.add_argument("--out", required=True, help="data set file (.npz)")
-    collect.set_defaults(handler=_collect)
+    collect.set_defaults(handler=os_errors_as_kinesym(_collect))
 
     learn = sub.add_parser("learn", help="learn a symbolic model (and its PPDDL/PDDL files)")
     _add_common(learn)
@@ -40,7 +56,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     learn.add_argument("--out", required=True, help="output directory")
     learn.add_argument("--min-samples", type=int, default=5, help="smallest partition kept (default 5)")
     learn.add_argument("--plot", action="store_true", help="also write figures to DIR/plots/")
-    learn.set_defaults(handler=_learn)
+    learn.set_defaults(handler=os_errors_as_kinesym(_learn))
     parser.set_defaults(handler=lambda args: (parser.print_help(), 2)[1])
 
 
@@ -94,7 +110,7 @@ def _learn(args: argparse.Namespace) -> int:
     out = Path(args.out)
     model.save(out)
     save_json(out / "stats.json", "symbols-stats", model.stats)
-    files = _planning_files(model, out, domain, args.seed, data)
+    files, warning = _planning_files(model, out, domain, args.seed, data)
     if args.plot:
         from kinesym.plots.symbols import plot_model
 
@@ -102,15 +118,24 @@ def _learn(args: argparse.Namespace) -> int:
     table = {k: model.stats[k] for k in ("n_samples", "n_partitions", "n_factors", "n_symbols", "n_operators")}
     console.print(f"[bold]{args.domain}[/]: " + ", ".join(f"{k[2:]} {v}" for k, v in table.items()))
     emit_json({"domain": args.domain, **table, "seconds": round(time.perf_counter() - t0, 3),
-               "out": str(out), "files": sorted(str(p) for p in files.values())})
+               "out": str(out), "files": sorted(str(p) for p in files.values()), "warning": warning})
     return 0
 
 
-def _planning_files(model, out: Path, domain, seed: int, data) -> dict[str, Path]:
+def _planning_files(model, out: Path, domain, seed: int, data) -> tuple[dict[str, Path], str | None]:
+    """Write the planning files; if no goal can be grounded (too little data), only the domain files.
+
+    Returns the files written and a warning (None if every file was written).
+    """
+    from kinesym.symbols.ppddl import write_planning_files
+
     try:
-        from kinesym.symbols.ppddl import write_planning_files
-    except ImportError:
-        log.warning("kinesym.symbols.ppddl is not available; skipping the PPDDL/PDDL files")
-        console.print("[yellow]kinesym.symbols.ppddl not available: planning files skipped[/]")
-        return {}
-    return dict(write_planning_files(model, out, domain=domain, seed=seed, data=data))
+        return dict(write_planning_files(model, out, domain=domain, seed=seed, data=data)), None
+    except PlanningError as exc:
+        # the model is still useful (and saved); a stale problem from an earlier run must not survive
+        for name in ("problem.pddl", "problem.json"):
+            (out / name).unlink(missing_ok=True)
+        warning = f"no planning problem written: {exc}"
+        console.print(f"[yellow]warning:[/] {warning}")
+        files = {name: out / name for name in ("domain.ppddl", "domain.pddl") if (out / name).is_file()}
+        return files, warning

@@ -38,6 +38,10 @@ def episode_rng(seed: int | np.random.SeedSequence | None) -> random.Random:
     seed : int, SeedSequence or None
         ``None`` draws fresh OS entropy (non-reproducible).
     """
+    if not (seed is None or isinstance(seed, np.random.SeedSequence)):
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or int(seed) < 0:
+            raise DomainError(f"seed must be a non-negative integer or None, got {seed!r}")
+        seed = int(seed)
     seq = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
     return random.Random(int(seq.generate_state(2, dtype=np.uint64)[0]))
 
@@ -147,10 +151,15 @@ class OptionDomain(ABC):
         return self._state.copy(), float(reward), self._done, info
 
     def check_state(self, s: np.ndarray) -> np.ndarray:
-        """``s`` as a float vector of the right length, else DomainError."""
-        arr = np.asarray(s, dtype=float)
+        """``s`` as a finite float vector of the right length, else DomainError."""
+        try:
+            arr = np.asarray(s, dtype=float)
+        except (TypeError, ValueError):
+            raise DomainError(f"{self.name}: state must be a numeric vector, got {type(s).__name__}") from None
         if arr.shape != (self.n_state,):
             raise DomainError(f"{self.name}: state must have shape ({self.n_state},), got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise DomainError(f"{self.name}: state holds NaN or inf")
         return arr
 
     @abstractmethod

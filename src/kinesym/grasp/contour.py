@@ -108,21 +108,23 @@ def signed_area(points: np.ndarray) -> float:
 def self_crossings(points: np.ndarray, *, chunk: int = 512) -> np.ndarray:
     """Proper crossings between non-adjacent edges of the closed polyline through ``points``.
 
-    Vectorized orientation test, O(N²) time and O(chunk · N) memory: edges
-    ``(p_i, p_{i+1})`` and ``(p_j, p_{j+1})`` cross when each one's endpoints lie strictly on
-    opposite sides of the other's line. Touching or overlapping edges (a pixel contour
-    doubling back along a one-pixel-wide protrusion) do not count.
+    Vectorized orientation test: edges ``(p_i, p_{i+1})`` and ``(p_j, p_{j+1})`` cross when
+    each one's endpoints lie strictly on opposite sides of the other's line. Touching or
+    overlapping edges (a pixel contour doubling back along a one-pixel-wide protrusion) do
+    not count. Up to ``chunk`` points all N² pairs are tested at once; longer polylines
+    test only the pairs whose bounding boxes overlap (sweep over x, in batches), which is
+    near O(N log N) for a contour instead of O(N²).
 
     Parameters
     ----------
     points : ndarray, shape (N, 2)
     chunk : int
-        Rows of the N × N test evaluated at once.
+        Largest N tested densely.
 
     Returns
     -------
     ndarray, shape (K, 2), int
-        Index pairs ``(i, j)``, ``i < j``, of crossing edges (edge i runs from point i to i+1).
+        Index pairs ``(i, j)``, ``i < j``, sorted, of crossing edges (edge i runs from point i to i+1).
     """
     a = np.asarray(points, dtype=float)
     n = a.shape[0]
@@ -134,23 +136,51 @@ def self_crossings(points: np.ndarray, *, chunk: int = 512) -> np.ndarray:
         hit = np.triu(straddle & straddle.T, k=2)
         hit[0, n - 1] = False  # the first and last edges share point 0
         return np.argwhere(hit)
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    order = np.argsort(lo[:, 0], kind="stable")
+    x_lo = lo[order, 0]
+    # sorted edge k overlaps in x the sorted edges k+1 .. last[k]-1 (and only those after it)
+    last = np.searchsorted(x_lo, hi[order, 0], side="right")
+    counts = np.maximum(last - np.arange(n) - 1, 0)
+    cum = np.cumsum(counts)
+    perp = np.column_stack([-d[:, 1], d[:, 0]])
     found = []
-    for start in range(0, n, chunk):
-        rows = slice(start, min(start + chunk, n))
-        # j's endpoints on opposite sides of edge i's line, and i's endpoints of edge j's line
-        j_straddles_i = _side(a[rows], d[rows], a) * _side(a[rows], d[rows], b) < 0
-        i_straddles_j = (_side(a, d, a[rows]) * _side(a, d, b[rows]) < 0).T
-        idx_i = np.arange(rows.start, rows.stop)[:, None]
-        idx_j = np.arange(n)[None, :]
-        hit = j_straddles_i & i_straddles_j & (idx_j >= idx_i + 2) & ~((idx_i == 0) & (idx_j == n - 1))
-        found.append(np.argwhere(hit) + [rows.start, 0])
-    return np.concatenate(found).astype(int) if found else np.zeros((0, 2), int)
+    batch, k0 = 1 << 20, 0
+    while k0 < n:
+        done = int(cum[k0 - 1]) if k0 else 0
+        k1 = max(k0 + 1, int(np.searchsorted(cum, done + batch, side="right")))
+        ks = np.arange(k0, min(k1, n))
+        reps = counts[ks]
+        k_rep = np.repeat(ks, reps)
+        partner = k_rep + 1 + np.arange(k_rep.shape[0]) - np.repeat(np.cumsum(reps) - reps, reps)
+        i, j = np.minimum(order[k_rep], order[partner]), np.maximum(order[k_rep], order[partner])
+        keep = (lo[i, 1] <= hi[j, 1]) & (lo[j, 1] <= hi[i, 1]) & (j >= i + 2) & ~((i == 0) & (j == n - 1))
+        i, j = i[keep], j[keep]
+        off_i, off_j = np.sum(perp[i] * a[i], axis=1), np.sum(perp[j] * a[j], axis=1)
+        j_straddles_i = (np.sum(perp[i] * a[j], axis=1) - off_i) * (np.sum(perp[i] * b[j], axis=1) - off_i) < 0
+        i_straddles_j = (np.sum(perp[j] * a[i], axis=1) - off_j) * (np.sum(perp[j] * b[i], axis=1) - off_j) < 0
+        hit = j_straddles_i & i_straddles_j
+        found.append(np.column_stack([i[hit], j[hit]]))
+        k0 = k1
+    pairs = np.concatenate(found).astype(int)
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
 
 
 def _side(a: np.ndarray, d: np.ndarray, p: np.ndarray) -> np.ndarray:
     """``cross(d_i, p_j − a_i)`` for every edge i (start a_i, direction d_i) and point p_j, shape (I, J)."""
     perp = np.column_stack([-d[:, 1], d[:, 0]])  # cross(d, v) = perp(d) · v
     return perp @ p.T - np.sum(perp * a, axis=1)[:, None]
+
+
+def _split_fields(line: str) -> list[str]:
+    """Fields of one CSV line: comma-, semicolon- or whitespace-separated; trailing empties dropped."""
+    for sep in (",", ";"):
+        if sep in line:
+            fields = [f.strip() for f in line.split(sep)]
+            while fields and not fields[-1]:
+                fields.pop()
+            return fields
+    return line.split()
 
 
 #: Image suffixes read as masks by :func:`load_contour`; anything else is read as CSV.
@@ -185,6 +215,10 @@ def contour_from_mask(mask: np.ndarray) -> np.ndarray:
 def load_contour(path: str | os.PathLike[str]) -> tuple[np.ndarray, bool]:
     """Read a contour from a CSV file (``x, y`` per row, optional header) or a mask image.
 
+    A mask's object is its pixels brighter than half the image's maximum.
+    A header line naming columns ``x`` and ``y`` selects them from wider rows (e.g. a
+    pandas ``to_csv`` with its index column); without one, rows must have exactly 2 columns.
+
     Returns
     -------
     points : ndarray, shape (N, 2)
@@ -205,24 +239,31 @@ def load_contour(path: str | os.PathLike[str]) -> tuple[np.ndarray, bool]:
         image = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
         if image is None:
             raise ContourFileError(f"{p}: not a readable image")
+        # object = brighter than half the maximum: 0/1 and 0/255 masks alike, and JPEG ringing
+        # around the edge stays background
         try:
-            return contour_from_mask(image), True
+            return contour_from_mask(image > image.max() / 2), True
         except ContourError as exc:
             raise ContourFileError(f"{p}: {exc}") from None
     rows = []
-    for number, line in enumerate(p.read_text(encoding="utf-8", errors="replace").splitlines(), start=1):
-        fields = [f for f in line.replace(",", " ").replace(";", " ").split() if f]
+    columns = (0, 1)  # of x and y; a header naming "x" and "y" among more columns picks them
+    width = 2
+    for number, line in enumerate(p.read_text(encoding="utf-8-sig", errors="replace").splitlines(), start=1):
+        fields = _split_fields(line)
         if not fields or line.lstrip().startswith("#"):
             continue
         try:
             values = [float(f) for f in fields]
         except ValueError:
             if not rows:  # a header line
+                names = [f.strip().strip("\"'").lower() for f in fields]
+                if "x" in names and "y" in names:
+                    columns, width = (names.index("x"), names.index("y")), len(names)
                 continue
             raise ContourFileError(f"{p}:{number}: non-numeric value in {line.strip()!r}") from None
-        if len(values) != 2:
-            raise ContourFileError(f"{p}:{number}: expected 2 columns (x, y), got {len(values)}")
-        rows.append(values)
+        if len(values) != width:
+            raise ContourFileError(f"{p}:{number}: expected {width} columns (x, y), got {len(values)}")
+        rows.append([values[columns[0]], values[columns[1]]])
     if not rows:
         raise ContourFileError(f"{p}: no (x, y) rows")
     return np.asarray(rows, dtype=float), False

@@ -155,8 +155,9 @@ def plan_grasp(
     g = normals @ q.T
     gd = np.diag(g)
     with np.errstate(invalid="ignore", divide="ignore"):
-        cos1 = (gd[:, None] - g) / width  # cos θ1, θ1 = ∠(−n_i, u_ij)
-        cos2 = (gd[None, :] - g.T) / width  # cos θ2, θ2 = ∠(−n_j, −u_ij)
+        # clipped to [−1, 1]: rounding past 1 would fake θ < atan 0 = 0, i.e. frictionless closure
+        cos1 = np.clip((gd[:, None] - g) / width, -1.0, 1.0)  # cos θ1, θ1 = ∠(−n_i, u_ij)
+        cos2 = np.clip((gd[None, :] - g.T) / width, -1.0, 1.0)  # cos θ2, θ2 = ∠(−n_j, −u_ij)
     upper = math.inf if max_width is None else max_width
     pair_ok = np.triu(valid[:, None] & valid[None, :], k=1) & (width > 0)
     # β <= threshold needs both θ <= √threshold, force closure both θ < atan μ: prune on the
@@ -297,6 +298,12 @@ def _check_params(
         raise InvalidParameterError(f"n_samples must be an integer in 8..{MAX_SAMPLES}, got {n_samples!r}")
     if isinstance(friction, bool) or not (isinstance(friction, numbers.Real) and math.isfinite(friction) and friction >= 0):
         raise InvalidParameterError(f"friction must be a finite number >= 0, got {friction!r}")
+    for name, value in (("min_width", min_width), ("max_width", max_width), ("threshold", threshold),
+                        ("width_tolerance", width_tolerance)):
+        if (value is not None or name != "max_width") and (
+            isinstance(value, bool) or not isinstance(value, numbers.Real)
+        ):
+            raise InvalidParameterError(f"{name} must be a real number, got {value!r}")
     if not (math.isfinite(min_width) and min_width >= 0):
         raise InvalidParameterError(f"min_width must be finite and >= 0, got {min_width!r}")
     if max_width is not None and not (max_width > 0 and max_width >= min_width):

@@ -46,8 +46,16 @@ def open3d() -> Any:
 
 
 def check_points(points: Any, name: str, min_points: int = 10) -> np.ndarray:
-    """``points`` as a float (N, 3) array without non-finite rows; raises if fewer than ``min_points``."""
-    a = np.asarray(points, dtype=float)
+    """``points`` as a float (N, 3) array without non-finite rows; raises if fewer than ``min_points``.
+
+    Accepts an array-like or an Open3D ``PointCloud`` (its points) / ``TriangleMesh`` (its vertices).
+    """
+    if type(points).__module__.startswith("open3d"):
+        points = getattr(points, "points", None) if hasattr(points, "points") else getattr(points, "vertices", None)
+    try:
+        a = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(f"{name} must be an (N, 3) array of numbers, got {type(points).__name__}") from None
     if a.ndim != 2 or a.shape[1] != 3:
         raise InvalidParameterError(f"{name} must have shape (N, 3), got {a.shape}")
     a = a[np.all(np.isfinite(a), axis=1)]
@@ -150,6 +158,8 @@ class ObjectModel:
         pts = check_points(points, "model_points")
         centre = pts.mean(axis=0)
         radius = float(np.max(np.linalg.norm(pts - centre, axis=1)))
+        if np.linalg.svd(pts - centre, compute_uv=False)[1] <= 1e-9 * max(radius, 1e-300) * np.sqrt(len(pts)):
+            raise InvalidParameterError("model_points are degenerate (coincident or collinear); need a surface")
         full = cloud(pts)
         kps, nrms, feats = [], [], []
         for d in fibonacci_directions(n_views):
@@ -190,6 +200,8 @@ def as_model(model: Any, *, voxel_size: float = 0.005, n_samples: int = 5000) ->
         return model
     o3d = open3d()
     if isinstance(model, o3d.geometry.TriangleMesh):
+        if not model.has_triangles():
+            raise InvalidParameterError("model_points: the TriangleMesh has no triangles")
         model = np.asarray(model.sample_points_uniformly(number_of_points=n_samples).points)
     elif isinstance(model, o3d.geometry.PointCloud):
         model = np.asarray(model.points)

@@ -190,9 +190,19 @@ def recognize_detailed(
         raise InvalidParameterError(f"method must be one of {METHODS}, got {method!r}")
     if not voxel_size > 0:
         raise InvalidParameterError(f"voxel_size must be positive, got {voxel_size}")
-    model = as_model(model_points, voxel_size=voxel_size)
-    v = model.voxel_size
     scene = check_points(scene_points, "scene_points")
+    try:
+        return _recognize(scene, as_model(model_points, voxel_size=voxel_size), method, gc_size, min_cluster,
+                          min_fitness, remove_plane, n_refine, max_correspondences, keypoint_voxels, seed)
+    except RuntimeError as exc:  # Open3D / Qhull on degenerate geometry
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise RecognitionError(f"Open3D failed on this scene/model: {first}") from None
+
+
+def _recognize(scene: np.ndarray, model: ObjectModel, method: str, gc_size: float | None, min_cluster: int,
+               min_fitness: float, remove_plane: bool, n_refine: int, max_correspondences: int,
+               keypoint_voxels: float, seed: int) -> Recognition:
+    v = model.voxel_size
     open3d().utility.random.seed(int(seed))
     scene_down, keys, scene_feats = _scene_keypoints(scene, v, model.radius, remove_plane, keypoint_voxels * v)
     if method == "grouping":

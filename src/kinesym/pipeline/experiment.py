@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.errors import KinesymError, UnreachableTarget
+from kinesym.errors import InvalidParameterError, KinesymError, ObjectNotFound, UnreachableTarget
 from kinesym.pipeline.job import (
     DemoConfig,
     Progress,
@@ -22,7 +22,7 @@ from kinesym.promp import ProMP, save_demonstrations
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
 from kinesym.sim.robot import top_down_quaternion
-from kinesym.sim.teacher import Teacher
+from kinesym.sim.teacher import Teacher, check_reachable
 from kinesym.sim.world import READY_YAW, ObjectSpec, Placement, World
 from kinesym.types import Demonstration, ObjectObservation, RGBDFrame
 
@@ -141,6 +141,11 @@ class Experiment:
             plan = plan_reach(world.robot, self.promp, state9, target, top_down_quaternion(yaw),
                               correction=cfg.correction)
         except KinesymError as exc:
+            if isinstance(exc, ObjectNotFound):  # out of view: say so if it is out of reach, too
+                try:
+                    check_reachable(world.robot, spec, placement)
+                except UnreachableTarget as far:
+                    exc = far
             row["reason"] = f"{type(exc).__name__}: {exc}"
             return row
         midpoint = points.mean(axis=0)
@@ -197,15 +202,35 @@ class Experiment:
         row.update(success=final["success"], grasp_error_m=final["grasp_error_m"], reason=final["reason"])
         return row
 
+    def ensure_example(self) -> None:
+        """If no trial was perceived, perceive the first demonstrated placement for ``grasp.png``."""
+        if self.example is not None:
+            return
+        cfg, world = self.cfg, self.world
+        try:
+            if cfg.target == "object":
+                self.place(cfg.spec, demo_placements(cfg)[0])
+                frame = self.camera.render(world.client)
+                self.example = (frame, perceive_object(frame, cfg.spec.color)[1])
+            else:
+                world.clear()
+                world.reset_robot()
+                world.add_marker(hand_positions(cfg, cfg.n_demos, novel=False)[0][0], color=cfg.hand_color)
+                frame = self.camera.render(world.client)
+                self.example = (frame, perceive_hand(frame, cfg.hand_color)[1])
+        except KinesymError:
+            pass  # nothing perceivable at all: the report's reasons say why
+
     def trials(self, progress: Progress | None = None) -> list[dict[str, Any]]:
-        """Run every novel placement; the first one's frames form the strip."""
+        """Run every novel placement; the first one that is perceived and executed gives the
+        example camera view and the frame strip."""
         cfg = self.cfg
         jobs: list[tuple[Any, str]] = (trial_placements(cfg) if cfg.target == "object"
                                        else hand_positions(cfg, cfg.n_trials, novel=True))
         rows = []
         for i, (job, region) in enumerate(jobs):
             run = self.object_trial if cfg.target == "object" else self.human_trial
-            row = run(job, region, record=i == 0)
+            row = run(job, region, record=not self.strip)
             row["failure_reason"] = row["reason"] or None
             rows.append(row)
             if progress:
@@ -255,7 +280,10 @@ def run_demo(cfg: DemoConfig, out: str | Path, progress: Progress | None = None)
     from kinesym.plots.promp import plot_promp
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:  # a file of that name, no permission, ...
+        raise InvalidParameterError(f"cannot use --out {str(out)!r} as the output directory: {exc}") from None
     start = time.perf_counter()
     exp = Experiment(cfg)
     try:
@@ -264,6 +292,7 @@ def run_demo(cfg: DemoConfig, out: str | Path, progress: Progress | None = None)
         promp = exp.fit(demos)
         promp.save(out / "promp.npz")
         rows = exp.trials(progress)
+        exp.ensure_example()
     finally:
         exp.close()
     report = summarize(cfg, demos, rows, time.perf_counter() - start)

@@ -80,6 +80,15 @@ class DemoConfig:
     depth_noise: float = 0.0015
 
     def __post_init__(self) -> None:
+        for name in ("n_demos", "n_trials", "seed", "width", "height", "n_basis"):
+            if not isinstance(getattr(self, name), int | np.integer) or isinstance(getattr(self, name), bool):
+                raise InvalidParameterError(f"{name} must be an integer, got {getattr(self, name)!r}")
+        if not isinstance(self.spec, ObjectSpec):
+            raise InvalidParameterError(f"spec must be an ObjectSpec, got {type(self.spec).__name__}")
+        for name in ("x_range", "y_range", "z_range"):
+            lo, hi = getattr(self, name)
+            if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+                raise InvalidParameterError(f"{name} must be (low, high) with low < high, got {getattr(self, name)}")
         if self.target not in ("object", "human"):
             raise InvalidParameterError(f"target must be 'object' or 'human', got {self.target!r}")
         if self.n_demos < 3:

@@ -127,6 +127,9 @@ def execute_reach(world: World, q: np.ndarray, t: np.ndarray, *, settle_s: float
     """Track ``q`` (n, 7) at times ``t`` (n,) from the ready pose; returns the final grasp point (3,)."""
     robot = world.robot
     start = world.ready_q
+    q, t = np.asarray(q, dtype=float), np.asarray(t, dtype=float)
+    if q.ndim != 2 or q.shape[1] != 7 or q.shape[0] < 2:
+        raise InvalidParameterError(f"execute_reach: q must have shape (n >= 2, 7), got {q.shape}")
     if np.max(np.abs(q[0] - start)) > 0.05:
         # The ProMP's start is the demonstrations' mean start; ease into it from the ready pose.
         ease = np.linspace(0.0, 1.0, 10)[:, None]

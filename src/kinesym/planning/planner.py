@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
-from kinesym.errors import InvalidParameterError, UnsolvableGoal
+from kinesym.errors import InvalidParameterError, PlanningError, UnsolvableGoal
 from kinesym.planning import classical, value_iteration
 from kinesym.planning.determinize import (
     DeterministicAction,
@@ -95,6 +95,9 @@ def plan(problem: PlanningProblem, planner: str = "vi", init: State | None = Non
     """
     validate_problem(problem)
     start = frozenset(problem.init if init is None else init)
+    unknown = sorted(start - set(problem.predicates))
+    if unknown:
+        raise PlanningError(f"start state uses symbols {unknown[:5]} that are not predicates of the problem")
     t0 = time.perf_counter()
     if planner == "vi":
         policy = value_iteration.solve(problem, [start])

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 from matplotlib.patches import Rectangle
 
+from kinesym.errors import InvalidParameterError
 from kinesym.plots._common import new_figure, save_figure
 
 
@@ -70,7 +71,7 @@ def plot_frame_strip(frames: Sequence[tuple[float, np.ndarray]], path: str | os.
         At most this many frames, evenly chosen.
     """
     if not frames:
-        raise ValueError("no frames to plot")
+        raise InvalidParameterError("plot_frame_strip: no frames to plot")
     idx = np.unique(np.linspace(0, len(frames) - 1, min(max_frames, len(frames))).round().astype(int))
     h, w = frames[0][1].shape[:2]
     fig, axes = new_figure(1, idx.size, figsize=(2.6 * idx.size, 2.6 * h / w + 0.4), squeeze=False)

@@ -60,7 +60,7 @@ def plot_factor_table(model, path: str | os.PathLike[str]) -> None:
     """The factor x symbol table: which symbols each factor has, and their variables."""
     n_f = len(model.factors)
     width = max((len(model.factor_symbols(f)) for f in range(n_f)), default=1)
-    grid = np.full((n_f, max(width, 1)), np.nan)
+    grid = np.full((max(n_f, 1), max(width, 1)), np.nan)  # an empty model still draws a cell
     for f in range(n_f):
         for k, sym in enumerate(model.factor_symbols(f)):
             grid[f, k] = len(sym.partitions)

@@ -37,7 +37,10 @@ class RBFBasis:
     def __init__(self, n_basis: int, width: float = 1.0) -> None:
         if isinstance(n_basis, bool) or not isinstance(n_basis, int | np.integer) or n_basis < 1:
             raise InvalidParameterError(f"n_basis must be an integer >= 1, got {n_basis!r}")
-        width = float(width)
+        try:
+            width = float(width)
+        except (TypeError, ValueError):
+            raise InvalidParameterError(f"width must be a positive finite number, got {width!r}") from None
         if not np.isfinite(width) or width <= 0:
             raise InvalidParameterError(f"width must be a positive finite number, got {width!r}")
         self.n_basis = int(n_basis)
@@ -105,7 +108,10 @@ class RBFBasis:
 
 def as_phases(phases: np.ndarray | float, *, name: str = "phases") -> np.ndarray:
     """Validate phases as a finite 1-D float array, shape (n,); a scalar becomes shape (1,)."""
-    z = np.asarray(phases, dtype=float)
+    try:
+        z = np.asarray(phases, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(f"{name} must be numeric, got {type(phases).__name__}") from None
     if z.ndim == 0:
         z = z.reshape(1)
     if z.ndim != 1:

@@ -122,16 +122,23 @@ class ProMP:
         names = self.dim_names or default_dim_names(n_dims)
         if len(names) != n_dims:
             raise DemonstrationError(f"dim_names has {len(names)} names for {n_dims} dims")
-        offset, scale = _fit.standardization(arrays)
-        standardized = [(a - offset) / scale for a in arrays]
-        weights, resid_var = _fit.demo_weights(self._basis, phases, standardized, self.ridge)
-        mean_std, cov_std = _fit.weight_distribution(weights, self.prior_strength)
-        # back to original units: w_d = s_d w~_d + m_d 1 (exact for a partition-of-unity basis)
-        s = np.repeat(scale, self.n_basis)
-        self.weight_mean = s * mean_std + np.repeat(offset, self.n_basis)
-        cov = cov_std * s[:, None] * s[None, :]
+        with np.errstate(over="ignore", invalid="ignore"):
+            offset, scale = _fit.standardization(arrays)
+            standardized = [(a - offset) / scale for a in arrays]
+            weights, resid_var = _fit.demo_weights(self._basis, phases, standardized, self.ridge)
+            mean_std, cov_std = _fit.weight_distribution(weights, self.prior_strength)
+            # back to original units: w_d = s_d w~_d + m_d 1 (exact for a partition-of-unity basis)
+            s = np.repeat(scale, self.n_basis)
+            weight_mean = s * mean_std + np.repeat(offset, self.n_basis)
+            cov = cov_std * s[:, None] * s[None, :]
+            noise_var = np.maximum(resid_var, 1e-12) * scale**2
+        if not (np.all(np.isfinite(cov)) and np.all(np.isfinite(weight_mean)) and np.all(np.isfinite(noise_var))):
+            raise DemonstrationError(
+                "demonstration values are too large: their variance overflows float64 (rescale the units)"
+            )
+        self.weight_mean = weight_mean
         self.weight_cov = 0.5 * (cov + cov.T)
-        self.noise_var_ = np.maximum(resid_var, 1e-12) * scale**2
+        self.noise_var_ = noise_var
         self.durations_ = dur
         self.duration_mean_ = float(dur.mean())
         self.duration_std_ = float(dur.std(ddof=1))
@@ -260,7 +267,10 @@ class ProMP:
         ``duration`` defaults to ``duration_mean_`` (s).
         """
         self._require_fitted()
-        dur = self.duration_mean_ if duration is None else float(duration)
+        try:
+            dur = self.duration_mean_ if duration is None else float(duration)
+        except (TypeError, ValueError):
+            dur = float("nan")
         if not np.isfinite(dur) or dur <= 0:
             raise InvalidParameterError(f"duration must be a positive number of seconds, got {duration!r}")
         return _traj.mean(self._basis.derivative(phases), self.weight_mean, self.n_dims_) / dur
@@ -299,7 +309,10 @@ class ProMP:
         """
         self._require_fitted()
         idx = np.arange(self.n_dims_) if dims is None else check_dims(dims, self.dim_names_)
-        y = np.asarray(values, dtype=float)
+        try:
+            y = np.asarray(values, dtype=float)
+        except (TypeError, ValueError):
+            raise ConditioningError("values must be a numeric (n, q) array") from None
         if y.ndim != 2 or y.shape[1] != idx.shape[0]:
             raise ConditioningError(f"values must have shape (n, {idx.shape[0]}), got {y.shape}")
         z = np.linspace(0.0, 1.0, y.shape[0]) if phases is None else check_phases_in_range(phases)

@@ -39,7 +39,10 @@ def phases_from_times(t: np.ndarray, *, where: str = "times") -> tuple[np.ndarra
     duration : float
         ``t[-1] - t[0]`` in seconds.
     """
-    t = np.asarray(t, dtype=float)
+    try:
+        t = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise DemonstrationError(f"{where}: time stamps must be numbers of seconds") from None
     if t.ndim != 1 or t.shape[0] < 2:
         raise DemonstrationError(f"{where}: time stamps must be a 1-D array of >= 2 values, got shape {t.shape}")
     if not np.all(np.isfinite(t)):
@@ -95,7 +98,10 @@ def normalize_demonstrations(
     if durations is None:
         dur = np.ones(n)
     else:
-        dur = np.asarray(durations, dtype=float)
+        try:
+            dur = np.asarray(durations, dtype=float)
+        except (TypeError, ValueError):
+            raise DemonstrationError(f"durations must be {n} numbers of seconds") from None
         if dur.shape != (n,):
             raise DemonstrationError(f"durations must have shape ({n},), got {dur.shape}")
         if not np.all(np.isfinite(dur)) or np.any(dur <= 0):
@@ -141,7 +147,10 @@ def estimate_duration(
     log_posterior : ndarray, shape (n_grid,)
         Unnormalized, nats.
     """
-    t = np.asarray(times, dtype=float)
+    try:
+        t = np.asarray(times, dtype=float)
+    except (TypeError, ValueError):
+        raise DemonstrationError("times must be numbers of seconds") from None
     if t.ndim != 1 or t.shape[0] < 1 or not np.all(np.isfinite(t)) or t[0] < 0 or np.any(np.diff(t) <= 0):
         raise DemonstrationError("times must be finite, non-negative and strictly increasing")
     mean, std = model.duration_mean_, max(model.duration_std_, 1e-3 * model.duration_mean_)

@@ -73,7 +73,15 @@ def check_dims(dims: Any, names: Sequence[str]) -> np.ndarray:
         if dims.start < 0 or dims[-1] >= n:
             raise ConditioningError(f"dims {dims} is out of range for {n} dims")
         return np.arange(dims.start, dims.stop, dims.step, dtype=np.intp)
-    items = [dims] if isinstance(dims, str | int | np.integer) else list(dims)
+    if isinstance(dims, np.ndarray) and dims.ndim == 0:
+        dims = dims.item()
+    if isinstance(dims, str | int | np.integer):
+        items = [dims]
+    else:
+        try:
+            items = list(dims)
+        except TypeError:
+            raise ConditioningError(f"dims must be an index, a name or a sequence of them, got {dims!r}") from None
     if not items:
         raise ConditioningError("dims is empty")
     out = np.empty(len(items), dtype=np.intp)
@@ -95,12 +103,17 @@ def check_dims(dims: Any, names: Sequence[str]) -> np.ndarray:
 
 
 def check_values(values: Any, n_phases: int, n_dims: int) -> np.ndarray:
-    """Observed values as shape (n_phases, n_dims); a (n_dims,) vector is repeated per phase."""
+    """Observed values as shape (n_phases, n_dims); a (n_dims,) vector is repeated per phase.
+
+    For a single observed DOF a (n_phases,) vector is read as one value per phase.
+    """
     try:
         v = np.asarray(values, dtype=float)
     except (TypeError, ValueError):
         raise ConditioningError("values must be numeric") from None
-    if v.shape == (n_dims,) or (v.ndim == 0 and n_dims == 1):
+    if n_dims == 1 and n_phases > 1 and v.shape == (n_phases,):  # one DOF observed at n phases
+        v = v.reshape(n_phases, 1)
+    elif v.shape == (n_dims,) or (v.ndim == 0 and n_dims == 1):
         v = v.reshape(1, n_dims)
         if n_phases > 1:
             v = np.broadcast_to(v, (n_phases, n_dims))

@@ -13,7 +13,12 @@ Nothing here imports perception's detection or the ProMP (the camera reuses only
 maths of :mod:`kinesym.perception.camera`); the pipeline (:mod:`kinesym.pipeline`) wires them.
 """
 
-from kinesym.sim.camera import ChestCamera
+from kinesym.sim._quiet import quiet_fd
+
+with quiet_fd("stderr"):  # PyBullet prints its build time on import
+    import pybullet  # noqa: F401
+
+from kinesym.sim.camera import ChestCamera  # noqa: E402
 from kinesym.sim.grasp_exec import GraspResult, grasp_lift_hold, grasp_pose_from_points
 from kinesym.sim.robot import Baxter, top_down_quaternion
 from kinesym.sim.teacher import Teacher, TeacherConfig

@@ -19,17 +19,15 @@ Facts used here were measured for this URDF (see ``SIM-NOTES.md``):
 
 from __future__ import annotations
 
-import contextlib
-import os
 import site
-import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError, SimulationError, UnreachableTarget
+from kinesym.sim._quiet import quiet_fd
 
 ARM_JOINTS = ("right_s0", "right_s1", "right_e0", "right_e1", "right_w0", "right_w1", "right_w2")
 FINGER_JOINTS = ("r_gripper_l_finger_joint", "r_gripper_r_finger_joint")
@@ -53,28 +51,6 @@ def baxter_urdf() -> tuple[Path, Path]:
         if urdf.is_file():
             return urdf, share
     raise SimulationError("Baxter's URDF not found: install the 'example-robot-data' package")
-
-
-@contextlib.contextmanager
-def _quiet_stdout() -> Iterator[None]:
-    """Silence C-level writes to stdout (Bullet's URDF importer prints link names there).
-
-    stdout must stay machine-readable for ``--json``; the file descriptor is restored after.
-    """
-    try:
-        fd = sys.stdout.fileno()
-    except (AttributeError, OSError, ValueError):  # no real descriptor (e.g. captured by a test)
-        yield
-        return
-    sys.stdout.flush()
-    saved = os.dup(fd)
-    try:
-        with open(os.devnull, "wb") as null:
-            os.dup2(null.fileno(), fd)
-            yield
-    finally:
-        os.dup2(saved, fd)
-        os.close(saved)
 
 
 def top_down_quaternion(yaw_rad: float) -> tuple[float, float, float, float]:
@@ -120,7 +96,7 @@ class Baxter:
         urdf, share = baxter_urdf()
         p.setAdditionalSearchPath(str(share), physicsClientId=client)
         try:
-            with _quiet_stdout():
+            with quiet_fd("stdout"):  # Bullet's URDF importer prints link names
                 self.body = p.loadURDF(str(urdf), useFixedBase=True, flags=0, physicsClientId=client)
         except p.error as exc:  # pragma: no cover - depends on the installation
             raise SimulationError(f"PyBullet could not load {urdf}: {exc}") from None
@@ -233,6 +209,11 @@ class Baxter:
         target = np.asarray(position, dtype=float)
         if target.shape != (3,) or not np.all(np.isfinite(target)):
             raise InvalidParameterError(f"ik: position must be 3 finite numbers, got {position!r}")
+        quat = np.asarray(orientation, dtype=float) if not isinstance(orientation, str) else np.zeros(0)
+        if quat.shape != (4,) or not np.all(np.isfinite(quat)) or np.linalg.norm(quat) < 1e-9:
+            raise InvalidParameterError(f"ik: orientation must be a quaternion (x, y, z, w), got {orientation!r}")
+        if abs(np.linalg.norm(quat) - 1.0) > 1e-9:
+            orientation = tuple(quat / np.linalg.norm(quat))
         goal_R = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
         seeds = [None if seed is None else self._check_q(seed, "seed"), np.zeros(7), (self.lower + self.upper) / 2]
         saved = self._save()

@@ -36,8 +36,8 @@ import pybullet as p
 from kinesym.errors import InvalidParameterError, UnreachableTarget
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
-from kinesym.sim.robot import quaternion_from_matrix, top_down_quaternion
-from kinesym.sim.world import READY_POSITION, READY_YAW, ObjectSpec, Placement, World
+from kinesym.sim.robot import Baxter, quaternion_from_matrix, top_down_quaternion
+from kinesym.sim.world import READY_POSITION, READY_YAW, TABLE_TOP_Z, ObjectSpec, Placement, World
 from kinesym.types import Demonstration, RGBDFrame
 
 #: ``perceive(frame) -> state9`` in the camera frame: centroid, grasp point 1, grasp point 2.
@@ -128,6 +128,24 @@ def reach_path(start: np.ndarray, target: np.ndarray, approach_axis: np.ndarray,
     return pts, arc / arc[-1], float(arc[n_b - 1] / arc[-1])
 
 
+def check_reachable(robot: Baxter, spec: ObjectSpec, placement: Placement, *, tol_m: float = 0.01) -> None:
+    """Raise :class:`~kinesym.errors.UnreachableTarget` if no top-down grasp reaches the object.
+
+    A quick test on the placement itself (not on perception): IK for the grasp point at the
+    object's centre, gripper pointing down, at three yaws across the gripper's useful range;
+    the loose tolerances only reject placements that are clearly out of the arm's workspace.
+    """
+    centre = np.array([placement.x, placement.y, TABLE_TOP_Z + spec.resting_height(placement.orientation)])
+    err: UnreachableTarget | None = None
+    for yaw in (READY_YAW, READY_YAW - 1.2, READY_YAW + 1.2):
+        try:
+            robot.ik(centre, top_down_quaternion(yaw), tol_m=tol_m, tol_rad=0.2, max_rounds=10)
+            return
+        except UnreachableTarget as exc:
+            err = exc
+    raise UnreachableTarget(f"placement ({placement.x:.3f}, {placement.y:.3f}) is out of the arm's reach: {err}")
+
+
 class Teacher:
     """Scripted kinesthetic teacher for reach-to-grasp and reach-to-human demonstrations.
 
@@ -167,11 +185,12 @@ class Teacher:
         Raises
         ------
         UnreachableTarget
-            If the perceived grasp is outside the arm's workspace.
+            If the placement or the perceived grasp is outside the arm's workspace.
         """
         world = self.world
         world.clear()
         world.reset_robot()
+        check_reachable(world.robot, spec, placement)
         body = world.add_object(spec, placement)
         world.settle(0.2)
         state, frame = self.perceive_state()

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from kinesym.errors import InvalidParameterError, SimulationError
+from kinesym.errors import InvalidParameterError, PlacementOffTable, SimulationError
 from kinesym.sim.robot import Baxter, top_down_quaternion
 
 FLOOR_Z = -0.926
@@ -66,6 +66,11 @@ class ObjectSpec:
         if self.shape not in SHAPES:
             raise InvalidParameterError(f"ObjectSpec.shape must be one of {SHAPES}, got {self.shape!r}")
         n = 3 if self.shape == "box" else 2
+        try:
+            size = tuple(float(s) for s in self.size)
+        except (TypeError, ValueError):
+            raise InvalidParameterError(f"ObjectSpec.size must be {n} lengths in metres, got {self.size!r}") from None
+        object.__setattr__(self, "size", size)
         if len(self.size) != n or not all(0.005 <= s <= 0.5 for s in self.size):
             raise InvalidParameterError(f"ObjectSpec.size of a {self.shape} must be {n} lengths in [5 mm, 0.5 m], got {self.size}")
         if self.color not in COLORS:
@@ -108,8 +113,17 @@ class Placement:
     def __post_init__(self) -> None:
         if self.orientation not in ORIENTATIONS:
             raise InvalidParameterError(f"Placement.orientation must be one of {ORIENTATIONS}, got {self.orientation!r}")
+        for name in ("x", "y", "yaw"):
+            try:
+                value = float(getattr(self, name))
+            except (TypeError, ValueError):
+                raise InvalidParameterError(f"Placement.{name} must be a number, got {getattr(self, name)!r}") from None
+            if not np.isfinite(value):
+                raise InvalidParameterError(f"Placement.{name} must be finite, got {value}")
+            object.__setattr__(self, name, value)
         if not (TABLE_X[0] + 0.05 <= self.x <= TABLE_X[1] - 0.05 and TABLE_Y[0] + 0.05 <= self.y <= TABLE_Y[1] - 0.05):
-            raise InvalidParameterError(f"Placement ({self.x:.3f}, {self.y:.3f}) is not on the table {TABLE_X} x {TABLE_Y}")
+            raise PlacementOffTable(f"Placement ({self.x:.3f}, {self.y:.3f}) is not on the table {TABLE_X} x {TABLE_Y} "
+                                    "(so out of reach)")
 
     def to_dict(self) -> dict[str, float | str]:
         return {"x": self.x, "y": self.y, "yaw": self.yaw, "orientation": self.orientation}
@@ -174,7 +188,10 @@ class World:
 
     def add_object(self, spec: ObjectSpec, placement: Placement) -> int:
         """Create ``spec`` at ``placement`` resting on the table; returns its body id."""
-        c = self.client
+        if not isinstance(spec, ObjectSpec) or not isinstance(placement, Placement):
+            raise InvalidParameterError(f"add_object needs an ObjectSpec and a Placement, got "
+                                        f"{type(spec).__name__} and {type(placement).__name__}")
+        c = self._live()
         rgba = COLORS[spec.color]
         if spec.shape == "box":
             w, d, h = spec.size
@@ -195,6 +212,11 @@ class World:
 
     def add_marker(self, position: np.ndarray, *, radius_m: float = 0.03, color: str = "yellow") -> int:
         """A visual-only coloured sphere (the simulated human hand); returns its body id."""
+        position = np.asarray(position, dtype=float)
+        if position.shape != (3,) or not np.all(np.isfinite(position)):
+            raise InvalidParameterError(f"add_marker: position must be 3 finite numbers (m), got shape {position.shape}")
+        if color not in COLORS:
+            raise InvalidParameterError(f"add_marker: color must be one of {sorted(COLORS)}, got {color!r}")
         vis = p.createVisualShape(p.GEOM_SPHERE, radius=radius_m, rgbaColor=COLORS[color], physicsClientId=self.client)
         body = p.createMultiBody(0, -1, vis, basePosition=np.asarray(position, float).tolist(), physicsClientId=self.client)
         self.markers.append(body)
@@ -221,13 +243,21 @@ class World:
 
     def step(self, n: int = 1) -> None:
         """Advance the physics by ``n`` steps of ``dt``."""
+        self._live()
         for _ in range(n):
             p.stepSimulation(physicsClientId=self.client)
         self.time_s += n * self.dt
 
     def settle(self, seconds: float) -> None:
         """Step for ``seconds`` of simulated time with the current motor targets."""
+        if not (np.isfinite(seconds) and seconds >= 0):
+            raise InvalidParameterError(f"settle: seconds must be finite and >= 0, got {seconds}")
         self.step(int(round(seconds / self.dt)))
+
+    def _live(self) -> int:
+        if self.client < 0:
+            raise SimulationError("the world is closed")
+        return self.client
 
     def close(self) -> None:
         """Disconnect the PyBullet client (idempotent)."""

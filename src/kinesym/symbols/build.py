@@ -29,7 +29,7 @@ import joblib
 import numpy as np
 
 from kinesym.errors import DataSetError, InvalidParameterError
-from kinesym.symbols.data import OptionDataset
+from kinesym.symbols.data import OptionDataset, check_dataset_domain
 from kinesym.symbols.density import fit_density, overlaps
 from kinesym.symbols.learn import InitiationClassifier, fit_initiation, training_set
 from kinesym.symbols.model import Symbol, SymbolicModel
@@ -261,6 +261,16 @@ def learn_model(
     on_stage : callable(str), optional
         Called with each stage's name as it starts.
     """
+    if not isinstance(data, OptionDataset):
+        raise DataSetError(f"data must be an OptionDataset, got {type(data).__name__}")
+    for name, value in (("seed", seed), ("jobs", jobs), ("min_samples", min_samples)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise InvalidParameterError(f"{name} must be an integer, got {value!r}")
+    if seed < 0:
+        raise InvalidParameterError(f"seed must be >= 0, got {seed}")
+    if jobs == 0 or jobs < -1:
+        raise InvalidParameterError(f"jobs must be >= 1 or -1, got {jobs}")
+    check_dataset_domain(data)
     if len(data) < 2:
         raise DataSetError(f"need at least 2 samples to learn a model, got {len(data)}")
     if not 0.0 < precondition_threshold < 1.0:

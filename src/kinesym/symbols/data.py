@@ -19,7 +19,7 @@ from typing import Any
 import joblib
 import numpy as np
 
-from kinesym.domains import OptionDomain, make_domain
+from kinesym.domains import DOMAINS, OptionDomain, make_domain
 from kinesym.domains.base import episode_rng
 from kinesym.errors import DataSetError, DependencyError, InvalidParameterError
 from kinesym.io import load_npz, save_npz
@@ -68,7 +68,11 @@ class OptionDataset:
 
     def __post_init__(self) -> None:
         n, k = len(self.state_names), len(self.options)
-        s, s_next = np.asarray(self.s, float), np.asarray(self.s_next, float)
+        try:
+            s, s_next = np.asarray(self.s, float), np.asarray(self.s_next, float)
+            reward = np.asarray(self.reward, float)
+        except (TypeError, ValueError):
+            raise DataSetError("s, s_next and reward must be numeric arrays") from None
         N = s.shape[0] if s.ndim == 2 else -1
         if s.ndim != 2 or s.shape[1] != n or s_next.shape != s.shape:
             raise DataSetError(f"s {s.shape} and s_next {s_next.shape} must both be (N, {n})")
@@ -79,7 +83,10 @@ class OptionDataset:
         option = np.asarray(self.option)
         if N and (not np.issubdtype(option.dtype, np.integer) or option.min() < 0 or option.max() >= k):
             raise DataSetError(f"option indices must be integers in 0..{k - 1}")
-        reward = np.asarray(self.reward, float)
+        for flag in ("done", "available"):
+            arr = np.asarray(getattr(self, flag))
+            if arr.dtype != bool and not (np.issubdtype(arr.dtype, np.number) and np.isin(arr, (0, 1)).all()):
+                raise DataSetError(f"{flag} must be boolean (or 0/1), got dtype {arr.dtype}")
         for name, arr in (("s", s), ("s_next", s_next), ("reward", reward)):
             if not np.all(np.isfinite(arr)):
                 row = int(np.flatnonzero(~np.isfinite(arr.reshape(N, -1)).all(axis=1))[0])
@@ -131,14 +138,28 @@ class OptionDataset:
         arrays, meta = load_npz(path, KIND, versions=(VERSION,))
         try:
             domain, names, options = meta.pop("domain"), meta.pop("state_names"), meta.pop("options")
+            if not isinstance(domain, str) or domain not in DOMAINS:
+                raise DataSetError(f"{path}: data set is from unknown domain {domain!r}; "
+                                   f"known domains: {', '.join(sorted(DOMAINS))}")
             return cls(domain, tuple(names), tuple(options), arrays["s"], arrays["option"], arrays["reward"],
                        arrays["s_next"], arrays["done"], arrays["available"], arrays["episode"], meta)
         except KeyError as exc:
             raise DataSetError(f"{path}: data set lacks {exc}") from None
+        except TypeError as exc:
+            raise DataSetError(f"{path}: malformed data set metadata ({exc})") from None
 
 
-def check_dataset_domain(data: OptionDataset, domain: OptionDomain) -> None:
-    """Raise DataSetError unless ``data`` was collected in a domain like ``domain``."""
+def check_dataset_domain(data: OptionDataset, domain: OptionDomain | None = None) -> None:
+    """Raise DataSetError unless ``data`` was collected in a domain like ``domain``.
+
+    ``domain`` defaults to the registered domain named ``data.domain`` (DataSetError if
+    there is none).
+    """
+    if domain is None:
+        if data.domain not in DOMAINS:
+            raise DataSetError(f"data set is from unknown domain {data.domain!r}; "
+                               f"known domains: {', '.join(sorted(DOMAINS))}")
+        domain = make_domain(data.domain)
     if data.domain != domain.name:
         raise DataSetError(f"data set is from domain {data.domain!r}, not {domain.name!r}")
     if data.options != domain.options or data.state_names != domain.state_names:
@@ -226,11 +247,17 @@ def collect(
         Called after each batch of episodes.
     """
     env = make_domain(domain) if isinstance(domain, str) else domain
+    for name, value in (("n_samples", n_samples), ("seed", seed), ("jobs", jobs)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise InvalidParameterError(f"{name} must be an integer, got {value!r}")
+    if int(seed) < 0:
+        raise InvalidParameterError(f"seed must be >= 0, got {seed}")
+    n_samples = int(n_samples)
     if int(n_samples) < 1:
         raise InvalidParameterError(f"n_samples must be >= 1, got {n_samples}")
     if int(jobs) == 0 or int(jobs) < -1:
         raise InvalidParameterError(f"jobs must be >= 1 or -1, got {jobs}")
-    length = int(episode_length or env.episode_length)
+    length = int(env.episode_length if episode_length is None else episode_length)
     if length < 1:
         raise InvalidParameterError(f"episode_length must be >= 1, got {episode_length}")
     n_workers = (os.cpu_count() or 1) if int(jobs) == -1 else int(jobs)

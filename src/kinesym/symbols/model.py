@@ -133,7 +133,12 @@ class SymbolicModel:
         (smallest ``log_volume``); else the factor's unconstrained symbol if it has one;
         else -1. ``factors`` defaults to all.
         """
-        X = np.atleast_2d(np.asarray(X, float))
+        try:
+            X = np.atleast_2d(np.asarray(X, float))
+        except (TypeError, ValueError):
+            raise DomainError(f"states must be a numeric array, got {type(X).__name__}") from None
+        if X.ndim != 2 or X.shape[1] != len(self.state_names) or not np.all(np.isfinite(X)):
+            raise DomainError(f"states must be finite, shape (n, {len(self.state_names)}), got {X.shape}")
         fs = range(len(self.factors)) if factors is None else factors
         out = np.full((X.shape[0], len(fs)), -1, dtype=int)
         for j, f in enumerate(fs):
@@ -175,9 +180,14 @@ class SymbolicModel:
         return out
 
     def _check_state(self, s: np.ndarray) -> np.ndarray:
-        arr = np.asarray(s, dtype=float)
+        try:
+            arr = np.asarray(s, dtype=float)
+        except (TypeError, ValueError):
+            raise DomainError(f"state must be a numeric vector, got {type(s).__name__}") from None
         if arr.shape != (len(self.state_names),):
             raise DomainError(f"state must have shape ({len(self.state_names)},), got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise DomainError("state holds NaN or inf")
         return arr
 
     # --- files --------------------------------------------------------------------------
