@@ -82,6 +82,16 @@ def _write(tmp_path) -> tuple[str, str]:
     return str(rgb), "150,150,80,60"
 
 
+def test_perceive_reads_an_h_w_1_depth_array_like_h_w(tmp_path, capsys):
+    rgb, intr = _write(tmp_path)
+    np.save(tmp_path / "depth3.npy", np.load(tmp_path / "depth.npy")[:, :, None].astype(np.float64))
+    states = []
+    for name in ("depth.npy", "depth3.npy"):
+        assert main(["perceive", rgb, str(tmp_path / name), "--intrinsics", intr, "--json"]) == 0
+        states.append(json.loads(capsys.readouterr().out.strip().splitlines()[-1])["state9"])
+    np.testing.assert_allclose(states[0], states[1], atol=1e-6)
+
+
 def test_perceive_no_grasp_json_writes_nulls_not_nan(tmp_path, capsys):
     rgb, intr = _write(tmp_path)
     assert main(["perceive", rgb, str(tmp_path / "depth.npy"), "--intrinsics", intr, "--no-grasp", "--json"]) == 0

@@ -76,9 +76,16 @@ def test_malformed_sim_arguments_raise_kinesym_errors(clean_world):
         clean_world.settle(float("nan"))
     with pytest.raises(InvalidParameterError, match="q must"):
         execute_reach(clean_world, np.zeros((10, 6)), np.linspace(0.0, 1.0, 10))
-    for bad in ({"n_demos": 3.5}, {"spec": "box"}, {"x_range": (0.9, 0.5)}):
+    for bad in ({"n_demos": 3.5}, {"spec": "box"}, {"x_range": (0.9, 0.5)}, {"seed": -1}):
         with pytest.raises(InvalidParameterError):
             DemoConfig(**bad)
+
+
+def test_negative_seeds_are_rejected_before_numpy_sees_them(clean_world):
+    with pytest.raises(InvalidParameterError, match="seed"):
+        ChestCamera(160, 120, seed=-1)
+    with pytest.raises(InvalidParameterError, match="seed"):
+        Teacher(clean_world, ChestCamera(160, 120), lambda frame: np.zeros(9), seed=-3)
 
 
 def test_a_closed_world_says_so():

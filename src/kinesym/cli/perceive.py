@@ -70,6 +70,8 @@ def _read_depth(path: Path, scale: float | None) -> np.ndarray:
             raise FrameError(f"cannot read the depth array {str(path)!r}: {exc or 'empty file'}") from None
     else:
         raw = _imread(path, cv2.IMREAD_UNCHANGED, "depth image")
+    if raw.ndim == 3 and raw.shape[2] == 1:
+        raw = raw[:, :, 0]  # (H, W, 1): one channel all the same
     if raw.ndim == 3:
         raise FrameError(f"depth {str(path)!r} must be single-channel, got shape {raw.shape}")
     if not (np.issubdtype(raw.dtype, np.integer) or np.issubdtype(raw.dtype, np.floating)):

@@ -205,4 +205,8 @@ def as_model(model: Any, *, voxel_size: float = 0.005, n_samples: int = 5000) ->
         model = np.asarray(model.sample_points_uniformly(number_of_points=n_samples).points)
     elif isinstance(model, o3d.geometry.PointCloud):
         model = np.asarray(model.points)
-    return ObjectModel.from_points(model, voxel_size=voxel_size)
+    try:
+        return ObjectModel.from_points(model, voxel_size=voxel_size)
+    except RuntimeError as exc:  # Open3D / Qhull on degenerate geometry
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise InvalidParameterError(f"model_points: Open3D could not describe the model: {first}") from None

@@ -79,7 +79,7 @@ class Experiment:
 
     def collect(self, progress: Progress | None = None) -> list[Demonstration]:
         """Make ``cfg.n_demos`` demonstrations; placements the teacher cannot demonstrate are skipped."""
-        cfg, demos = self.cfg, []
+        cfg, demos, failures = self.cfg, [], []
         jobs: list[Any] = demo_placements(cfg) if cfg.target == "object" else [p for p, _ in hand_positions(cfg, cfg.n_demos, novel=False)]
         for i, job in enumerate(jobs):
             try:
@@ -87,12 +87,13 @@ class Experiment:
                     demos.append(self.teacher.demonstrate_grasp(cfg.spec, job, index=i))
                 else:
                     demos.append(self.teacher.demonstrate_handover(job, color=cfg.hand_color, index=i))
-            except KinesymError:
-                pass  # the teacher could not demonstrate it (unreachable, not perceived)
+            except KinesymError as exc:  # the teacher could not demonstrate it (unreachable, not perceived)
+                failures.append(f"{type(exc).__name__}: {exc}")
             if progress:
                 progress("demos", i + 1, len(jobs))
         if len(demos) < 3:
-            raise UnreachableTarget(f"only {len(demos)} of {len(jobs)} demonstrations succeeded; need >= 3")
+            why = f" (last failure: {failures[-1]})" if failures else ""
+            raise UnreachableTarget(f"only {len(demos)} of {len(jobs)} demonstrations succeeded; need >= 3{why}")
         return demos
 
     def fit(self, demos: list[Demonstration]) -> ProMP:

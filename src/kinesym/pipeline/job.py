@@ -83,6 +83,8 @@ class DemoConfig:
         for name in ("n_demos", "n_trials", "seed", "width", "height", "n_basis"):
             if not isinstance(getattr(self, name), int | np.integer) or isinstance(getattr(self, name), bool):
                 raise InvalidParameterError(f"{name} must be an integer, got {getattr(self, name)!r}")
+        if self.seed < 0:
+            raise InvalidParameterError(f"seed must be >= 0, got {self.seed}")
         if not isinstance(self.spec, ObjectSpec):
             raise InvalidParameterError(f"spec must be an ObjectSpec, got {type(self.spec).__name__}")
         for name in ("x_range", "y_range", "z_range"):

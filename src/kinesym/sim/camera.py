@@ -70,6 +70,8 @@ class ChestCamera:
             raise InvalidParameterError(f"camera size must be within 16..2048 pixels, got {width}x{height}")
         if not 10.0 < hfov_deg < 150.0:
             raise InvalidParameterError(f"hfov_deg must be in (10, 150), got {hfov_deg}")
+        if not (isinstance(seed, int | np.integer) and seed >= 0):
+            raise InvalidParameterError(f"seed must be an integer >= 0, got {seed!r}")
         if depth_noise < 0:
             raise InvalidParameterError(f"depth_noise must be >= 0, got {depth_noise}")
         self.width, self.height = int(width), int(height)

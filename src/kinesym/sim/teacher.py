@@ -164,6 +164,8 @@ class Teacher:
                  config: TeacherConfig | None = None, seed: int = 0) -> None:
         self.world, self.camera, self.perceive = world, camera, perceive
         self.config = config or TeacherConfig()
+        if not (isinstance(seed, int | np.integer) and seed >= 0):
+            raise InvalidParameterError(f"seed must be an integer >= 0, got {seed!r}")
         self.rng = np.random.default_rng(seed)
         self.seed = seed
 

@@ -299,6 +299,8 @@ def random_placements(
     """
     if n < 1:
         raise InvalidParameterError(f"n must be >= 1, got {n}")
+    if not (isinstance(seed, int | np.integer) and seed >= 0):
+        raise InvalidParameterError(f"seed must be an integer >= 0, got {seed!r}")
     rng = np.random.default_rng(seed)
     ux = (rng.permutation(n) + rng.uniform(size=n)) / n
     uy = (rng.permutation(n) + rng.uniform(size=n)) / n
