@@ -27,7 +27,10 @@ def test_collect_then_learn_from_the_file(tmp_path, capsys):
     stats = load_json(out / "stats.json", "symbols-stats")
     assert payload["n_operators"] == stats["n_operators"] == len(model.operators)
     assert (out / "plots" / "factor_table.png").stat().st_size > 0
-    assert (out / "domain.ppddl").is_file() and (out / "problem.pddl").is_file()
+    assert (out / "domain.ppddl").is_file()
+    # 2 000 samples rarely make the monkey cry twice: then no symbol describes ``cry`` and
+    # the goal is refused (named in the warning) rather than approximated
+    assert (out / "problem.pddl").is_file() or "cry" in payload["warning"]
     assert all(k in stats["seconds"] for k in ("partition", "symbols", "initiation", "operators"))
 
 

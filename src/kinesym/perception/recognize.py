@@ -71,14 +71,39 @@ class Recognition:
     method: str
 
 
-def _view_score(T: np.ndarray, model: ObjectModel, tree: cKDTree, v: float) -> float:
-    """Visibility-aware support of a pose: model points facing the sensor (at the origin) that
-    have a scene keypoint within ``1.5 v``, minus half of those that have none."""
+def _view_support(T: np.ndarray, model: ObjectModel, tree: cKDTree, v: float,
+                  self_occlusion: bool = False) -> tuple[int, int]:
+    """Model points facing the sensor (at the origin) under pose ``T`` that have a scene
+    keypoint within ``1.5 v`` (hits), and those that have none (misses).
+
+    With ``self_occlusion``, facing points hidden behind the model itself are left out too: a
+    z-buffer over rays binned at ``1.5 v`` (at the model's mean depth) keeps the points within
+    ``1.5 v`` of the nearest one in their bin.
+    """
     P = np.asarray(model.down.points) @ T[:3, :3].T + T[:3, 3]
     N = np.asarray(model.down.normals) @ T[:3, :3].T
-    facing = np.einsum("ij,ij->i", N, -P) > 0.0
-    hit = np.isfinite(tree.query(P[facing], distance_upper_bound=1.5 * v)[0])
-    return float(hit.sum() - 0.5 * (~hit).sum())
+    P = P[np.einsum("ij,ij->i", N, -P) > 0.0]
+    if self_occlusion and P.shape[0] and np.all(P[:, 2] > 0):
+        cell = 1.5 * v / float(P[:, 2].mean())
+        _, bin_id = np.unique(np.floor(P[:, :2] / P[:, 2:3] / cell).astype(np.int64), axis=0, return_inverse=True)
+        near = np.full(int(bin_id.max()) + 1, np.inf)
+        np.minimum.at(near, bin_id.ravel(), P[:, 2])
+        P = P[P[:, 2] <= near[bin_id.ravel()] + 1.5 * v]
+    hit = np.isfinite(tree.query(P, distance_upper_bound=1.5 * v)[0])
+    return int(hit.sum()), int((~hit).sum())
+
+
+def _view_score(T: np.ndarray, model: ObjectModel, tree: cKDTree, v: float) -> float:
+    """Visibility-aware support of a pose: hits minus half the misses (:func:`_view_support`)."""
+    hit, miss = _view_support(T, model, tree, v)
+    return hit - 0.5 * miss
+
+
+#: A refined pose leaving more than this share of its sensor-facing model points unexplained
+#: is suspect (on the box scenes right poses leave <= 1.5 %, face-slid wrong ones >= 9 %)...
+MAX_MISS_FRACTION = 0.05
+#: ... and then up to this many further hypotheses are refined, until one is not.
+EXTRA_REFINE = 12
 
 
 def _coarse_grouping(model: ObjectModel, scene_down: Any, keys: np.ndarray, scene_feats: np.ndarray, gc_size: float,
@@ -139,19 +164,82 @@ def _scene_keypoints(scene: np.ndarray, v: float, model_radius: float, remove_pl
 
 def _pick(model: ObjectModel, scene_down: Any, starts: list[np.ndarray], n_refine: int) -> np.ndarray:
     """Coarse point-to-plane ICP (``2 v``, keypoints) from the ``n_refine`` best starts; the
-    result with the best :func:`_view_score` wins."""
+    result with the best :func:`_view_score` wins.
+
+    If the winner so far leaves more than :data:`MAX_MISS_FRACTION` of its sensor-facing model
+    points without scene support, up to :data:`EXTRA_REFINE` further starts are refined until
+    one does not. On objects with flat faces (a box) FPFH hardly tells the faces apart, the
+    best-supported clusters often pair the wrong faces, and the ICP from them slides along
+    the faces into a local minimum (the right pose turned by ~90°, off by about half the
+    difference of two edges) that explains most of the scene but not the model's own visible
+    faces; the right basin is reached from a hypothesis further down the list. If none passes,
+    the winner re-oriented by :func:`_reorientations` (best :data:`N_REORIENT`) is refined too.
+    """
     reg = open3d().pipelines.registration
     v = model.voxel_size
     tree = cKDTree(np.asarray(scene_down.points))
-    best, best_score = starts[0], -np.inf
-    for T0 in starts[:n_refine]:
+    best, best_score, best_ok = starts[0], -np.inf, False
+    for k, T0 in enumerate(starts[:n_refine + EXTRA_REFINE]):
+        if k >= n_refine and best_ok:
+            break
         res = reg.registration_icp(model.down, scene_down, 2.0 * v, T0, reg.TransformationEstimationPointToPlane(),
                                    reg.ICPConvergenceCriteria(max_iteration=20))
         T = np.asarray(res.transformation).copy()
         score = _view_score(T, model, tree, v)
         if score > best_score:
-            best, best_score = T, score
+            hit, miss = _view_support(T, model, tree, v, self_occlusion=True)
+            best, best_score, best_ok = T, score, miss <= MAX_MISS_FRACTION * max(hit + miss, 1)
+    if not best_ok:  # no hypothesis explains the visible faces: try the winner re-oriented
+        for T0 in _reorientations(model, scene_down, best, tree, v)[:N_REORIENT]:
+            res = reg.registration_icp(model.down, scene_down, 2.0 * v, T0, reg.TransformationEstimationPointToPlane(),
+                                       reg.ICPConvergenceCriteria(max_iteration=20))
+            T = np.asarray(res.transformation).copy()
+            score = _view_score(T, model, tree, v)
+            if score > best_score:
+                best, best_score = T, score
     return best
+
+
+#: Re-oriented starts (:func:`_reorientations`) refined when no hypothesis passed the miss test.
+N_REORIENT = 4
+
+
+def _cube_group() -> np.ndarray:
+    """The 24 proper rotations mapping the coordinate axes onto themselves, identity first, (24, 3, 3)."""
+    out = []
+    for perm in ((0, 1, 2), (1, 2, 0), (2, 0, 1), (1, 0, 2), (0, 2, 1), (2, 1, 0)):
+        for signs in np.ndindex(2, 2, 2):
+            Q = np.zeros((3, 3))
+            Q[np.arange(3), perm] = 1.0 - 2.0 * np.asarray(signs)
+            if np.linalg.det(Q) > 0:
+                out.append(Q)
+    return np.asarray(out)
+
+
+def _reorientations(model: ObjectModel, scene_down: Any, T: np.ndarray, tree: cKDTree, v: float) -> list[np.ndarray]:
+    """Starts from pose ``T`` turned about the model's centroid by the 23 non-trivial rotations
+    of the cube group in the model's principal-axis frame (the face permutations of its
+    bounding box: a face-slid box pose is one of them away from the right one), each shifted
+    so that its sensor-facing points share the centroid of the scene points around it; best
+    :func:`_view_score` first."""
+    c = model.points.mean(axis=0)
+    E = np.linalg.eigh(np.cov((model.points - c).T))[1]
+    scene = np.asarray(scene_down.points)
+    centre = T[:3, :3] @ c + T[:3, 3]
+    near = scene[np.linalg.norm(scene - centre, axis=1) < model.radius + 2.0 * v]
+    P, N = np.asarray(model.down.points), np.asarray(model.down.normals)
+    starts, scores = [], []
+    for Q in _cube_group()[1:]:
+        S = np.eye(4)
+        S[:3, :3] = T[:3, :3] @ E @ Q @ E.T
+        S[:3, 3] = centre - S[:3, :3] @ c
+        Pw = P @ S[:3, :3].T + S[:3, 3]
+        facing = np.einsum("ij,ij->i", N @ S[:3, :3].T, -Pw) > 0.0
+        if near.shape[0] and facing.any():
+            S[:3, 3] += near.mean(axis=0) - Pw[facing].mean(axis=0)
+        starts.append(S)
+        scores.append(_view_score(S, model, tree, v))
+    return [starts[i] for i in np.argsort(-np.asarray(scores), kind="stable")]
 
 
 def _refine(model: ObjectModel, scene_pts: np.ndarray, T0: np.ndarray) -> tuple[np.ndarray, float, float]:

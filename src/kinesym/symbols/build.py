@@ -37,6 +37,7 @@ from kinesym.symbols.partition import (
     Partition,
     PartitionResult,
     context_variables,
+    decides_context,
     partition_options,
     sample_masks,
 )
@@ -102,7 +103,7 @@ def build_symbols(
             if not set(variables) <= set(p.mask):
                 continue
             X = data.s_next[np.ix_(p.samples, list(variables))]
-            context = context_variables(X, data.episode[p.samples])
+            context = _effect_context(data, result, p, variables)
             constrained = tuple(v for v, c in zip(variables, context, strict=True) if not c)
             cols = [j for j, c in enumerate(context) if not c]
             dens = fit_density(X[:, cols], floor[list(constrained)], rng) if cols else None
@@ -134,6 +135,21 @@ def build_symbols(
         symbols.append(Symbol(f"{labels[f]}_s{k}", f, factors[f], s["constrained"], s["density"], X,
                               tuple(s["parts"]), log_volume))
     return symbols, effects
+
+
+def _effect_context(data: OptionDataset, result: PartitionResult, p: Partition, variables) -> np.ndarray:
+    """Context columns of ``variables`` after partition ``p`` (bool, one per variable).
+
+    A partition from too few episodes to tell (:func:`decides_context`) borrows the verdict
+    of all the option's partitions with its mask: otherwise each such partition (an
+    effect reached from starts seen in a few episodes' layouts) constrains every variable,
+    and its symbol describes only those layouts — with few samples the model fills with
+    symbols no other episode can satisfy and plans cannot connect (our addition).
+    """
+    samples = p.samples
+    if not decides_context(data.episode[samples]):
+        samples = np.concatenate([q.samples for q in result.partitions if q.option == p.option and q.mask == p.mask])
+    return context_variables(data.s_next[np.ix_(samples, list(variables))], data.episode[samples])
 
 
 def _add_start_symbols(data: OptionDataset, factors, found: list[dict], floor: np.ndarray, rng) -> None:

@@ -13,7 +13,8 @@ effect on them does not depend on where it started. Steps:
    start states lie where a shallow decision tree cannot tell them from the other's) are
    one *probabilistic* option: they are the outcomes of one operator, weighted by counts.
 
-Degenerate groups (fewer than ``min_samples`` samples) are skipped with a logged reason.
+Degenerate groups (fewer than ``min_samples`` samples) are skipped with a logged reason,
+unless they alone change some variable (:func:`_keep_rare_effects`).
 Distances are measured in per-variable standard deviations of the whole data set.
 
 Episode context (our addition): a variable whose value after (or before) the option is
@@ -49,6 +50,8 @@ OVERLAP_PURITY = 0.9
 CONTEXT_RATIO = 0.25
 #: Episodes (with two or more samples) needed before a variable can count as context.
 MIN_CONTEXT_EPISODES = 8
+#: Smallest group kept below ``min_samples`` when it alone changes a variable.
+RARE_MIN_SAMPLES = 2
 
 
 @dataclass(eq=False)
@@ -105,6 +108,13 @@ def variable_scale(data: OptionDataset) -> np.ndarray:
     return np.maximum(states.std(axis=0), 1e-6)
 
 
+def decides_context(episodes: np.ndarray) -> bool:
+    """Whether samples from ``episodes`` (shape (n,)) can show context: ``MIN_CONTEXT_EPISODES``
+    episodes with at least two samples each."""
+    _, counts = np.unique(episodes, return_counts=True)
+    return bool((counts >= 2).sum() >= MIN_CONTEXT_EPISODES)
+
+
 def context_variables(X: np.ndarray, episodes: np.ndarray | None) -> np.ndarray:
     """Bool (d,): columns of ``X`` whose values are fixed by the episode, not by the option.
 
@@ -113,11 +123,9 @@ def context_variables(X: np.ndarray, episodes: np.ndarray | None) -> np.ndarray:
     after ``move_hand_light``: constant in an episode, set by the object layout).
     """
     d = X.shape[1]
-    if episodes is None or len(np.unique(episodes)) < 2:
+    if episodes is None or not decides_context(episodes):
         return np.zeros(d, dtype=bool)
     _, inverse, counts = np.unique(episodes, return_inverse=True, return_counts=True)
-    if (counts >= 2).sum() < MIN_CONTEXT_EPISODES:
-        return np.zeros(d, dtype=bool)
     sums = np.zeros((counts.size, d))
     np.add.at(sums, inverse, X)
     means = sums / counts[:, None]
@@ -196,6 +204,7 @@ def partition_options(
     partitions: list[Partition] = []
     null: dict[int, np.ndarray] = {}
     skipped: list[str] = []
+    rare: list[tuple[int, tuple[int, ...], np.ndarray]] = []
     for o, name in enumerate(data.options):
         idx = np.flatnonzero(data.option == o)
         if idx.size == 0:
@@ -210,7 +219,7 @@ def partition_options(
         for mask, members in sorted(by_mask.items()):
             members_arr = np.asarray(members)
             if members_arr.size < min_samples:
-                skipped.append(f"option {name}, mask {list(mask)}: {members_arr.size} sample(s) < {min_samples}")
+                rare.append((o, mask, members_arr))
                 continue
             cols = list(mask)
             effect = cluster(data.s_next[np.ix_(members_arr, cols)] / scale[cols], min_samples, rng,
@@ -227,11 +236,37 @@ def partition_options(
             n_noise = int((effect < 0).sum())
             if n_noise:
                 skipped.append(f"option {name}, mask {list(mask)}: {n_noise} effect outlier(s)")
+    _keep_rare_effects(data, partitions, rare, skipped, min_samples)
     result = PartitionResult(partitions, null, skipped, scale)
     merge_overlapping(data, result, seed=seed)
     for reason in skipped:
         log.info("skipped %s", reason)
     return result
+
+
+def _keep_rare_effects(data: OptionDataset, partitions: list[Partition],
+                       rare: list[tuple[int, tuple[int, ...], np.ndarray]], skipped: list[str],
+                       min_samples: int) -> None:
+    """Keep small mask groups that alone change some variable, as one partition each (our addition).
+
+    A group below ``min_samples`` is normally skipped, but if no kept partition changes one
+    of its variables, skipping it removes that variable from every factor: no symbol can
+    describe it, and a goal defined by it (the Playroom's crying monkey, reached a handful
+    of times in a few thousand random samples) cannot be grounded or planned for — the
+    goal grounding then falls back to necessary conditions and plans stop short. Such a
+    group is kept, unclustered, when it has at least ``RARE_MIN_SAMPLES`` samples from at
+    least two episodes (a reproducible effect, not a one-off).
+    """
+    covered = {v for p in partitions for v in p.mask}
+    for o, mask, members in rare:
+        name = data.options[o]
+        n_episodes = np.unique(data.episode[members]).size
+        if set(mask) <= covered or members.size < RARE_MIN_SAMPLES or n_episodes < 2:
+            skipped.append(f"option {name}, mask {list(mask)}: {members.size} sample(s) < {min_samples}")
+            continue
+        log.info("kept option %s, mask %s: %d sample(s), the only partition changing %s", name,
+                 list(mask), members.size, sorted(set(mask) - covered))
+        partitions.append(Partition(len(partitions), o, mask, members))
 
 
 def _boxes_overlap(A: np.ndarray, B: np.ndarray) -> bool:

@@ -183,6 +183,23 @@ def split_goal_states(
     return states[is_goal], others
 
 
+def unmodelled_goal_variables(model: Any, goal_states: np.ndarray, other_states: np.ndarray) -> list[str]:
+    """Names of variables that separate goal from other states but lie in no factor of ``model``.
+
+    A variable whose values over ``goal_states`` (k, n) and ``other_states`` (m, n) do not
+    overlap defines the goal (the Playroom's ``cry``); if no partition changes it, any
+    grounded goal is only a necessary condition and its plans stop short of the real goal.
+    """
+    factors = getattr(model, "factors", None)
+    names = list(getattr(model, "state_names", ()))
+    G, R = np.asarray(goal_states, float), np.asarray(other_states, float)
+    if factors is None or len(G) == 0 or R.ndim != 2 or len(R) == 0 or R.shape[1] != G.shape[1]:
+        return []
+    modelled = {v for f in factors for v in f}
+    apart = (G.min(axis=0) > R.max(axis=0)) | (G.max(axis=0) < R.min(axis=0))
+    return [names[v] if v < len(names) else str(v) for v in np.flatnonzero(apart) if v not in modelled]
+
+
 def ground_goal(
     model: Any,
     goal_states: np.ndarray,
@@ -200,8 +217,16 @@ def ground_goal(
     Raises
     ------
     PlanningError
-        If there are no goal states or no symbol is common to them.
+        If there are no goal states, no symbol is common to them, or a variable separating
+        them from ``other_states`` lies in no factor (:func:`unmodelled_goal_variables`).
     """
+    hidden = unmodelled_goal_variables(model, goal_states, other_states)
+    if hidden:
+        raise PlanningError(
+            f"the goal states differ from the others in {hidden}, which no learned symbol "
+            f"describes (the option that sets it was seen too rarely: {len(goal_states)} goal "
+            "state(s)); collect more samples or give the goal"
+        )
     goal_abs = abstract_states(model, goal_states)
     if not goal_abs:
         raise PlanningError("no goal states to ground the goal from (give one with goal=...)")
