@@ -13,8 +13,8 @@ effect on them does not depend on where it started. Steps:
    start states lie where a shallow decision tree cannot tell them from the other's) are
    one *probabilistic* option: they are the outcomes of one operator, weighted by counts.
 
-Degenerate groups (fewer than ``min_samples`` samples) are skipped with a logged reason,
-unless they alone change some variable (:func:`_keep_rare_effects`).
+Degenerate groups (fewer than ``min_samples`` samples) and effect outliers are skipped with a
+logged reason, unless they are a reproducible novel effect (:func:`_keep_rare_effects`).
 Distances are measured in per-variable standard deviations of the whole data set.
 
 Episode context (our addition): a variable whose value after (or before) the option is
@@ -50,7 +50,7 @@ OVERLAP_PURITY = 0.9
 CONTEXT_RATIO = 0.25
 #: Episodes (with two or more samples) needed before a variable can count as context.
 MIN_CONTEXT_EPISODES = 8
-#: Smallest group kept below ``min_samples`` when it alone changes a variable.
+#: Fewest rare samples kept as a partition of a novel effect (:func:`_keep_rare_effects`).
 RARE_MIN_SAMPLES = 2
 
 
@@ -204,7 +204,7 @@ def partition_options(
     partitions: list[Partition] = []
     null: dict[int, np.ndarray] = {}
     skipped: list[str] = []
-    rare: list[tuple[int, tuple[int, ...], np.ndarray]] = []
+    rare: list[tuple[int, tuple[int, ...], np.ndarray, str]] = []
     for o, name in enumerate(data.options):
         idx = np.flatnonzero(data.option == o)
         if idx.size == 0:
@@ -219,7 +219,7 @@ def partition_options(
         for mask, members in sorted(by_mask.items()):
             members_arr = np.asarray(members)
             if members_arr.size < min_samples:
-                rare.append((o, mask, members_arr))
+                rare.append((o, mask, members_arr, f"{members_arr.size} sample(s) < {min_samples}"))
                 continue
             cols = list(mask)
             effect = cluster(data.s_next[np.ix_(members_arr, cols)] / scale[cols], min_samples, rng,
@@ -235,8 +235,8 @@ def partition_options(
                     partitions.append(Partition(len(partitions), o, mask, part))
             n_noise = int((effect < 0).sum())
             if n_noise:
-                skipped.append(f"option {name}, mask {list(mask)}: {n_noise} effect outlier(s)")
-    _keep_rare_effects(data, partitions, rare, skipped, min_samples)
+                rare.append((o, mask, members_arr[effect < 0], f"{n_noise} effect outlier(s)"))
+    _keep_rare_effects(data, partitions, rare, skipped, scale)
     result = PartitionResult(partitions, null, skipped, scale)
     merge_overlapping(data, result, seed=seed)
     for reason in skipped:
@@ -245,27 +245,34 @@ def partition_options(
 
 
 def _keep_rare_effects(data: OptionDataset, partitions: list[Partition],
-                       rare: list[tuple[int, tuple[int, ...], np.ndarray]], skipped: list[str],
-                       min_samples: int) -> None:
-    """Keep small mask groups that alone change some variable, as one partition each (our addition).
+                       rare: list[tuple[int, tuple[int, ...], np.ndarray, str]], skipped: list[str],
+                       scale: np.ndarray) -> None:
+    """Keep rare but reproducible *novel* effects as partitions (our addition).
 
-    A group below ``min_samples`` is normally skipped, but if no kept partition changes one
-    of its variables, skipping it removes that variable from every factor: no symbol can
-    describe it, and a goal defined by it (the Playroom's crying monkey, reached a handful
-    of times in a few thousand random samples) cannot be grounded or planned for — the
-    goal grounding then falls back to necessary conditions and plans stop short. Such a
-    group is kept, unclustered, when it has at least ``RARE_MIN_SAMPLES`` samples from at
-    least two episodes (a reproducible effect, not a one-off).
+    Groups below ``min_samples`` and DBSCAN's effect outliers are normally skipped. But the
+    transitions that reach a goal are rare under random exploration — the Playroom's
+    monkey cries, the Treasure Game's player climbs out with the gold, a handful of times
+    in a few thousand samples — and without them no symbol describes the goal: it is
+    grounded to necessary conditions, or its last step is missing, and plans fail. So the
+    rare samples of each (option, mask) are kept as one partition when they have at least
+    ``RARE_MIN_SAMPLES`` samples from two or more episodes, all within ``2 * EPS_FLOOR``
+    (standardized) of their mean effect, and that effect is novel: no kept partition whose
+    mask covers theirs ends within ``2 * EPS_FLOOR`` of it. Everything else is skipped.
     """
-    covered = {v for p in partitions for v in p.mask}
-    for o, mask, members in rare:
-        name = data.options[o]
-        n_episodes = np.unique(data.episode[members]).size
-        if set(mask) <= covered or members.size < RARE_MIN_SAMPLES or n_episodes < 2:
-            skipped.append(f"option {name}, mask {list(mask)}: {members.size} sample(s) < {min_samples}")
+    kept = list(partitions)
+    for o, mask, members, reason in rare:
+        cols = list(mask)
+        Z = data.s_next[np.ix_(members, cols)] / scale[cols]
+        centre = Z.mean(axis=0)
+        tight = members.size >= RARE_MIN_SAMPLES and np.linalg.norm(Z - centre, axis=1).max() <= 2 * EPS_FLOOR
+        repeated = np.unique(data.episode[members]).size >= 2
+        novel = tight and repeated and all(
+            np.linalg.norm(data.s_next[np.ix_(q.samples, cols)] / scale[cols] - centre, axis=1).min() > 2 * EPS_FLOOR
+            for q in kept if set(mask) <= set(q.mask))
+        if not novel:
+            skipped.append(f"option {data.options[o]}, mask {list(mask)}: {reason}")
             continue
-        log.info("kept option %s, mask %s: %d sample(s), the only partition changing %s", name,
-                 list(mask), members.size, sorted(set(mask) - covered))
+        log.info("kept option %s, mask %s: %d rare sample(s) of a novel effect", data.options[o], cols, members.size)
         partitions.append(Partition(len(partitions), o, mask, members))
 
 
