@@ -147,16 +147,16 @@ class TreasureGame(OptionDomain):
         info: dict[str, Any] = {}
         if name in ("go_left", "go_right"):
             col = lv.walk_stop(c, r, -1 if name == "go_left" else 1, sw)
-            steps = self._walk(w, lv.cell_center(col, r)[0])
+            steps = self._move(w, "px", lv.cell_center(col, r)[0])
             reward = -float(steps)
         elif name in ("up_ladder", "down_ladder"):
             row = lv.ladder_target(c, r, up=name == "up_ladder")
-            steps = self._climb(w, lv.cell_center(c, row)[1])
+            steps = self._move(w, "py", lv.cell_center(c, row)[1])
             reward = -float(steps)
         elif name in ("down_left", "down_right"):
             direction = -1 if name == "down_left" else 1
             col, row = lv.fall_target(c, r, direction, sw)
-            steps = self._walk(w, w.px + direction * lv.CELL_PX, overshoot=True)
+            steps = self._move(w, "px", w.px + direction * lv.CELL_PX, snap=True)
             steps += self._fall(w, lv.cell_center(col, row)[1])
             reward = -float(steps)
         elif name in ("jump_left", "jump_right"):
@@ -168,30 +168,23 @@ class TreasureGame(OptionDomain):
         self._state = w.vector()
         return reward, steps, info
 
-    def _walk(self, w: _World, target_px: float, overshoot: bool = False) -> int:
+    def _move(self, w: _World, axis: str, target_px: float, snap: bool = False) -> int:
+        """Noisy primitive moves of U(2, 4) px along ``axis`` ("px" or "py") towards ``target_px``.
+
+        Stops when the next move would reach the target; with ``snap`` the last step lands
+        exactly on it. Returns the number of primitive steps taken.
+        """
         steps = 0
         while True:
-            remaining = target_px - w.px
+            remaining = target_px - getattr(w, axis)
             v = self._rng.uniform(2.0, 4.0)
             if abs(remaining) <= v:
-                if overshoot:
-                    w.px = target_px
+                if snap:
+                    setattr(w, axis, target_px)
                     w.carry()
                     steps += 1
                 break
-            w.px += math.copysign(v, remaining)
-            w.carry()
-            steps += 1
-        return steps
-
-    def _climb(self, w: _World, target_px: float) -> int:
-        steps = 0
-        while True:
-            remaining = target_px - w.py
-            v = self._rng.uniform(2.0, 4.0)
-            if abs(remaining) <= v:
-                break
-            w.py += math.copysign(v, remaining)
+            setattr(w, axis, getattr(w, axis) + math.copysign(v, remaining))
             w.carry()
             steps += 1
         return steps
