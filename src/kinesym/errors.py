@@ -24,6 +24,11 @@ class ModelFileError(KinesymError):
     """A model or data file is missing, truncated, foreign, pickled or of another version."""
 
 
+class OutputError(KinesymError):
+    """An output cannot be written: its parent is a file or read-only, it lies on a virtual
+    file system such as ``/proc``, or its extension is not a format the writer supports."""
+
+
 # --- motion (promp) -------------------------------------------------------------------
 class DemonstrationError(KinesymError, ValueError):
     """Demonstrations are unusable: NaN/inf, ragged dimensions, too few demos or steps."""
@@ -31,6 +36,10 @@ class DemonstrationError(KinesymError, ValueError):
 
 class ConditioningError(KinesymError, ValueError):
     """A conditioning request is malformed: dims out of range, wrong value shapes, bad noise."""
+
+
+class PhaseEstimationError(ConditioningError):
+    """A phase/speed estimate is impossible: no observed frame, bad time stamps or speed range."""
 
 
 class ModelNotFittedError(KinesymError):
@@ -87,6 +96,10 @@ class DataSetError(KinesymError, ValueError):
 
 class PlanningError(KinesymError):
     """A planner failed to run or the goal is unreachable in the learned model."""
+
+
+class PlanFileError(ModelFileError, PlanningError):
+    """A plan file is unreadable or names an action that the problem does not have."""
 
 
 class UnsolvableGoal(PlanningError):

@@ -1,25 +1,36 @@
-"""Versioned, pickle-free model and data files, written atomically.
+"""Versioned, pickle-free model and data files, written atomically and reproducibly.
 
 Two containers:
 
 * ``.npz`` — named numpy arrays plus a JSON metadata header. Each file carries the
   format tag ``"kinesym"``, a *kind* (``"promp"``, ``"demonstrations"``, ``"option-data"``,
-  ...) and an integer format version. Loading uses ``allow_pickle=False`` and turns every
-  failure — missing, truncated, foreign, pickled, other kind, other version — into a
-  :class:`~kinesym.errors.ModelFileError`.
-* ``.json`` — a JSON object with the same ``format``/``kind``/``version`` keys.
+  ...), an integer format version and the writer (``"kinesym 0.1.0"``). Loading never
+  unpickles, checks every member's ``.npy`` header against its stored size *before*
+  allocating (so a forged shape cannot ask for terabytes), and turns every failure —
+  missing, truncated, foreign, pickled, other kind, other version — into a
+  :class:`~kinesym.errors.ModelFileError`. What the arrays and metadata *mean* is checked
+  by the loader's :class:`kinesym.validate.Schema`.
+* ``.json`` — a JSON object with the same ``format``/``kind``/``version``/``writer`` keys.
 
 Writes go to a temporary file in the target's directory and are moved into place with
-:func:`os.replace`, so a crash never leaves a half-written file under the real name.
+:func:`os.replace`, so a crash never leaves a half-written file under the real name; the
+file gets the mode a plain ``open`` would (``0666 & ~umask``). ``.npz`` members carry a
+fixed date, so identical arrays give byte-identical files. :func:`atomic_directory` does the
+same for a directory written as a unit.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import io
 import json
 import os
+import re
+import shutil
+import signal
 import tempfile
+import threading
 import zipfile
 from collections.abc import Iterator, Mapping
 from pathlib import Path
@@ -27,10 +38,37 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.errors import ModelFileError
+from kinesym import __version__
+from kinesym.errors import ModelFileError, OutputError
 
 FORMAT_TAG = "kinesym"
+WRITER = f"kinesym {__version__}"
 _HEADER = "__kinesym__"
+#: Date stamped on every ``.npz`` member (the zip epoch): files depend only on their contents.
+ZIP_DATE = (1980, 1, 1, 0, 0, 0)
+#: Largest total uncompressed size of one ``.npz`` kinesym reads (bytes).
+MAX_NPZ_BYTES = 4 << 30
+_TMP_MARK = ".kinesym-tmp-"
+
+
+_UMASK_LOCK = threading.Lock()
+
+
+def current_umask() -> int:
+    """The process's umask (read by setting and restoring it, under a lock)."""
+    with _UMASK_LOCK:
+        mask = os.umask(0o022)
+        os.umask(mask)
+    return mask
+
+
+def file_mode() -> int:
+    """The mode a new file gets under the current umask (``0o644`` under umask 022)."""
+    return 0o666 & ~current_umask()
+
+
+def _as_output_error(target: Path, exc: OSError) -> OutputError:
+    return OutputError(f"cannot write {target}: {exc.strerror or type(exc).__name__}")
 
 
 @contextlib.contextmanager
@@ -38,16 +76,26 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; move it onto ``path`` if the block succeeds.
 
     Use for writers that want a file name (``fig.savefig(tmp)``, ``np.savetxt(tmp, ...)``).
-    The temporary keeps ``path``'s suffix so format sniffing by extension still works.
+    The temporary keeps ``path``'s suffix so format sniffing by extension still works. On an
+    exception (``KeyboardInterrupt`` included) the temporary is removed and ``path`` is
+    untouched. An unwritable place raises :class:`~kinesym.errors.OutputError`.
     """
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
-    os.close(fd)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}{_TMP_MARK}", suffix=target.suffix,
+                                        dir=target.parent)
+        os.fchmod(fd, file_mode())  # mkstemp creates 0600
+        os.close(fd)
+    except OSError as exc:
+        raise _as_output_error(target, exc) from None
     tmp = Path(tmp_name)
     try:
         yield tmp
-        os.replace(tmp, target)
+        try:
+            os.replace(tmp, target)
+        except OSError as exc:
+            raise _as_output_error(target, exc) from None
     finally:
         if tmp.exists():
             tmp.unlink()
@@ -67,6 +115,99 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
+# --- directories written as a unit --------------------------------------------------------
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _remove_stale_siblings(target: Path) -> None:
+    """Delete temporaries of ``target`` left by a kinesym process that no longer runs."""
+    pattern = re.compile(re.escape(f".{target.name}{_TMP_MARK}") + r"(\d+)-")
+    with contextlib.suppress(OSError):
+        for entry in target.parent.iterdir():
+            m = pattern.match(entry.name)
+            if m and not _pid_alive(int(m.group(1))):
+                shutil.rmtree(entry, ignore_errors=True) if entry.is_dir() else entry.unlink(missing_ok=True)
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Atomically swap two existing paths (Linux ``renameat2(RENAME_EXCHANGE)``); False if unsupported."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    rc = renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange)
+    return rc == 0
+
+
+@contextlib.contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold SIGINT/SIGTERM back for the few system calls of a swap (main thread only)."""
+    blockable = threading.current_thread() is threading.main_thread() and hasattr(signal, "pthread_sigmask")
+    if blockable:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        if blockable:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+@contextlib.contextmanager
+def atomic_directory(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """Write a directory as a unit: yield a sibling temporary directory, then swap it in.
+
+    On success the temporary replaces ``path`` as a whole (an atomic exchange of the two
+    names where the OS has one, else two renames with interrupts held back). On any
+    exception, ``KeyboardInterrupt`` included, the temporary is removed and the old ``path``
+    is left exactly as it was. Temporaries of crashed runs are removed on the next call.
+
+    Parameters
+    ----------
+    path : path-like
+        The directory to (re)write. If it exists it must be a directory.
+
+    Raises
+    ------
+    OutputError
+        If ``path`` exists and is not a directory, or its parent is not writable.
+    """
+    target = Path(path)
+    if target.exists() and not target.is_dir():
+        raise OutputError(f"cannot write directory {target}: a file of that name exists")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        _remove_stale_siblings(target)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}{_TMP_MARK}{os.getpid()}-", dir=target.parent))
+        os.chmod(tmp, 0o777 & ~current_umask())  # mkdtemp creates 0700
+    except OSError as exc:
+        raise _as_output_error(target, exc) from None
+    try:
+        yield tmp
+        with _signals_deferred():
+            if not target.exists():
+                os.rename(tmp, target)
+            elif not _exchange(tmp, target):
+                old = tmp.with_name(tmp.name + "-old")
+                os.rename(target, old)
+                os.rename(tmp, target)
+                tmp = old
+    except OSError as exc:
+        raise _as_output_error(target, exc) from None
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+# --- JSON ---------------------------------------------------------------------------------
 def _json_default(obj: Any) -> Any:
     if isinstance(obj, np.ndarray):
         return obj.tolist()
@@ -80,6 +221,24 @@ def _json_default(obj: Any) -> Any:
 def to_json(obj: Any, *, indent: int | None = 2) -> str:
     """Serialize ``obj`` to JSON, converting numpy arrays and scalars to plain lists/numbers."""
     return json.dumps(obj, indent=indent, default=_json_default, allow_nan=False)
+
+
+# --- .npz ---------------------------------------------------------------------------------
+def npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
+    """A compressed ``.npz`` of ``arrays`` whose bytes depend only on names, dtypes and values.
+
+    Same layout as :func:`numpy.savez_compressed`, but every member has the fixed date
+    :data:`ZIP_DATE` and mode 0644, so two runs with equal arrays write equal files.
+    """
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for name, arr in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=ZIP_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            with zf.open(info, "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, np.asanyarray(arr), allow_pickle=False)
+    return buffer.getvalue()
 
 
 def save_npz(
@@ -101,7 +260,7 @@ def save_npz(
     arrays : mapping of str to array
         Numeric (non-object) arrays; names must not start with ``__``.
     meta : mapping, optional
-        JSON-serializable metadata.
+        JSON-serializable metadata (no wall-clock times: files must be reproducible).
     version : int
         Format version of this kind, checked on load.
 
@@ -110,7 +269,8 @@ def save_npz(
     Path
         The written path.
     """
-    header = {"format": FORMAT_TAG, "kind": kind, "version": int(version), "meta": dict(meta or {})}
+    header = {"format": FORMAT_TAG, "kind": kind, "version": int(version), "writer": WRITER,
+              "meta": dict(meta or {})}
     payload: dict[str, np.ndarray] = {}
     for name, value in arrays.items():
         if name.startswith("__"):
@@ -120,16 +280,34 @@ def save_npz(
             raise ValueError(f"array {name!r} has dtype object; kinesym files never hold pickles")
         payload[name] = arr
     payload[_HEADER] = np.array(to_json(header, indent=None))
-    buffer = io.BytesIO()
-    np.savez_compressed(buffer, **payload)
-    atomic_write_bytes(path, buffer.getvalue())
+    atomic_write_bytes(path, npz_bytes(payload))
     return Path(path)
+
+
+def _read_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo, p: Path) -> np.ndarray:
+    """One ``.npy`` member, after checking its header's size against the stored size."""
+    with zf.open(info) as fh:
+        version = np.lib.format.read_magic(fh)
+        if version == (1, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_1_0(fh)
+        elif version in ((2, 0), (3, 0)):
+            shape, fortran, dtype = np.lib.format.read_array_header_2_0(fh)
+        else:
+            raise ModelFileError(f"{p}: array {info.filename!r} has unsupported .npy version {version}")
+        if dtype.hasobject:
+            raise ModelFileError(f"{p}: holds pickled objects, which kinesym never loads")
+        n_bytes = int(np.prod(shape, dtype=object)) * dtype.itemsize
+        if fh.tell() + n_bytes != info.file_size:
+            raise ModelFileError(f"{p}: array {info.filename!r} claims shape {shape} but its data "
+                                 f"has {info.file_size - fh.tell()} bytes, not {n_bytes}")
+    with zf.open(info) as fh:
+        return np.lib.format.read_array(fh, allow_pickle=False)
 
 
 def load_npz(
     path: str | os.PathLike[str], kind: str, *, versions: tuple[int, ...] = (1,)
 ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """Load a file written by :func:`save_npz`, checking tag, kind and version.
+    """Load a file written by :func:`save_npz`, checking tag, kind, version and sizes.
 
     Returns
     -------
@@ -140,34 +318,51 @@ def load_npz(
     ------
     ModelFileError
         If the file is missing, unreadable, truncated, not a kinesym file, pickled,
-        of another kind, or of an unsupported version.
+        larger than :data:`MAX_NPZ_BYTES` unpacked, of another kind, or of an unsupported version.
     """
     p = Path(path)
     if not p.is_file():
         raise ModelFileError(f"{p}: no such file")
-    with open(p, "rb") as fh:
-        magic = fh.read(4)
-    if magic[:1] == b"\x80":
-        raise ModelFileError(f"{p}: is a pickle, which kinesym never loads")
-    if magic != b"PK\x03\x04":
-        raise ModelFileError(f"{p}: not an .npz file")
     try:
-        with np.load(p, allow_pickle=False) as data:
-            names = list(data.files)
+        with open(p, "rb") as fh:
+            magic = fh.read(4)
+        if magic[:1] == b"\x80":
+            raise ModelFileError(f"{p}: is a pickle, which kinesym never loads")
+        if magic != b"PK\x03\x04":
+            raise ModelFileError(f"{p}: not an .npz file")
+        with zipfile.ZipFile(p) as zf:
+            members = [i for i in zf.infolist() if not i.is_dir()]
+            names = [i.filename.removesuffix(".npy") for i in members]
             if _HEADER not in names:
                 raise ModelFileError(f"{p}: not a kinesym file (no format header)")
-            header = json.loads(str(data[_HEADER][()]))
-            arrays = {name: data[name] for name in names if name != _HEADER}
+            if len(set(names)) != len(names):
+                raise ModelFileError(f"{p}: repeats an array name")
+            if sum(i.file_size for i in members) > MAX_NPZ_BYTES:
+                raise ModelFileError(f"{p}: unpacks to more than {MAX_NPZ_BYTES >> 30} GiB; refusing to load")
+            header_info = members[names.index(_HEADER)]
+            raw_header = _read_member(zf, header_info, p)
+            if raw_header.shape != () or raw_header.dtype.kind != "U":
+                raise ModelFileError(f"{p}: format header is not a JSON string")
+            header = json.loads(str(raw_header[()]))
+            _check_header(p, header, kind, versions)
+            arrays = {n: _read_member(zf, i, p) for n, i in zip(names, members, strict=True) if n != _HEADER}
     except ModelFileError:
         raise
+    except MemoryError:
+        raise ModelFileError(f"{p}: too large to load") from None
     except ValueError as exc:
         if "pickle" in str(exc).lower():
             raise ModelFileError(f"{p}: holds pickled objects, which kinesym never loads") from None
         raise ModelFileError(f"{p}: unreadable ({exc})") from None
-    except (OSError, EOFError, zipfile.BadZipFile, json.JSONDecodeError, KeyError) as exc:
+    except (OSError, EOFError, zipfile.BadZipFile, zipfile.LargeZipFile, json.JSONDecodeError,
+            KeyError, NotImplementedError, RuntimeError, UnicodeDecodeError) as exc:
         raise ModelFileError(f"{p}: truncated or not an .npz file ({type(exc).__name__})") from None
-    _check_header(p, header, kind, versions)
-    return arrays, dict(header.get("meta") or {})
+    meta = header.get("meta")
+    if meta is None:
+        meta = {}
+    if not isinstance(meta, dict):
+        raise ModelFileError(f"{p}: field 'meta': must be a JSON object, got {type(meta).__name__}")
+    return arrays, dict(meta)
 
 
 def _check_header(p: Path, header: Any, kind: str, versions: tuple[int, ...]) -> None:
@@ -175,20 +370,43 @@ def _check_header(p: Path, header: Any, kind: str, versions: tuple[int, ...]) ->
         raise ModelFileError(f"{p}: not a kinesym file")
     if header.get("kind") != kind:
         raise ModelFileError(f"{p}: holds a {header.get('kind')!r}, expected a {kind!r}")
-    if header.get("version") not in versions:
+    version = header.get("version")
+    if isinstance(version, bool) or not isinstance(version, int) or version not in versions:
         raise ModelFileError(
-            f"{p}: {kind} format version {header.get('version')!r} is not supported "
+            f"{p}: {kind} format version {version!r} is not supported "
             f"(this kinesym reads {', '.join(map(str, versions))})"
         )
+    writer = header.get("writer", WRITER)
+    if not isinstance(writer, str):
+        raise ModelFileError(f"{p}: field 'writer': must be a string, got {type(writer).__name__}")
+
+
+def file_writer(path: str | os.PathLike[str]) -> str | None:
+    """The ``writer`` recorded in a kinesym ``.npz`` or ``.json`` header (None if absent/unreadable)."""
+    p = Path(path)
+    try:
+        if p.suffix == ".npz":
+            with zipfile.ZipFile(p) as zf, zf.open(f"{_HEADER}.npy") as fh:
+                header = json.loads(str(np.lib.format.read_array(fh, allow_pickle=False)[()]))
+        else:
+            header = json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError, UnicodeDecodeError):
+        return None
+    writer = header.get("writer") if isinstance(header, dict) else None
+    return writer if isinstance(writer, str) else None
 
 
 def save_json(
     path: str | os.PathLike[str], kind: str, payload: Mapping[str, Any], *, version: int = 1
 ) -> Path:
-    """Save a JSON object tagged with format, kind and version, atomically."""
-    doc = {"format": FORMAT_TAG, "kind": kind, "version": int(version), **dict(payload)}
+    """Save a JSON object tagged with format, kind, version and writer, atomically."""
+    doc = {"format": FORMAT_TAG, "kind": kind, "version": int(version), "writer": WRITER, **dict(payload)}
     atomic_write_text(path, to_json(doc) + "\n")
     return Path(path)
+
+
+#: Largest JSON file kinesym reads (bytes).
+MAX_JSON_BYTES = 256 << 20
 
 
 def load_json(
@@ -199,8 +417,16 @@ def load_json(
     if not p.is_file():
         raise ModelFileError(f"{p}: no such file")
     try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        if p.stat().st_size > MAX_JSON_BYTES:
+            raise ModelFileError(f"{p}: larger than {MAX_JSON_BYTES >> 20} MiB; refusing to load")
+        doc = json.loads(p.read_text(encoding="utf-8"), parse_constant=_reject_constant)
+    except ModelFileError:
+        raise
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError, ValueError) as exc:
         raise ModelFileError(f"{p}: truncated or not JSON ({type(exc).__name__})") from None
     _check_header(p, doc, kind, versions)
-    return {k: v for k, v in doc.items() if k not in ("format", "kind", "version")}
+    return {k: v for k, v in doc.items() if k not in ("format", "kind", "version", "writer")}
+
+
+def _reject_constant(name: str) -> Any:
+    raise ValueError(f"non-standard JSON constant {name}")
