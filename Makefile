@@ -6,7 +6,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.kinesym-installed
-APT_PACKAGES := libusb-1.0-0
+APT_PACKAGES := libusb-1.0-0 chromium
 DEMO_ARGS ?=
 
 .PHONY: demo test bench setup system-deps lint clean
