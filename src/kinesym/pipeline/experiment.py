@@ -312,4 +312,13 @@ def run_demo(cfg: DemoConfig, out: str | Path, progress: Progress | None = None)
         plot_frame_strip(exp.strip, out / "frames.png")
     report["seconds"] = time.perf_counter() - start
     save_json(out / "report.json", "demo-report", report)
+    from kinesym.report import headline_from, write_html_report
+
+    mode = report.get("reach_mode") or ("corrected" if report["correction"] else "pure_promp")
+    write_html_report(out, title=f"kinesym demo: {cfg.target} target, reach mode {mode}", headline=headline_from(report, [
+        ("success_rate", "success_rate" if "success_rate" in DEFINITIONS else "success"),
+        ("success_rate_pure_promp", "pure_promp"), ("median_grasp_error_m", "grasp_error_m"),
+        ("n_trials", "novel placements reproduced"), ("n_demos", "demonstrations the ProMP was fitted on")]),
+        figures=[out / f for f in ("trials.png", "demos.png", "grasp.png", "frames.png") if (out / f).exists()],
+        trials=report["trials"], extra={"config": report["config"]})
     return report
