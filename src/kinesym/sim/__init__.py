@@ -1,9 +1,13 @@
-"""kinesym.sim — the simulated experiment: Baxter, table, coloured objects, chest RGB-D camera.
+"""kinesym.sim — the simulated experiment: a robot, table, coloured objects, chest RGB-D camera.
 
-* :class:`World` (``world.py``) — PyBullet DIRECT scene: floor, table, Baxter, objects
+* :class:`RobotSpec` (``robot_spec.py``) — everything robot-specific (URDF, joints, gripper
+  limits/force/friction/opening, mount, ready pose, camera, physics); :data:`ROBOT_SPECS`
+  ``"baxter"`` and ``"panda"``, :func:`get_robot_spec`.
+* :class:`World` (``world.py``) — PyBullet DIRECT scene: floor, table, the robot, objects
   (:class:`ObjectSpec` boxes/cylinders, :class:`Placement` standing/lying at any yaw), stepping.
-* :class:`Baxter` (``robot.py``) — right arm (7 joints, URDF limits), iterated IK raising
-  :class:`~kinesym.errors.UnreachableTarget`, position-controlled tracking, widened gripper.
+* :class:`Robot` (``robot.py``, alias :class:`Baxter`) — the spec's arm (``n_joints`` joints, URDF
+  limits), iterated IK raising :class:`~kinesym.errors.UnreachableTarget`, position-controlled
+  tracking, widened gripper.
 * :class:`ChestCamera` (``camera.py``) — Kinect-2-like registered RGB-D frames (TinyRenderer).
 * ``grasp_exec.py`` — close, lift, hold and judge a grasp from physics (:class:`GraspResult`);
   :func:`grasp_pose_from_points` turns perceived grasp points into a gripper pose.
@@ -20,7 +24,8 @@ with quiet_fd("stderr"):  # PyBullet prints its build time on import
 
 from kinesym.sim.camera import ChestCamera  # noqa: E402
 from kinesym.sim.grasp_exec import GraspResult, grasp_lift_hold, grasp_pose_from_points
-from kinesym.sim.robot import Baxter, top_down_quaternion
+from kinesym.sim.robot import Baxter, Robot, top_down_quaternion
+from kinesym.sim.robot_spec import ROBOT_SPECS, RobotSpec, get_robot_spec
 from kinesym.sim.teacher import Teacher, TeacherConfig
 from kinesym.sim.world import ObjectSpec, Placement, World, random_placements
 
@@ -30,9 +35,13 @@ __all__ = [
     "GraspResult",
     "ObjectSpec",
     "Placement",
+    "ROBOT_SPECS",
+    "Robot",
+    "RobotSpec",
     "Teacher",
     "TeacherConfig",
     "World",
+    "get_robot_spec",
     "grasp_lift_hold",
     "grasp_pose_from_points",
     "random_placements",

@@ -1,4 +1,7 @@
-"""A Kinect-2-like RGB-D camera on Baxter's chest, rendered with PyBullet's TinyRenderer.
+"""A Kinect-2-like RGB-D camera on the robot's chest (or head), rendered with PyBullet's TinyRenderer.
+
+The mount (eye, target, field of view) is the robot spec's (:meth:`ChestCamera.for_robot`);
+the defaults are Baxter's chest.
 
 The depth is *registered* to the colour image (same pixel grid, same intrinsics), as the
 Kinect SDK's registration delivers it. Intrinsics use the Kinect v2 depth camera's
@@ -20,14 +23,15 @@ from kinesym.perception.camera import (
     depth_from_opengl_buffer,
     intrinsics_from_projection,
 )
+from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
 from kinesym.types import RGBDFrame
 
 #: Kinect v2 depth camera: horizontal field of view (deg) and working range (m).
-KINECT_HFOV_DEG = 70.6
+KINECT_HFOV_DEG = BAXTER.camera_hfov_deg
 KINECT_RANGE_M = (0.5, 4.5)
-#: Chest mount: eye position and the table point it looks at (world frame, m).
-CHEST_EYE = (0.15, -0.05, 0.62)
-CHEST_TARGET = (0.68, -0.30, -0.20)
+#: Baxter's chest mount: eye position and the table point it looks at (world frame, m).
+CHEST_EYE = BAXTER.camera_eye
+CHEST_TARGET = BAXTER.camera_target
 
 
 class ChestCamera:
@@ -83,6 +87,16 @@ class ChestCamera:
         self.T_world_camera = T_world_camera_from_view_matrix(self._view)
         self.depth_noise = float(depth_noise)
         self._rng = np.random.default_rng(seed)
+
+    @classmethod
+    def for_robot(cls, robot: RobotSpec | str, width: int = 320, height: int = 240, **kwargs) -> ChestCamera:
+        """The camera on ``robot``'s mount (its spec's ``camera_eye``, ``camera_target``, ``camera_hfov_deg``).
+
+        ``kwargs`` are the other parameters (``depth_noise``, ``seed``, ``near``, ``far``).
+        """
+        spec = get_robot_spec(robot)
+        return cls(width, height, eye=spec.camera_eye, target=spec.camera_target, hfov_deg=spec.camera_hfov_deg,
+                   **kwargs)
 
     def render(self, client: int, *, segmentation: bool = False) -> RGBDFrame | tuple[RGBDFrame, np.ndarray]:
         """Render one registered RGB-D frame.

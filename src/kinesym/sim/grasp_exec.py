@@ -1,8 +1,9 @@
 """Close, lift, hold and judge a grasp from physics alone.
 
-Success (issue 7): the object rose at least ``min_lift_m`` (5 cm) above where it rested and
-stayed there for ``hold_s`` (1 s) of simulated time, with *both* fingers touching it and both
-finger joints within their limits at every check of the hold. Nothing of the plan enters the
+Success: the object rose at least ``min_lift_m`` (5 cm) above where it rested and stayed
+there for ``hold_s`` (1 s) of simulated time, with *both* fingers touching it and both finger
+joints within their limits (the robot spec's run-time ``finger_limits``) at every check of
+the hold. Nothing of the plan enters the
 judgement: a too-wide object that wedges the fingers past their limits, an object that slips
 out, or one held by a single finger all fail.
 """
@@ -16,6 +17,7 @@ import pybullet as p
 
 from kinesym.errors import InvalidParameterError, UnreachableTarget
 from kinesym.sim.robot import quaternion_from_matrix
+from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
 from kinesym.sim.world import TABLE_TOP_Z, World
 
 #: Finger-joint tolerance beyond the (widened) limits before the grasp counts as wedged (m).
@@ -51,13 +53,15 @@ class GraspResult:
 
 
 def grasp_pose_from_points(points: np.ndarray, *, centroid: np.ndarray | None = None, eye: np.ndarray | None = None,
-                           table_z: float = TABLE_TOP_Z, clearance_m: float = 0.015) -> tuple[np.ndarray, float]:
+                           table_z: float = TABLE_TOP_Z, clearance_m: float = 0.015,
+                           robot: RobotSpec | str = BAXTER) -> tuple[np.ndarray, float]:
     """Top-down parallel-gripper pose from two perceived grasp points (and the object's centroid).
 
     *Direction*: the fingers close along the horizontal projection of ``p2 − p1``. A parallel
-    gripper is symmetric under a half turn, so the yaw is wrapped into [π/2, 3π/2): centred
-    on π, where Baxter's last wrist joint (``right_w2``, ±3.059 rad) sits mid-range over the
-    table (around yaw 0 it saturates).
+    gripper is symmetric under a half turn, so the yaw is wrapped into the half turn centred on
+    the robot's ``grasp_yaw_center_rad`` (:meth:`RobotSpec.wrap_grasp_yaw`), where its last wrist
+    joint sits mid-range over the table: Baxter's is π, [π/2, 3π/2) (``right_w2``, ±3.059 rad,
+    saturates around yaw 0).
 
     *Position*: without ``centroid``, the contacts' midpoint. With the perceived ``centroid``
     and the camera position ``eye``, the object's centre is estimated instead: one RGB-D view
@@ -82,6 +86,8 @@ def grasp_pose_from_points(points: np.ndarray, *, centroid: np.ndarray | None = 
     table_z : float
         Table height (m).
     clearance_m : float
+    robot : RobotSpec or str
+        The robot whose wrist sets the yaw range (default Baxter).
 
     Returns
     -------
@@ -97,8 +103,7 @@ def grasp_pose_from_points(points: np.ndarray, *, centroid: np.ndarray | None = 
     if np.hypot(axis[0], axis[1]) < 1e-6:
         raise InvalidParameterError("grasp points coincide in the horizontal plane; no finger direction")
     # Fingers close along (sin ψ, −cos ψ): solve for ψ, then wrap by the half-turn symmetry.
-    yaw = float(np.arctan2(axis[0], -axis[1]))
-    yaw = (yaw - np.pi / 2) % np.pi + np.pi / 2
+    yaw = get_robot_spec(robot).wrap_grasp_yaw(float(np.arctan2(axis[0], -axis[1])))
     position = pts.mean(axis=0)
     if centroid is not None:
         if eye is None:
@@ -116,11 +121,8 @@ def grasp_pose_from_points(points: np.ndarray, *, centroid: np.ndarray | None = 
 def finger_contacts(world: World, body: int) -> tuple[bool, bool]:
     """Whether the left and the right finger (finger or tip link) touch ``body``."""
     robot = world.robot
-    touching = set()
-    for c in p.getContactPoints(bodyA=robot.body, bodyB=body, physicsClientId=world.client):
-        touching.add(c[3])
-    left = {robot.fingers[0], robot.fingers[0] + 1}
-    right = {robot.fingers[1], robot.fingers[1] + 1}
+    touching = {c[3] for c in p.getContactPoints(bodyA=robot.body, bodyB=body, physicsClientId=world.client)}
+    left, right = robot.finger_link_sets
     return bool(touching & left), bool(touching & right)
 
 
@@ -165,7 +167,7 @@ def judge_hold(world: World, body: int, rest_z: float, *, min_lift_m: float = 0.
         Checks spread evenly over the hold (the last at its end).
     """
     robot = world.robot
-    lim = robot.finger_limit_m
+    limits = robot.spec.finger_limits
     steps = max(1, int(round(hold_s / world.dt / n_checks)))
     reason = ""
     rise, contacts, fq = 0.0, (False, False), robot.finger_positions()
@@ -175,7 +177,7 @@ def judge_hold(world: World, body: int, rest_z: float, *, min_lift_m: float = 0.
         contacts = finger_contacts(world, body)
         fq = robot.finger_positions()
         if not reason:
-            if not (-LIMIT_TOL_M <= fq[0] <= lim + LIMIT_TOL_M and -lim - LIMIT_TOL_M <= fq[1] <= LIMIT_TOL_M):
+            if not all(lo - LIMIT_TOL_M <= q <= hi + LIMIT_TOL_M for q, (lo, hi) in zip(fq, limits, strict=True)):
                 reason = "finger past limit"
             elif rise < min_lift_m:
                 reason = "dropped" if any(contacts) or rise > 0.01 else "not lifted"

@@ -1,25 +1,27 @@
-"""Baxter's right arm and electric gripper in PyBullet: limits, IK, tracking, fingers.
+"""A robot arm with a parallel gripper in PyBullet, driven by a :class:`RobotSpec`: limits, IK,
+tracking, fingers.
 
-The model is the ``example-robot-data`` Baxter URDF (shipped in the wheel under
-``cmeel.prefix/share/example-robot-data/robots/baxter_description``; nothing is downloaded).
-Facts used here were measured for this URDF (see ``SIM-NOTES.md``):
+Everything robot-specific (URDF, joint names, grasp link, gripper limits, forces, friction,
+base mount) comes from the spec (:mod:`kinesym.sim.robot_spec`); this module holds only the
+behaviour, measured first on Baxter (``SIM-NOTES.md``):
 
-* the right arm is ``right_s0, s1, e0, e1, w0, w1, w2``; joints are looked up by name;
-* the grasp point is link ``right_gripper`` (``right_endpoint`` joint), 0.1327 m along the
-  gripper's z axis, exactly between the fingertips; the gripper approaches along its z axis
-  and the fingers close along its y axis; top-down is Euler ``(π, 0, yaw)``;
-* IK solves PyBullet's damped least squares for all movable joints, keeps the 7 arm values,
-  and iterates (reset, re-solve) until the position error is below tolerance;
-* joint values are wrapped by ±2π into their limits (``right_w2`` otherwise stalls);
-* arm motors: position control with ``arm_force_n`` (300 by default: the URDF efforts of
-  50/15 N·m let the uncompensated arm sag ~8 mm; the real Baxter runs gravity compensation);
-* fingers: prismatic ``r_gripper_l/r_finger_joint``, position control with 20 N, limits widened
-  at run time from ±0.0208 m to ±``finger_limit_m`` so 5–6 cm objects fit.
+* joints and links are looked up by name; the arm's joint vector has ``spec.n_joints`` entries;
+* the grasp point is the spec's ``grasp_link``, exactly between the fingertips; the gripper
+  approaches along its z axis and the fingers close along its y axis;
+* IK solves PyBullet's damped least squares for all movable joints, keeps the arm values, and
+  iterates (reset, re-solve) until the position error is below tolerance, restarting from the
+  given seed, the spec's ``home_q`` and mid-range;
+* joint values are wrapped by ±2π into their limits (Baxter's ``right_w2`` otherwise stalls);
+* arm motors: position control with ``arm_force_n`` (Baxter: 300; the URDF efforts of 50/15 N·m
+  let the uncompensated arm sag ~8 mm; the real Baxter runs gravity compensation);
+* fingers: prismatic, position control with ``finger_force_n``, limits set at run time to the
+  spec's ``finger_travel_m`` (Baxter: widened from 0.0208 to 0.03 m so 5–6 cm objects fit).
+
+:class:`Baxter` is the same class (the default spec is Baxter's).
 """
 
 from __future__ import annotations
 
-import site
 from collections.abc import Callable
 from pathlib import Path
 
@@ -28,12 +30,10 @@ import pybullet as p
 
 from kinesym.errors import InvalidParameterError, SimulationError, UnreachableTarget
 from kinesym.sim._quiet import quiet_fd
+from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
 
-ARM_JOINTS = ("right_s0", "right_s1", "right_e0", "right_e1", "right_w0", "right_w1", "right_w2")
-FINGER_JOINTS = ("r_gripper_l_finger_joint", "r_gripper_r_finger_joint")
-GRASP_LINK = "right_gripper"
-#: Distance between the fingertip pads when the finger joints are at 0 (m).
-TIP_GAP_CLOSED_M = 0.0045
+#: Baxter's right-arm joint names (kept for callers of the Baxter-only API; use ``spec.arm_joints``).
+ARM_JOINTS = BAXTER.arm_joints
 
 
 def baxter_urdf() -> tuple[Path, Path]:
@@ -44,92 +44,116 @@ def baxter_urdf() -> tuple[Path, Path]:
     SimulationError
         If the ``example-robot-data`` wheel's files are not installed.
     """
-    roots = [Path(s) for s in site.getsitepackages()] + [Path(site.getusersitepackages())]
-    for root in roots:
-        share = root / "cmeel.prefix" / "share"
-        urdf = share / "example-robot-data" / "robots" / "baxter_description" / "urdf" / "baxter.urdf"
-        if urdf.is_file():
-            return urdf, share
-    raise SimulationError("Baxter's URDF not found: install the 'example-robot-data' package")
+    return BAXTER.urdf_path()
 
 
 def top_down_quaternion(yaw_rad: float) -> tuple[float, float, float, float]:
-    """Gripper orientation pointing straight down, fingers closing along ``(sin ψ, −cos ψ, 0)``."""
-    return p.getQuaternionFromEuler([np.pi, 0.0, float(yaw_rad)])
+    """Gripper orientation pointing straight down, fingers closing along ``(sin ψ, −cos ψ, 0)``.
+
+    The convention of every shipped spec (``top_down_rpy = (π, 0, 0)``); a robot with another
+    one answers :meth:`Robot.top_down`.
+    """
+    return BAXTER.top_down_quaternion(yaw_rad)
 
 
-class Baxter:
-    """Baxter loaded into a PyBullet client; the right arm and gripper are controlled.
+class Robot:
+    """A robot arm and parallel gripper loaded into a PyBullet client from a :class:`RobotSpec`.
 
     Parameters
     ----------
     client : int
         PyBullet physics client id.
-    arm_force_n : float
-        Maximum motor force/torque of each arm joint in position control (N·m).
-    finger_force_n : float
-        Maximum force of each finger motor (N).
-    finger_limit_m : float
-        Widened travel of each finger (m); the gap opens to ``0.0045 + 2 finger_limit_m``.
-    position_gain, velocity_gain : float
-        PyBullet position-control gains of the arm motors.
+    spec : RobotSpec or str
+        The robot (default Baxter).
+    arm_force_n, finger_force_n, finger_limit_m, position_gain, velocity_gain : float, optional
+        Overrides of the spec's ``arm_force_n``, ``finger_force_n``, ``finger_travel_m``,
+        ``position_gain`` and ``velocity_gain``.
 
     Attributes
     ----------
-    lower, upper : ndarray, shape (7,)
+    spec : RobotSpec
+        The spec, with the overrides applied.
+    n_joints : int
+        Number of arm joints.
+    lower, upper : ndarray, shape (n_joints,)
         Arm joint limits in radians.
+    finger_limit_m : float
+        Travel of each finger (m); the tip gap opens to ``spec.open_gap_m``.
     """
 
     def __init__(
         self,
         client: int,
+        spec: RobotSpec | str = BAXTER,
         *,
-        arm_force_n: float = 300.0,
-        finger_force_n: float = 20.0,
-        finger_limit_m: float = 0.03,
-        position_gain: float = 0.3,
-        velocity_gain: float = 1.0,
+        arm_force_n: float | None = None,
+        finger_force_n: float | None = None,
+        finger_limit_m: float | None = None,
+        position_gain: float | None = None,
+        velocity_gain: float | None = None,
     ) -> None:
-        if not 0.0 < finger_limit_m <= 0.04:
+        from dataclasses import replace
+
+        spec = get_robot_spec(spec)
+        overrides = {k: float(v) for k, v in (("arm_force_n", arm_force_n), ("finger_force_n", finger_force_n),
+                                              ("finger_travel_m", finger_limit_m), ("position_gain", position_gain),
+                                              ("velocity_gain", velocity_gain)) if v is not None}
+        if finger_limit_m is not None and not 0.0 < finger_limit_m <= 0.04:
             raise InvalidParameterError(f"finger_limit_m must be in (0, 0.04], got {finger_limit_m}")
+        if "finger_travel_m" in overrides:
+            overrides["max_opening_m"] = min(spec.max_opening_m, spec.tip_gap_closed_m + 2 * overrides["finger_travel_m"])
+        self.spec = spec = replace(spec, **overrides) if overrides else spec
         self.client = client
-        urdf, share = baxter_urdf()
-        p.setAdditionalSearchPath(str(share), physicsClientId=client)
+        urdf, search = spec.urdf_path()
+        p.setAdditionalSearchPath(str(search), physicsClientId=client)
         try:
             with quiet_fd("stdout"):  # Bullet's URDF importer prints link names
-                self.body = p.loadURDF(str(urdf), useFixedBase=True, flags=0, physicsClientId=client)
+                self.body = p.loadURDF(str(urdf), basePosition=list(spec.base_position),
+                                       baseOrientation=list(spec.base_orientation), useFixedBase=True, flags=0,
+                                       physicsClientId=client)
         except p.error as exc:  # pragma: no cover - depends on the installation
             raise SimulationError(f"PyBullet could not load {urdf}: {exc}") from None
-        names = {}
+        joints: dict[str, int] = {}
+        links: dict[str, int] = {}
         self._movable: list[int] = []
         for j in range(p.getNumJoints(self.body, physicsClientId=client)):
             info = p.getJointInfo(self.body, j, physicsClientId=client)
-            names[info[1].decode()] = j
-            names[info[12].decode()] = names.get(info[12].decode(), j)
+            joints[info[1].decode()] = j
+            links[info[12].decode()] = j
             if info[2] != p.JOINT_FIXED:
                 self._movable.append(j)
-        self.arm = [names[n] for n in ARM_JOINTS]
-        self.fingers = [names[n] for n in FINGER_JOINTS]
-        self.grasp_link = names[GRASP_LINK]
-        self.finger_links = list(self.fingers) + [j + 1 for j in self.fingers]
+        missing = [n for n in (*spec.arm_joints, *spec.finger_joints) if n not in joints]
+        missing += [n for n in (spec.grasp_link, *spec.finger_links[0], *spec.finger_links[1]) if n not in links]
+        if missing:
+            raise SimulationError(f"{spec.name}: {urdf.name} has no joint/link named {missing}")
+        self.n_joints = spec.n_joints
+        self.arm = [joints[n] for n in spec.arm_joints]
+        self.fingers = [joints[n] for n in spec.finger_joints]
+        self.grasp_link = links[spec.grasp_link]
+        self.finger_link_sets = (frozenset(links[n] for n in spec.finger_links[0]),
+                                 frozenset(links[n] for n in spec.finger_links[1]))
+        self.finger_links = sorted(self.finger_link_sets[0] | self.finger_link_sets[1])
         self._arm_in_movable = [self._movable.index(j) for j in self.arm]
         info = [p.getJointInfo(self.body, j, physicsClientId=client) for j in self.arm]
         self.lower = np.array([i[8] for i in info])
         self.upper = np.array([i[9] for i in info])
-        self.arm_force_n, self.finger_force_n = float(arm_force_n), float(finger_force_n)
-        self.finger_limit_m = float(finger_limit_m)
-        self.position_gain, self.velocity_gain = float(position_gain), float(velocity_gain)
-        p.changeDynamics(self.body, self.fingers[0], jointLowerLimit=0.0, jointUpperLimit=finger_limit_m,
-                         physicsClientId=client)
-        p.changeDynamics(self.body, self.fingers[1], jointLowerLimit=-finger_limit_m, jointUpperLimit=0.0,
-                         physicsClientId=client)
+        self.home_q = np.asarray(spec.home_q, float)
+        self.arm_force_n, self.finger_force_n = spec.arm_force_n, spec.finger_force_n
+        self.finger_limit_m = spec.finger_travel_m
+        self.position_gain, self.velocity_gain = spec.position_gain, spec.velocity_gain
+        for j, (lo, hi) in zip(self.fingers, spec.finger_limits, strict=True):
+            p.changeDynamics(self.body, j, jointLowerLimit=lo, jointUpperLimit=hi, physicsClientId=client)
         for link in self.finger_links:
-            p.changeDynamics(self.body, link, lateralFriction=1.0, physicsClientId=client)
+            p.changeDynamics(self.body, link, lateralFriction=spec.finger_friction, physicsClientId=client)
+
+    def top_down(self, yaw_rad: float) -> tuple[float, float, float, float]:
+        """This gripper pointing straight down at ``yaw_rad`` (:meth:`RobotSpec.top_down_quaternion`)."""
+        return self.spec.top_down_quaternion(yaw_rad)
 
     # --- state ---------------------------------------------------------------------------
 
     def joint_positions(self) -> np.ndarray:
-        """Measured arm joint angles, shape (7,), radians."""
+        """Measured arm joint angles, shape (n_joints,), radians."""
         states = p.getJointStates(self.body, self.arm, physicsClientId=self.client)
         return np.array([s[0] for s in states])
 
@@ -139,7 +163,7 @@ class Baxter:
         return np.array([s[0] for s in states])
 
     def reset_arm(self, q: np.ndarray, *, hold: bool = True) -> None:
-        """Teleport the arm to ``q`` (7,) with zero velocity; keep the motors there if ``hold``."""
+        """Teleport the arm to ``q`` (n_joints,) with zero velocity; keep the motors there if ``hold``."""
         q = self._check_q(q, "q")
         for j, v in zip(self.arm, q, strict=True):
             p.resetJointState(self.body, j, float(v), 0.0, physicsClientId=self.client)
@@ -149,8 +173,8 @@ class Baxter:
     def reset_gripper(self, opening_m: float | None = None) -> None:
         """Teleport the fingers to ``opening_m`` per finger (default fully open) and hold them."""
         q = self.finger_limit_m if opening_m is None else float(opening_m)
-        p.resetJointState(self.body, self.fingers[0], q, 0.0, physicsClientId=self.client)
-        p.resetJointState(self.body, self.fingers[1], -q, 0.0, physicsClientId=self.client)
+        for j, v in zip(self.fingers, self.spec.finger_targets(q), strict=True):
+            p.resetJointState(self.body, j, v, 0.0, physicsClientId=self.client)
         self.command_gripper(q)
 
     def grasp_pose(self) -> tuple[np.ndarray, np.ndarray]:
@@ -159,7 +183,7 @@ class Baxter:
         return np.array(s[4]), np.array(p.getMatrixFromQuaternion(s[5])).reshape(3, 3)
 
     def fk(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Grasp-point pose for arm angles ``q`` (7,), leaving the simulation state unchanged."""
+        """Grasp-point pose for arm angles ``q`` (n_joints,), leaving the simulation state unchanged."""
         saved = self._save()
         try:
             for j, v in zip(self.arm, self._check_q(q, "q"), strict=True):
@@ -188,7 +212,7 @@ class Baxter:
             World position of the grasp point (m).
         orientation : quaternion (x, y, z, w)
             World orientation of the gripper (e.g. :func:`top_down_quaternion`).
-        seed : array, shape (7,), optional
+        seed : array, shape (n_joints,), optional
             Initial guess (default: the current arm state); successive calls seeded with the
             previous answer give continuous joint paths.
         tol_m, tol_rad : float
@@ -198,7 +222,7 @@ class Baxter:
 
         Returns
         -------
-        q : ndarray, shape (7,)
+        q : ndarray, shape (n_joints,)
             Within the joint limits. The simulation state is left unchanged.
 
         Raises
@@ -215,7 +239,7 @@ class Baxter:
         if abs(np.linalg.norm(quat) - 1.0) > 1e-9:
             orientation = tuple(quat / np.linalg.norm(quat))
         goal_R = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
-        seeds = [None if seed is None else self._check_q(seed, "seed"), np.zeros(7), (self.lower + self.upper) / 2]
+        seeds = [None if seed is None else self._check_q(seed, "seed"), self.home_q, (self.lower + self.upper) / 2]
         saved = self._save()
         best = (np.inf, np.inf)
         try:
@@ -244,7 +268,7 @@ class Baxter:
         )
 
     def wrap(self, q: np.ndarray) -> np.ndarray:
-        """Shift each angle by ±2π into its joint range where possible, then clip, shape (7,)."""
+        """Shift each angle by ±2π into its joint range where possible, then clip, shape (n_joints,)."""
         q = np.array(q, dtype=float)
         for k in range(q.size):
             for shift in (0.0, 2 * np.pi, -2 * np.pi):
@@ -256,21 +280,20 @@ class Baxter:
     # --- motors --------------------------------------------------------------------------
 
     def command_arm(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
-        """Position-control targets for the arm (7,) with optional velocity feed-forward (7,)."""
+        """Position-control targets for the arm (n_joints,) with optional velocity feed-forward (n_joints,)."""
         kwargs = {}
         if qd is not None:
             kwargs["targetVelocities"] = np.asarray(qd, float).tolist()
         p.setJointMotorControlArray(
             self.body, self.arm, p.POSITION_CONTROL, targetPositions=np.asarray(q, float).tolist(),
-            forces=[self.arm_force_n] * 7, positionGains=[self.position_gain] * 7,
-            velocityGains=[self.velocity_gain] * 7, physicsClientId=self.client, **kwargs,
+            forces=[self.arm_force_n] * self.n_joints, positionGains=[self.position_gain] * self.n_joints,
+            velocityGains=[self.velocity_gain] * self.n_joints, physicsClientId=self.client, **kwargs,
         )
 
     def command_gripper(self, opening_m: float) -> None:
         """Finger position targets: each finger at ``opening_m`` from closed (0 = closed)."""
-        q = float(np.clip(opening_m, 0.0, self.finger_limit_m))
         p.setJointMotorControlArray(
-            self.body, self.fingers, p.POSITION_CONTROL, targetPositions=[q, -q],
+            self.body, self.fingers, p.POSITION_CONTROL, targetPositions=self.spec.finger_targets(opening_m),
             forces=[self.finger_force_n] * 2, physicsClientId=self.client,
         )
 
@@ -294,7 +317,7 @@ class Baxter:
         ----------
         t : ndarray, shape (n,)
             Reference time stamps (s), increasing, starting anywhere.
-        q : ndarray, shape (n, 7)
+        q : ndarray, shape (n, n_joints)
             Reference joint angles (rad).
         step : callable
             Advances the physics by ``dt``.
@@ -311,21 +334,21 @@ class Baxter:
         -------
         times : ndarray, shape (m,)
             Recording times from the start (s).
-        joints : ndarray, shape (m, 7)
+        joints : ndarray, shape (m, n_joints)
             Measured joint angles (rad).
         """
         t = np.asarray(t, float)
         q = np.asarray(q, float)
-        if t.ndim != 1 or q.shape != (t.size, 7) or t.size < 2 or np.any(np.diff(t) <= 0):
-            raise InvalidParameterError(f"track: need increasing t (n,) and q (n, 7), got {t.shape}, {q.shape}")
+        if t.ndim != 1 or q.shape != (t.size, self.n_joints) or t.size < 2 or np.any(np.diff(t) <= 0):
+            raise InvalidParameterError(f"track: need increasing t (n,) and q (n, {self.n_joints}), got {t.shape}, {q.shape}")
         qd = np.gradient(q, t, axis=0)
         t0 = t[0]
         n_steps = int(np.ceil((t[-1] - t0 + settle_s) / dt))
         times, joints = [0.0], [self.joint_positions()]
         for k in range(1, n_steps + 1):
             tk = min(t0 + k * dt, t[-1])
-            ref = np.array([np.interp(tk, t, q[:, i]) for i in range(7)])
-            vel = np.zeros(7) if tk >= t[-1] else np.array([np.interp(tk, t, qd[:, i]) for i in range(7)])
+            ref = np.array([np.interp(tk, t, q[:, i]) for i in range(self.n_joints)])
+            vel = np.zeros(self.n_joints) if tk >= t[-1] else np.array([np.interp(tk, t, qd[:, i]) for i in range(self.n_joints)])
             self.command_arm(ref, vel)
             step()
             if k % record_every == 0 or k == n_steps:
@@ -339,8 +362,8 @@ class Baxter:
 
     def _check_q(self, q: np.ndarray, name: str) -> np.ndarray:
         arr = np.asarray(q, dtype=float)
-        if arr.shape != (7,) or not np.all(np.isfinite(arr)):
-            raise InvalidParameterError(f"{name} must be 7 finite joint angles, got shape {arr.shape}")
+        if arr.shape != (self.n_joints,) or not np.all(np.isfinite(arr)):
+            raise InvalidParameterError(f"{name} must be {self.n_joints} finite joint angles, got shape {arr.shape}")
         return arr
 
     def _save(self) -> list[tuple[float, float]]:
@@ -350,6 +373,10 @@ class Baxter:
     def _restore(self, saved: list[tuple[float, float]]) -> None:
         for j, (pos, vel) in zip(self.arm, saved, strict=True):
             p.resetJointState(self.body, j, pos, vel, physicsClientId=self.client)
+
+
+#: The original name of :class:`Robot` (its default spec is Baxter's).
+Baxter = Robot
 
 
 def _rotation_angle(Ra: np.ndarray, Rb: np.ndarray) -> float:

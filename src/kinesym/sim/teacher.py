@@ -1,6 +1,6 @@
 """A scripted stand-in for kinesthetic teaching: human-like reaches, recorded as y_t.
 
-A person guiding Baxter's arm moves the hand along a smooth curve with a bell-shaped speed
+A person guiding the robot's arm moves the hand along a smooth curve with a bell-shaped speed
 profile and comes onto the object along the gripper's approach axis. The teacher here
 draws such a reach with random variation:
 
@@ -21,7 +21,7 @@ for the human variant the target is the perceived hand marker, approached from a
 The Cartesian path becomes a joint path by IK seeded with the previous solution, is
 executed on the simulated arm, and the *measured* joint angles are recorded with the
 object state perceived on the chest camera before the reach (the paper's eq. 4,
-``y_t = [y^O_1..9, y^R_1..7]``). Perception is injected as a callable so this module does
+``y_t = [y^O_1..9, y^R_1..n]`` with the robot's ``n_joints`` joints). Perception is injected as a callable so this module does
 not depend on :mod:`kinesym.perception`.
 """
 
@@ -36,8 +36,8 @@ import pybullet as p
 from kinesym.errors import InvalidParameterError, UnreachableTarget
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
-from kinesym.sim.robot import Baxter, quaternion_from_matrix, top_down_quaternion
-from kinesym.sim.world import READY_POSITION, READY_YAW, TABLE_TOP_Z, ObjectSpec, Placement, World
+from kinesym.sim.robot import Robot, quaternion_from_matrix
+from kinesym.sim.world import TABLE_TOP_Z, ObjectSpec, Placement, World
 from kinesym.types import Demonstration, RGBDFrame
 
 #: ``perceive(frame) -> state9`` in the camera frame: centroid, grasp point 1, grasp point 2.
@@ -128,18 +128,20 @@ def reach_path(start: np.ndarray, target: np.ndarray, approach_axis: np.ndarray,
     return pts, arc / arc[-1], float(arc[n_b - 1] / arc[-1])
 
 
-def check_reachable(robot: Baxter, spec: ObjectSpec, placement: Placement, *, tol_m: float = 0.01) -> None:
+def check_reachable(robot: Robot, spec: ObjectSpec, placement: Placement, *, tol_m: float = 0.01) -> None:
     """Raise :class:`~kinesym.errors.UnreachableTarget` if no top-down grasp reaches the object.
 
     A quick test on the placement itself (not on perception): IK for the grasp point at the
-    object's centre, gripper pointing down, at three yaws across the gripper's useful range;
+    object's centre, gripper pointing down, at three yaws across the gripper's useful range
+    (around the spec's ``grasp_yaw_center_rad``);
     the loose tolerances only reject placements that are clearly out of the arm's workspace.
     """
     centre = np.array([placement.x, placement.y, TABLE_TOP_Z + spec.resting_height(placement.orientation)])
     err: UnreachableTarget | None = None
-    for yaw in (READY_YAW, READY_YAW - 1.2, READY_YAW + 1.2):
+    center = robot.spec.grasp_yaw_center_rad
+    for yaw in (center, center - 1.2, center + 1.2):
         try:
-            robot.ik(centre, top_down_quaternion(yaw), tol_m=tol_m, tol_rad=0.2, max_rounds=10)
+            robot.ik(centre, robot.top_down(yaw), tol_m=tol_m, tol_rad=0.2, max_rounds=10)
             return
         except UnreachableTarget as exc:
             err = exc
@@ -198,8 +200,9 @@ class Teacher:
         state, frame = self.perceive_state()
         T = frame.T_world_camera
         points = state[3:].reshape(2, 3) @ T[:3, :3].T + T[:3, 3]
-        target, yaw = grasp_pose_from_points(points, centroid=T[:3, :3] @ state[:3] + T[:3, 3], eye=T[:3, 3])
-        demo = self._reach(state, target, top_down_quaternion(yaw), np.array([0.0, 0.0, -1.0]),
+        target, yaw = grasp_pose_from_points(points, centroid=T[:3, :3] @ state[:3] + T[:3, 3], eye=T[:3, 3],
+                                             robot=world.robot.spec)
+        demo = self._reach(state, target, world.robot.top_down(yaw), np.array([0.0, 0.0, -1.0]),
                            meta={"task": "object", "index": index, "seed": self.seed, "object": spec.__dict__,
                                  "placement": placement.to_dict(), "target": target.tolist(), "yaw": yaw})
         if verify:
@@ -219,7 +222,7 @@ class Teacher:
         state, frame = self.perceive_state()
         T = frame.T_world_camera
         target = T[:3, :3] @ state[:3] + T[:3, 3]
-        return self._reach(state, target, top_down_quaternion(READY_YAW), np.array([0.0, 0.0, -1.0]),
+        return self._reach(state, target, world.robot.top_down(world.robot.spec.ready_yaw), np.array([0.0, 0.0, -1.0]),
                            meta={"task": "human", "index": index, "seed": self.seed,
                                  "hand_position": np.asarray(hand_position, float).tolist(), "target": target.tolist()})
 
@@ -227,7 +230,7 @@ class Teacher:
                meta: dict) -> Demonstration:
         cfg, rng, world, robot = self.config, self.rng, self.world, self.world.robot
         duration = float(rng.uniform(*cfg.duration_s))
-        start = np.array(READY_POSITION)
+        start = np.array(world.ready_position)
         pts, arc, pre_arc = reach_path(start, target, axis, approach_m=float(rng.uniform(*cfg.approach_m)),
                               lift_m=float(rng.uniform(*cfg.lift_m)),
                               via_offset=rng.uniform(-cfg.via_jitter_m, cfg.via_jitter_m, size=3))

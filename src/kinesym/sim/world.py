@@ -1,12 +1,14 @@
-"""The tabletop scene: floor, table, Baxter, pure-coloured objects, stepping.
+"""The tabletop scene: floor, table, a robot, pure-coloured objects, stepping.
 
 World frame = Baxter's base frame (x forward, y left, z up); the floor is at z = −0.926.
-The table top is at :data:`TABLE_TOP_Z` in front of the robot. Objects are boxes or
-cylinders, *standing* (``"vertical"``: long axis up) or *lying* (``"horizontal"``: long
-axis along the yaw direction on the table), at any yaw. Physics settings follow the
-measured ones in ``SIM-NOTES.md`` (dt 1/240 s, 50 solver iterations, friction 1.0,
-mass 0.1 kg, self-collision off). PyBullet in DIRECT mode is deterministic: the same
-sequence of calls gives the same result; random choices (placements) take a seed.
+The table top is at :data:`TABLE_TOP_Z` in front of the robot. The robot comes from a
+:class:`~kinesym.sim.robot_spec.RobotSpec` (Baxter by default; others are mounted in this
+frame by their spec's base pose). Objects are boxes or cylinders, *standing* (``"vertical"``:
+long axis up) or *lying* (``"horizontal"``: long axis along the yaw direction on the table),
+at any yaw. Physics settings come from the spec (Baxter's, measured in ``SIM-NOTES.md``: dt
+1/240 s, 50 solver iterations, finger friction 1.0), objects have friction 1.0 and mass
+0.1 kg, self-collision is off. PyBullet in DIRECT mode is deterministic: the same sequence of
+calls gives the same result; random choices (placements) take a seed.
 """
 
 from __future__ import annotations
@@ -17,17 +19,19 @@ import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError, PlacementOffTable, SimulationError
-from kinesym.sim.robot import Baxter, top_down_quaternion
+from kinesym.sim.robot import Robot
+from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
 
 FLOOR_Z = -0.926
 TABLE_TOP_Z = -0.20
 #: Table extent in x and y (m); the robot's base is at the origin.
 TABLE_X = (0.44, 1.10)
 TABLE_Y = (-0.85, 0.45)
-#: Where the grasp point waits between reaches: high and to the side, out of the chest camera's
-#: view, gripper pointing down with yaw :data:`READY_YAW` (keeps ``right_w2`` mid-range).
-READY_POSITION = (0.30, -0.80, 0.25)
-READY_YAW = float(np.pi)
+#: Baxter's ready pose (``BAXTER.ready_position``, ``BAXTER.ready_yaw``): the grasp point high and to
+#: the side, out of the chest camera's view, gripper pointing down (keeps ``right_w2`` mid-range).
+#: A world's own ready pose is ``world.robot.spec.ready_position`` / ``ready_yaw``.
+READY_POSITION = BAXTER.ready_position
+READY_YAW = float(BAXTER.ready_yaw)
 ORIENTATIONS = ("vertical", "horizontal")
 SHAPES = ("box", "cylinder")
 
@@ -130,25 +134,37 @@ class Placement:
 
 
 class World:
-    """A PyBullet DIRECT world with a table, Baxter and at most a few objects.
+    """A PyBullet DIRECT world with a table, a robot and at most a few objects.
 
     Parameters
     ----------
-    dt : float
-        Physics time step (s).
-    solver_iterations : int
+    robot : str or RobotSpec
+        ``"baxter"`` (default), ``"panda"`` or any :class:`RobotSpec`.
+    dt : float, optional
+        Physics time step (s); default the spec's.
+    solver_iterations : int, optional
+        Default the spec's.
     robot_kwargs : dict, optional
-        Passed to :class:`~kinesym.sim.robot.Baxter`.
+        Overrides passed to :class:`~kinesym.sim.robot.Robot` (``arm_force_n``, ...).
 
     Attributes
     ----------
     client : int
-    robot : Baxter
+    robot : Robot
+        ``robot.spec`` is the spec, ``robot.n_joints`` its number of arm joints.
+    ready_position : ndarray, shape (3,)
+        The spec's ready grasp-point position (m).
+    ready_q : ndarray, shape (n_joints,)
+        Arm angles of the ready pose (rad).
     time_s : float
         Simulated time since creation.
     """
 
-    def __init__(self, *, dt: float = 1.0 / 240.0, solver_iterations: int = 50, robot_kwargs: dict | None = None) -> None:
+    def __init__(self, robot: str | RobotSpec = "baxter", *, dt: float | None = None,
+                 solver_iterations: int | None = None, robot_kwargs: dict | None = None) -> None:
+        spec = get_robot_spec(robot)
+        dt = spec.dt if dt is None else dt
+        solver_iterations = spec.solver_iterations if solver_iterations is None else solver_iterations
         if not 1e-4 <= dt <= 1.0 / 60.0:
             raise InvalidParameterError(f"dt must be in [1e-4, 1/60] s, got {dt}")
         self.client = p.connect(p.DIRECT)
@@ -161,14 +177,15 @@ class World:
         p.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=solver_iterations,
                                     deterministicOverlappingPairs=1, physicsClientId=self.client)
         self._build_static()
-        self.robot = Baxter(self.client, **(robot_kwargs or {}))
+        self.robot = Robot(self.client, spec, **(robot_kwargs or {}))
         self.objects: dict[int, tuple[ObjectSpec, Placement]] = {}
         self.markers: list[int] = []
-        self.ready_q = self.robot.ik(np.array(READY_POSITION), top_down_quaternion(READY_YAW), seed=np.zeros(7))
+        self.ready_position = np.array(spec.ready_position, dtype=float)
+        self.ready_q = self.robot.ik(self.ready_position, self.robot.top_down(spec.ready_yaw), seed=self.robot.home_q)
         self.reset_robot()
 
     def reset_robot(self) -> None:
-        """Teleport the arm to the ready pose (:data:`READY_POSITION`, :data:`READY_YAW`) with the gripper open."""
+        """Teleport the arm to the spec's ready pose (``ready_position``, ``ready_yaw``) with the gripper open."""
         self.robot.reset_arm(self.ready_q)
         self.robot.reset_gripper()
 

@@ -1,0 +1,79 @@
+"""Robot specs: lookup, validation, and that the loaded robot follows its spec."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import kinesym.sim as sim
+from kinesym.errors import InvalidParameterError
+from kinesym.sim.robot_spec import BAXTER, PANDA, ROBOT_SPECS, RobotSpec, get_robot_spec
+
+
+def test_the_shipped_specs_are_found_by_name_and_exported():
+    assert set(ROBOT_SPECS) == {"baxter", "panda"}
+    assert get_robot_spec("baxter") is BAXTER and get_robot_spec("Panda") is PANDA
+    assert get_robot_spec(PANDA) is PANDA
+    assert sim.RobotSpec is RobotSpec and sim.get_robot_spec is get_robot_spec and sim.ROBOT_SPECS is ROBOT_SPECS
+    assert BAXTER.n_joints == 7 and PANDA.n_joints == 7
+
+
+@pytest.mark.parametrize("name", ["ur5", "", None, 3])
+def test_unknown_robots_raise_invalid_parameter(name):
+    with pytest.raises(InvalidParameterError, match="unknown robot"):
+        get_robot_spec(name)
+
+
+def test_a_spec_is_frozen_and_validated():
+    with pytest.raises(AttributeError):
+        BAXTER.finger_force_n = 5.0  # type: ignore[misc]
+    with pytest.raises(InvalidParameterError, match="max_opening_m"):
+        replace(BAXTER, max_opening_m=0.2)  # wider than the open gap
+    with pytest.raises(InvalidParameterError, match="finger_friction"):
+        replace(BAXTER, finger_friction=-1.0)
+    with pytest.raises(InvalidParameterError, match="urdf_source"):
+        replace(BAXTER, urdf_source="ros")
+    with pytest.raises(InvalidParameterError, match="home_q"):
+        replace(BAXTER, home_q=(0.0, 0.0))
+
+
+def test_gripper_facts_follow_from_the_spec():
+    # Baxter: fingers open in opposite directions, widened to 3 cm each, 4.5 mm closed gap
+    assert BAXTER.finger_limits == ((0.0, 0.03), (-0.03, 0.0))
+    assert BAXTER.open_gap_m == pytest.approx(0.0645)
+    assert BAXTER.finger_targets(0.01) == [0.01, -0.01]
+    assert BAXTER.finger_targets(1.0) == [0.03, -0.03]  # clipped to the travel
+    assert PANDA.finger_limits == ((0.0, 0.04), (0.0, 0.04))
+    assert PANDA.finger_targets(0.02) == [0.02, 0.02]
+    for spec in ROBOT_SPECS.values():
+        assert spec.max_opening_m <= spec.open_gap_m
+        assert spec.planner_friction <= spec.finger_friction
+
+
+@pytest.mark.parametrize("spec", [BAXTER, PANDA])
+def test_grasp_yaws_wrap_into_the_half_turn_around_the_spec_centre(spec):
+    for yaw in np.linspace(-7.0, 7.0, 29):
+        wrapped = spec.wrap_grasp_yaw(yaw)
+        assert abs(wrapped - spec.grasp_yaw_center_rad) <= np.pi / 2 + 1e-12
+        assert np.isclose(np.sin(2 * (wrapped - yaw)), 0.0, atol=1e-9)  # same line of closing
+
+
+def test_the_world_robot_reads_its_spec(world):
+    robot = world.robot
+    assert robot.spec == BAXTER and robot.n_joints == BAXTER.n_joints == len(robot.arm)
+    assert robot.lower.shape == (robot.n_joints,) and world.ready_q.shape == (robot.n_joints,)
+    pos, _ = robot.fk(world.ready_q)
+    assert np.linalg.norm(pos - np.array(BAXTER.ready_position)) < 1e-3
+    assert isinstance(robot, sim.Baxter) and sim.Baxter is sim.Robot
+
+
+def test_robot_overrides_replace_spec_fields():
+    with sim.World("baxter", robot_kwargs={"finger_limit_m": 0.025, "finger_force_n": 15.0}) as w:
+        assert w.robot.spec.finger_travel_m == 0.025 and w.robot.finger_limit_m == 0.025
+        assert w.robot.spec.finger_force_n == 15.0
+        assert w.robot.spec.max_opening_m <= w.robot.spec.open_gap_m
+        w.robot.reset_gripper()
+        w.step(10)
+        assert w.robot.finger_positions()[0] == pytest.approx(0.025, abs=1e-3)
