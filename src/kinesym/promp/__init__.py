@@ -25,6 +25,22 @@ phase-0 conditioning, versus 0.91 / -1.54 for the static-context mode
 :meth:`ProMP.condition_context`, and 0.91 for the same state observed at 100 phases with
 independent noise (which over-counts one measurement). Static context is ~3 % more accurate
 (RMSE 0.083 vs 0.086 rad) but over-confident, so the calibrated phase-0 mode is the default.
+
+**Interaction ProMP with phase estimation** (human dims observed while they move; Maeda et
+al., IJRR 2017). Each camera frame::
+
+    from kinesym.promp import estimate_phase
+    from kinesym.promp.online import blend_trajectory, condition_on_estimate, trajectory_at_times
+
+    est = estimate_phase(model, hand_dims, times_s, hand_xyz, noise=1e-4)   # NaN rows = missed
+    post = condition_on_estimate(model, hand_dims, hand_xyz, est, noise=1e-4)
+    t_plan = est.t0_s + est.duration_s * np.linspace(0, 1, 100)
+    q_plan = trajectory_at_times(post, est, t_plan, robot_dims)            # (100, 7)
+    t, q = blend_trajectory(t_now, q_cmd, qd_cmd, t_plan, q_plan, blend_s=0.2)
+
+``est.speed`` is the speed factor (searched in 0.6–1.6x of ``model.duration_mean_``),
+``est.phase_now`` the phase at the last time stamp, ``est.phases`` one per row.
+``kinesym.promp.online.update`` does the first two lines in one call.
 """
 
 from collections.abc import Sequence
@@ -39,6 +55,7 @@ from kinesym.promp.dataset import (
 )
 from kinesym.promp.model import DEFAULT_NOISE, ProMP
 from kinesym.promp.phase import estimate_duration, phases_from_times
+from kinesym.promp.phase_estimation import PhaseEstimate, estimate_phase
 from kinesym.types import Demonstration
 
 
@@ -54,10 +71,12 @@ def fit_demonstrations(demos: Sequence[Demonstration], n_basis: int = 10, **kwar
 __all__ = [
     "DEFAULT_NOISE",
     "OBJECT_ROBOT_DIM_NAMES",
+    "PhaseEstimate",
     "ProMP",
     "RBFBasis",
     "default_dim_names",
     "estimate_duration",
+    "estimate_phase",
     "fit_demonstrations",
     "load_demonstrations",
     "phases_from_times",

@@ -28,7 +28,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -45,6 +45,9 @@ from kinesym.promp.basis import RBFBasis, as_phases
 from kinesym.promp.dataset import default_dim_names
 from kinesym.promp.phase import normalize_demonstrations
 from kinesym.promp.validate import check_dims, check_noise, check_trajectories, check_values
+
+if TYPE_CHECKING:
+    from kinesym.promp.phase_estimation import PhaseEstimate
 
 DEFAULT_NOISE = 1e-6  #: observation noise variance used by :meth:`ProMP.condition` (units^2)
 
@@ -240,6 +243,16 @@ class ProMP:
         y, r = _cond.stack_observations(vals, var)
         mean, cov = _cond.gaussian_update(self.weight_mean, self.weight_cov, idx, a_dof, y, r)
         return self._copy_with(mean, cov, {"mode": "context", "dims": idx.tolist(), "n_phases": 0})
+
+    def estimate_phase(self, dims: Any, times_s: Any, values: Any, **kwargs: Any) -> PhaseEstimate:
+        """Speed factor and phase of a partially observed movement.
+
+        Same as :func:`kinesym.promp.phase_estimation.estimate_phase` with ``promp=self``
+        (keywords ``noise``, ``speeds``, ``t0_s``, ``n_grid``, ``n_refine``).
+        """
+        from kinesym.promp.phase_estimation import estimate_phase
+
+        return estimate_phase(self, dims, times_s, values, **kwargs)
 
     # ------------------------------------------------------------------ trajectories
     def mean_trajectory(self, phases: Any) -> np.ndarray:
