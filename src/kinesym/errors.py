@@ -34,6 +34,11 @@ class DemonstrationError(KinesymError, ValueError):
     """Demonstrations are unusable: NaN/inf, ragged dimensions, too few demos or steps."""
 
 
+class RecordingError(DemonstrationError):
+    """An external recording (CSV, ROS bag) cannot be imported: a missing topic or column,
+    joint names not found, no messages, unsorted time stamps, an unsupported message type."""
+
+
 class ConditioningError(KinesymError, ValueError):
     """A conditioning request is malformed: dims out of range, wrong value shapes, bad noise."""
 
