@@ -46,6 +46,8 @@ GLOVE_OFFSET = (0.045, 0.0, -0.01)
 GLOVE_HALF_EXTENTS = (0.02, 0.035, 0.045)
 #: The hand closes on an object whose centre comes this close to the handover point (m).
 HAND_GRASP_RADIUS_M = 0.05
+#: ... while it moves slower than this (m/s).
+HAND_STILL_M_S = 0.05
 #: The robot's table workspace for top-down grasps (SIM-NOTES, measured with Baxter.ik).
 REACH_X, REACH_Y = (0.45, 0.80), (-0.65, 0.10)
 
@@ -219,6 +221,8 @@ class StaticHand:
         self.holding: str | None = None
         self.accepting = True
         self._constraint: int | None = None
+        self._let_go: str | None = None
+        self._squeezed = False
 
     def grasp(self, color: str) -> None:
         """Close the hand on the ``color`` object where it is now."""
@@ -229,6 +233,7 @@ class StaticHand:
                                               childFrameOrientation=orn, physicsClientId=self.scene.world.client)
         p.changeConstraint(self._constraint, maxForce=60.0, physicsClientId=self.scene.world.client)
         self.holding = color
+        self._squeezed = self.scene.robot_squeezes(color)
 
     def release(self) -> None:
         """Open the hand (whatever it holds falls or stays in the robot's gripper)."""
@@ -244,17 +249,31 @@ class StaticHand:
         self.grasp(color)
 
     def update(self) -> None:
-        """Close on an object offered at the point; let go of one the robot squeezes."""
+        """Close on an object held still at the point; let go when the robot starts squeezing it.
+
+        The hand does not close again on an object it let go of until that object has left
+        the grasp radius, and it lets go only on a squeeze that began after it closed (in a
+        handover to the partner the robot still squeezes when the hand closes).
+        """
         scene = self.scene
+        c = scene.world.client
         if self.holding is None:
+            if self._let_go is not None and np.linalg.norm(scene.object_position(self._let_go) - self.point) > HAND_GRASP_RADIUS_M:
+                self._let_go = None
             if not self.accepting:
                 return
             for color in scene.colors:
-                if np.linalg.norm(scene.object_position(color) - self.point) <= HAND_GRASP_RADIUS_M:
+                near = np.linalg.norm(scene.object_position(color) - self.point) <= HAND_GRASP_RADIUS_M
+                still = np.linalg.norm(p.getBaseVelocity(scene.body(color), physicsClientId=c)[0]) < HAND_STILL_M_S
+                if near and still and color != self._let_go:
                     self.grasp(color)
                     return
-        elif scene.robot_squeezes(self.holding):
-            self.release()
+        else:
+            squeeze = scene.robot_squeezes(self.holding)
+            if squeeze and not self._squeezed:
+                self._let_go = self.holding
+                self.release()
+            self._squeezed = squeeze
 
 
 @dataclass

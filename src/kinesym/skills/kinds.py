@@ -1,0 +1,350 @@
+"""The four skills' behaviour: context from perception, the teacher's script, gate and physics judge.
+
+Each skill starts and ends with the gripper near the ready pose (high, out of the chest
+camera's view), so any skill can follow any other:
+
+========  =========================================================  =======================
+skill     the teacher's motion (and the skill's, learned)             context (conditioned)
+========  =========================================================  =======================
+pick      reach down onto the object, close, lift 12 cm, back home    object's 9 dims (camera)
+place     carry to a free spot of a region, open, rise, back home     spot (3) + hand start (3)
+give      bring the object to the partner's hand, wait until it       handover point (3) +
+          closes, open, rise, back home                               hand start (3)
+take      reach down onto the object in the partner's hand, close     object's 9 dims (camera)
+          (the partner lets go), rise, back home
+========  =========================================================  =======================
+
+Judges read the physics only (contacts, positions, the hand's constraint), never the plan.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from kinesym.errors import InvalidParameterError, KinesymError
+from kinesym.sim.collab_scene import (
+    OBJECT_HEIGHT_M,
+    Carry,
+    CollabScene,
+    Layout,
+    in_reach,
+)
+from kinesym.sim.robot import top_down_quaternion
+from kinesym.sim.teacher import reach_path
+from kinesym.sim.world import READY_POSITION, READY_YAW, TABLE_TOP_Z
+from kinesym.skills.motion import Grip, Move
+from kinesym.skills.percepts import (
+    check_color,
+    free_spot,
+    perceive_glove,
+    perceive_object_pose,
+    perceived_centroids,
+)
+from kinesym.types import RGBDFrame
+
+OBJECT_DIMS = ("obj_c_x", "obj_c_y", "obj_c_z", "obj_g1_x", "obj_g1_y", "obj_g1_z", "obj_g2_x", "obj_g2_y", "obj_g2_z")
+HAND_DIMS = ("hand_x", "hand_y", "hand_z")
+#: Height of a placed object's base above the table when the gripper opens (m).
+RELEASE_DROP_M = 0.012
+#: Lift and rise after acting (m), and the duration of each script part at speed 1 (s).
+LIFT_M = 0.12
+DURATIONS = {"reach": 2.6, "close": 0.6, "open": 0.4, "wait": 0.5, "lift": 0.7, "home": 1.4}
+
+
+@dataclass(frozen=True, eq=False)
+class Target:
+    """What perception says a skill should act on.
+
+    Attributes
+    ----------
+    context : ndarray, shape (c,)
+        The values the ProMP is conditioned on.
+    position : ndarray, shape (3,)
+        Grasp-point target of the teacher (world, m).
+    yaw : float
+        Gripper yaw at the target (rad).
+    info : dict
+        What the judge and the bookkeeping need (colour, region, grasp height, ...).
+    """
+
+    context: np.ndarray
+    position: np.ndarray
+    yaw: float
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+class NotStarted(KinesymError):
+    """A skill cannot start in this state (nothing held, target out of reach, not seen)."""
+
+
+def _hand_start(scene: CollabScene) -> np.ndarray:
+    return scene.world.robot.grasp_pose()[0]
+
+
+def home_move(start: np.ndarray, speed: float, rng: np.random.Generator | None) -> Move:
+    """Rise and swing back to the ready pose (jittered by ±3 cm for the teacher)."""
+    goal = np.asarray(READY_POSITION, float)
+    if rng is not None:
+        goal = goal + rng.uniform(-0.03, 0.03, size=3)
+    c1 = start + np.array([0.0, 0.0, 0.10])
+    c2 = goal + np.array([0.15, 0.10, 0.0])
+    s = np.linspace(0.0, 1.0, 60)[:, None]
+    pts = (1 - s) ** 3 * start + 3 * (1 - s) ** 2 * s * c1 + 3 * (1 - s) * s**2 * c2 + s**3 * goal
+    return Move(pts, top_down_quaternion(READY_YAW), DURATIONS["home"] * speed)
+
+
+def approach_move(start: np.ndarray, target: np.ndarray, yaw: float, speed: float, rng: np.random.Generator) -> Move:
+    """The teacher's reach: a jittered Bézier to above the target, then straight down onto it."""
+    pts, _, pre = reach_path(start, target, np.array([0.0, 0.0, -1.0]), approach_m=float(rng.uniform(0.07, 0.10)),
+                             lift_m=float(rng.uniform(0.02, 0.08)), via_offset=rng.uniform(-0.03, 0.03, size=3), n=200)
+    return Move(pts, top_down_quaternion(yaw), DURATIONS["reach"] * speed, turn=pre)
+
+
+def vertical_move(start: np.ndarray, dz: float, yaw: float, duration_s: float) -> Move:
+    return Move(np.array([start, start + np.array([0.0, 0.0, dz])]), top_down_quaternion(yaw), duration_s)
+
+
+class SkillKind:
+    """Base of the four behaviours; subclasses set ``name``, ``context_names`` and the hooks."""
+
+    name = ""
+    context_names: tuple[str, ...] = ()
+    #: Gripper command at the start (m per finger; ``None`` = fully open).
+    start_open = True
+
+    def check_args(self, args: dict[str, Any]) -> dict[str, Any]:
+        if args:
+            raise InvalidParameterError(f"skill {self.name!r} takes no arguments, got {sorted(args)}")
+        return {}
+
+    def target(self, scene: CollabScene, frame: RGBDFrame, args: dict[str, Any]) -> Target:
+        raise NotImplementedError
+
+    def script(self, scene: CollabScene, target: Target, speed: float, rng: np.random.Generator) -> list[Move | Grip]:
+        raise NotImplementedError
+
+    def setup_demo(self, scene: CollabScene, seed: int, index: int, teach_pick) -> dict[str, Any]:
+        """Build a scene for demonstration ``index``; returns the skill's arguments."""
+        raise NotImplementedError
+
+    def gate(self, scene: CollabScene, target: Target):
+        return None
+
+    def judge(self, scene: CollabScene, target: Target, aborted: str) -> str:
+        raise NotImplementedError
+
+    def finish(self, scene: CollabScene, target: Target, reason: str) -> None:
+        """Update the robot's belief of what it carries."""
+
+
+def _held_ok(scene: CollabScene, color: str, min_z: float) -> str:
+    """``""`` if the robot holds ``color`` above ``min_z`` with both fingers within limits, else why not."""
+    robot = scene.world.robot
+    lim, tol = robot.finger_limit_m, 0.001
+    fq = robot.finger_positions()
+    contacts = scene.finger_contacts(color)
+    z = scene.object_position(color)[2]
+    if not (-tol <= fq[0] <= lim + tol and -lim - tol <= fq[1] <= tol):
+        return "finger past limit"
+    if z < min_z:
+        return "dropped" if any(contacts) or z > TABLE_TOP_Z + OBJECT_HEIGHT_M / 2 + 0.01 else "not lifted"
+    if not all(contacts):
+        return "one finger" if any(contacts) else "slipped"
+    return ""
+
+
+class Pick(SkillKind):
+    """Reach, grasp and lift a perceived object standing on the table."""
+
+    name = "pick"
+    context_names = OBJECT_DIMS
+
+    def check_args(self, args: dict[str, Any]) -> dict[str, Any]:
+        if set(args) != {"color"}:
+            raise InvalidParameterError(f"pick takes color=..., got {sorted(args)}")
+        return {"color": check_color(args["color"])}
+
+    def target(self, scene, frame, args):
+        color = args["color"]
+        if scene.carry is not None:
+            raise NotStarted("gripper not empty")
+        o = perceive_object_pose(frame, color)
+        if not in_reach(o.grasp_target[:2]) or o.centroid[2] > TABLE_TOP_Z + OBJECT_HEIGHT_M + 0.03:
+            raise NotStarted("target out of reach")
+        rest_z = float(scene.object_position(color)[2])  # for the judge only
+        return Target(o.state9, o.grasp_target, o.yaw,
+                      {"color": color, "grasp_height_m": float(o.grasp_target[2] - o.bottom_z), "rest_z": rest_z})
+
+    def script(self, scene, target, speed, rng):
+        a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
+        lifted = target.position + np.array([0.0, 0.0, LIFT_M])
+        return [a, Grip(0.0, DURATIONS["close"] * speed),
+                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed),
+                home_move(lifted, speed, rng)]
+
+    def setup_demo(self, scene, seed, index, teach_pick):
+        from kinesym.sim.collab_scene import OBJECT_SHAPES
+
+        layout = Layout.random(seed, n_far=0)
+        shape = OBJECT_SHAPES[index % len(OBJECT_SHAPES)]
+        scene.reset(layout)
+        return {"color": next(o.color for o in layout.objects if o.shape == shape)}
+
+    def judge(self, scene, target, aborted):
+        return _held_ok(scene, target.info["color"], target.info["rest_z"] + 0.05)
+
+    def finish(self, scene, target, reason):
+        if not reason:
+            scene.carry = Carry(target.info["color"], target.info["grasp_height_m"])
+
+
+class Place(SkillKind):
+    """Carry the held object to a free spot of a named region and release it there."""
+
+    name = "place"
+    context_names = ("spot_x", "spot_y", "spot_z", *HAND_DIMS)
+    start_open = False
+
+    def check_args(self, args):
+        if set(args) != {"region"}:
+            raise InvalidParameterError(f"place takes region=..., got {sorted(args)}")
+        return dict(args)
+
+    def target(self, scene, frame, args):
+        region = scene.region(args["region"])
+        if scene.carry is None:
+            raise NotStarted("nothing held")
+        others = perceived_centroids(frame, tuple(c for c in scene.colors if c != scene.carry.color))
+        spot = free_spot(region, [c for c in others.values() if c[2] < TABLE_TOP_Z + OBJECT_HEIGHT_M + 0.03])
+        pos = np.array([spot[0], spot[1], TABLE_TOP_Z + scene.carry.grasp_height_m + RELEASE_DROP_M])
+        hand = _hand_start(scene)
+        return Target(np.concatenate([pos, hand]), pos, READY_YAW, {"color": scene.carry.color, "region": region.name})
+
+    def script(self, scene, target, speed, rng):
+        a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
+        up = target.position + np.array([0.0, 0.0, LIFT_M])
+        return [a, Grip(scene.world.robot.finger_limit_m, DURATIONS["open"] * speed),
+                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed), home_move(up, speed, rng)]
+
+    def setup_demo(self, scene, seed, index, teach_pick):
+        teach_pick(seed)
+        return {"region": scene.region_names[index % len(scene.region_names)]}
+
+    def judge(self, scene, target, aborted):
+        color = target.info["color"]
+        if any(scene.finger_contacts(color)):
+            return "still held"
+        where = scene.region_of(color)
+        if where == target.info["region"]:
+            return ""
+        return f"landed in {where}" if where else "outside the region"
+
+    def finish(self, scene, target, reason):
+        if not any(scene.finger_contacts(target.info["color"])):
+            scene.carry = None
+
+
+class Give(SkillKind):
+    """Bring the held object to the partner's hand; let go once the hand has closed on it."""
+
+    name = "give"
+    context_names = ("handover_x", "handover_y", "handover_z", *HAND_DIMS)
+    start_open = False
+
+    def target(self, scene, frame, args):
+        if scene.carry is None:
+            raise NotStarted("nothing held")
+        _, point = perceive_glove(frame)
+        hand = _hand_start(scene)
+        return Target(np.concatenate([point, hand]), point, READY_YAW, {"color": scene.carry.color})
+
+    def script(self, scene, target, speed, rng):
+        a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
+        up = target.position + np.array([0.0, 0.0, LIFT_M])
+        return [a, Grip(0.0, DURATIONS["wait"] * speed), Grip(scene.world.robot.finger_limit_m, DURATIONS["open"] * speed),
+                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed), home_move(up, speed, rng)]
+
+    def setup_demo(self, scene, seed, index, teach_pick):
+        teach_pick(seed)
+        return {}
+
+    def gate(self, scene, target):
+        color = target.info["color"]
+        return lambda: scene.hand.holding == color
+
+    def judge(self, scene, target, aborted):
+        color = target.info["color"]
+        if aborted:
+            return "hand did not close"
+        if scene.hand.holding != color:
+            return "dropped" if not any(scene.finger_contacts(color)) else "hand did not close"
+        if any(scene.finger_contacts(color)):
+            return "still held"
+        return ""
+
+    def finish(self, scene, target, reason):
+        if not any(scene.finger_contacts(target.info["color"])):
+            scene.carry = None
+
+
+class Take(SkillKind):
+    """Reach the object held by the partner's hand and grasp it; the partner lets go."""
+
+    name = "take"
+    context_names = OBJECT_DIMS
+
+    def check_args(self, args):
+        if set(args) - {"color"}:
+            raise InvalidParameterError(f"take takes an optional color=..., got {sorted(args)}")
+        return {"color": check_color(args["color"])} if "color" in args else {}
+
+    def target(self, scene, frame, args):
+        if scene.carry is not None:
+            raise NotStarted("gripper not empty")
+        _, point = perceive_glove(frame)
+        color = args.get("color") or self._offered(scene, frame, point)
+        o = perceive_object_pose(frame, color, table_z=None)
+        if np.linalg.norm(o.centroid - point) > 0.10:
+            raise NotStarted(f"the {color} object is not in the hand")
+        return Target(o.state9, o.grasp_target, o.yaw,
+                      {"color": color, "grasp_height_m": float(o.grasp_target[2] - o.bottom_z),
+                       "rest_z": float(scene.object_position(color)[2])})
+
+    @staticmethod
+    def _offered(scene, frame, point) -> str:
+        seen = perceived_centroids(frame, scene.colors)
+        near = [(float(np.linalg.norm(c - point)), col) for col, c in seen.items()]
+        near = [n for n in near if n[0] <= 0.10]
+        if not near:
+            raise NotStarted("the hand holds nothing")
+        return min(near)[1]
+
+    def script(self, scene, target, speed, rng):
+        a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
+        up = target.position + np.array([0.0, 0.0, LIFT_M])
+        return [a, Grip(0.0, DURATIONS["close"] * speed),
+                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed), home_move(up, speed, rng)]
+
+    def setup_demo(self, scene, seed, index, teach_pick):
+        layout = Layout.random(seed, n_far=0)
+        scene.reset(layout)
+        color = layout.objects[index % len(layout.objects)].color
+        scene.hand.hold_at_point(color)
+        scene.step(24)
+        return {"color": color}
+
+    def judge(self, scene, target, aborted):
+        color = target.info["color"]
+        if scene.hand.holding == color:
+            return "partner did not let go"
+        return _held_ok(scene, color, TABLE_TOP_Z + OBJECT_HEIGHT_M / 2 + 0.05)
+
+    def finish(self, scene, target, reason):
+        if not reason:
+            scene.carry = Carry(target.info["color"], target.info["grasp_height_m"])
+
+
+KINDS: dict[str, SkillKind] = {k.name: k for k in (Pick(), Place(), Give(), Take())}

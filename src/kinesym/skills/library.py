@@ -1,0 +1,249 @@
+"""The skill library: teach from scripted kinesthetic demonstrations, save, load, run.
+
+Teaching one skill: for demonstration *i* the skill builds a scene (its own layout from
+``seed``; for place and give the teacher first picks an object up), perceives the context
+on the chest camera, and the teacher (:meth:`SkillKind.script`, IK allowed) moves the arm
+and the gripper while the measured joints and the gripper command are recorded. A
+demonstration whose outcome the skill's own physics judge rejects is discarded (the person
+teaching would redo it). A :class:`~kinesym.promp.ProMP` is fitted to the kept ones over
+``[context, 7 joints, gripper]``.
+
+Files: ``DIR/skills.json`` (kind ``"skill-library"``: names, context names, demo counts,
+seed) and one versioned ``DIR/<name>.npz`` per skill (the ProMP file). ``DIR`` is written as
+a unit (:func:`kinesym.io.atomic_directory`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from kinesym import io as kio
+from kinesym.errors import DemonstrationError, InvalidParameterError, KinesymError, ModelFileError
+from kinesym.promp import ProMP
+from kinesym.skills.kinds import KINDS, NotStarted
+from kinesym.skills.motion import script_to_joints, track
+from kinesym.skills.skill import Skill, SkillOutcome
+
+LIBRARY_KIND = "skill-library"
+LIBRARY_VERSION = 1
+SKILL_NAMES = ("pick", "place", "give", "take")
+#: Basis functions per DOF: the motions have 4–5 parts (reach, grip, lift, home) in ~5 s.
+N_BASIS = 20
+Progress = Callable[[str, int, int], None]
+
+
+@contextlib.contextmanager
+def _atomic_directory(path: Path) -> Iterator[Path]:
+    """:func:`kinesym.io.atomic_directory` when present, else a sibling temp dir swapped in."""
+    if hasattr(kio, "atomic_directory"):
+        with kio.atomic_directory(path) as tmp:
+            yield Path(tmp)
+        return
+    path.parent.mkdir(parents=True, exist_ok=True)  # pragma: no cover - fallback
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    try:
+        yield tmp
+        old = path.with_name(f".{path.name}.old")
+        if path.exists():
+            os.replace(path, old)
+        os.replace(tmp, path)
+        shutil.rmtree(old, ignore_errors=True)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+class SkillLibrary:
+    """Named :class:`Skill` objects.
+
+    Parameters
+    ----------
+    skills : mapping of str to Skill, optional
+    meta : dict, optional
+        Teaching record (seed, demos kept/attempted per skill).
+    """
+
+    def __init__(self, skills: dict[str, Skill] | None = None, meta: dict[str, Any] | None = None) -> None:
+        self._skills: dict[str, Skill] = dict(skills or {})
+        self.meta: dict[str, Any] = dict(meta or {})
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self._skills)
+
+    def __getitem__(self, name: str) -> Skill:
+        if name not in self._skills:
+            raise InvalidParameterError(f"unknown skill {name!r} (this library has {list(self._skills)})")
+        return self._skills[name]
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._skills
+
+    def __len__(self) -> int:
+        return len(self._skills)
+
+    def __repr__(self) -> str:
+        return f"SkillLibrary({list(self._skills)})"
+
+    def run(self, name: str, world, **args: Any) -> SkillOutcome:
+        """Execute skill ``name`` in ``world`` (a :class:`~kinesym.sim.collab_scene.CollabScene`)."""
+        return self[name].execute(world, **args)
+
+    # --- teaching ------------------------------------------------------------------------
+
+    def teach(self, world, *, n_demos: int | dict[str, int] = 8, seed: int = 0,
+              skills: Sequence[str] = SKILL_NAMES, n_basis: int = N_BASIS,
+              on_progress: Progress | None = None) -> SkillLibrary:
+        """Demonstrate and fit each of ``skills`` in ``world`` (a CollabScene); returns ``self``.
+
+        Parameters
+        ----------
+        world : CollabScene
+            Its layout is replaced by the demonstrations' layouts.
+        n_demos : int or dict
+            Kept demonstrations per skill (or per skill name); at most 3× as many attempts.
+        seed : int
+            Seeds every layout and the teacher's variation.
+        skills : sequence of str
+        n_basis : int
+            Basis functions per DOF of each ProMP.
+        on_progress : callable, optional
+            ``on_progress(skill_name, kept, wanted)`` after each attempt.
+
+        Raises
+        ------
+        DemonstrationError
+            If fewer than 3 demonstrations of a skill succeeded.
+        """
+        if not (isinstance(seed, int | np.integer) and seed >= 0):
+            raise InvalidParameterError(f"seed must be an integer >= 0, got {seed!r}")
+        for name in skills:
+            if name not in KINDS:
+                raise InvalidParameterError(f"unknown skill {name!r} (skills: {sorted(KINDS)})")
+            want = n_demos.get(name, 8) if isinstance(n_demos, dict) else n_demos
+            if not (isinstance(want, int | np.integer) and want >= 3):
+                raise InvalidParameterError(f"n_demos must be an integer >= 3, got {want!r}")
+            demos, attempts = self._demonstrate(world, name, int(want), seed, on_progress)
+            arrays = [d[0] for d in demos]
+            model = ProMP(n_basis, dim_names=(*KINDS[name].context_names, *JOINT_NAMES, "gripper"))
+            model.fit(arrays, times=[d[1] for d in demos])
+            self._skills[name] = Skill(name, model)
+            self.meta.setdefault("skills", {})[name] = {"n_demos": len(demos), "attempts": attempts}
+        self.meta["seed"] = int(seed)
+        world.reset(world.layout)
+        return self
+
+    def _demonstrate(self, scene, name: str, want: int, seed: int,
+                     on_progress: Progress | None) -> tuple[list[tuple[np.ndarray, np.ndarray]], int]:
+        kind = KINDS[name]
+        base = 1000 * (SKILL_NAMES.index(name) + 1) + 97 * seed
+        demos: list[tuple[np.ndarray, np.ndarray]] = []
+        failures: list[str] = []
+        attempt = 0
+        while len(demos) < want and attempt < 3 * want:
+            rng = np.random.default_rng([seed, SKILL_NAMES.index(name), attempt])
+            try:
+                args = kind.setup_demo(scene, base + attempt, attempt, lambda s: _teacher_pick(scene, s))
+                target = kind.target(scene, scene.render(), kind.check_args(args))
+                demo = _teacher_run(scene, kind, target, rng)
+                if demo is not None:
+                    demos.append(demo)
+                else:
+                    failures.append("judge rejected")
+            except KinesymError as exc:
+                if isinstance(exc, InvalidParameterError) and not isinstance(exc, NotStarted):
+                    raise
+                failures.append(f"{type(exc).__name__}: {exc}")
+            attempt += 1
+            if on_progress is not None:
+                on_progress(name, len(demos), want)
+        if len(demos) < 3:
+            raise DemonstrationError(f"only {len(demos)} {name} demonstrations of {attempt} succeeded "
+                                     f"(last failures: {failures[-3:]})")
+        return demos, attempt
+
+    # --- files ---------------------------------------------------------------------------
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write ``skills.json`` and one ``<name>.npz`` per skill into directory ``path`` atomically."""
+        if not self._skills:
+            raise InvalidParameterError("cannot save an empty skill library")
+        target = Path(path)
+        entries = [{"name": s.name, "file": f"{s.name}.npz", "context_names": list(s.context_names),
+                    "model": type(s.model).__name__} for s in self._skills.values()]
+        with _atomic_directory(target) as tmp:
+            for s in self._skills.values():
+                s.model.save(tmp / f"{s.name}.npz")
+            kio.save_json(tmp / "skills.json", LIBRARY_KIND, {"skills": entries, "meta": self.meta},
+                          version=LIBRARY_VERSION)
+        return target
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> SkillLibrary:
+        """Read a directory written by :meth:`save`.
+
+        Raises
+        ------
+        ModelFileError
+            Missing, foreign, truncated or inconsistent files.
+        """
+        root = Path(path)
+        doc = kio.load_json(root / "skills.json", LIBRARY_KIND, versions=(LIBRARY_VERSION,))
+        entries = doc.get("skills")
+        if not isinstance(entries, list) or not entries:
+            raise ModelFileError(f"{root / 'skills.json'}: no skills listed")
+        skills = {}
+        for e in entries:
+            if not isinstance(e, dict) or e.get("name") not in KINDS or not isinstance(e.get("file"), str):
+                raise ModelFileError(f"{root / 'skills.json'}: bad skill entry {e!r}")
+            file = root / Path(e["file"]).name
+            model = _load_model(file)
+            try:
+                skill = Skill(e["name"], model)
+            except InvalidParameterError as exc:
+                raise ModelFileError(f"{file}: {exc}") from None
+            if list(skill.context_names) != list(e.get("context_names", [])):
+                raise ModelFileError(f"{file}: context {e.get('context_names')} differs from the skill's {list(skill.context_names)}")
+            skills[e["name"]] = skill
+        return cls(skills, meta=doc.get("meta") or {})
+
+
+JOINT_NAMES = tuple(f"q{i}" for i in range(1, 8))
+
+
+def _load_model(file: Path):
+    loader = getattr(__import__("kinesym.promp", fromlist=["load_motion_model"]), "load_motion_model", None)
+    return loader(file) if loader is not None else ProMP.load(file)
+
+
+def _teacher_run(scene, kind, target, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray] | None:
+    """Run the teacher's script for ``target``; the recorded ``(y (T, c + 8), t (T,))`` or None if judged failed."""
+    robot = scene.world.robot
+    speed = float(rng.uniform(0.9, 1.1))
+    segments = kind.script(scene, target, speed, rng)
+    grip0 = robot.finger_limit_m if kind.start_open else 0.0
+    t, q, grip = script_to_joints(robot, robot.joint_positions(), grip0, segments)
+    tracked = track(scene, t, q, grip, gate=kind.gate(scene, target))
+    reason = kind.judge(scene, target, tracked.aborted)
+    kind.finish(scene, target, reason)
+    if reason:
+        return None
+    y = np.hstack([np.broadcast_to(target.context, (tracked.t.size, target.context.size)), tracked.joints,
+                   tracked.grip[:, None]])
+    return y, tracked.t
+
+
+def _teacher_pick(scene, seed: int) -> None:
+    """The teacher picks an object up (not recorded) so a place or give can be demonstrated."""
+    pick = KINDS["pick"]
+    args = pick.setup_demo(scene, seed, seed, None)
+    target = pick.target(scene, scene.render(), args)
+    if _teacher_run(scene, pick, target, np.random.default_rng([seed, 99])) is None:
+        raise NotStarted("the teacher's pick failed")

@@ -1,0 +1,132 @@
+"""What the skills see: chest-camera frames → object, glove and free-spot estimates (world frame).
+
+Every skill's context is built here from a rendered RGB-D frame and the robot's own joint
+state, never from the simulator's ground truth. Objects are found by colour with
+:func:`kinesym.pipeline.perceive.perceive_object` (centroid and two planned grasp points,
+the paper's 9 object dims, camera frame); the top-down grasp pose comes from
+:func:`kinesym.sim.grasp_exec.grasp_pose_from_points`. The object's *bottom* is the 3rd
+percentile of the heights of its back-projected pixels (robust to a few mixed pixels at the
+silhouette), which tells how high above its base the gripper will hold it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kinesym.errors import InvalidParameterError, KinesymError
+from kinesym.perception.camera import point_cloud
+from kinesym.pipeline.perceive import perceive_hand, perceive_object, to_world
+from kinesym.sim.collab_scene import GLOVE_COLOR, GLOVE_HALF_EXTENTS, GLOVE_OFFSET, OBJECT_COLORS, Region
+from kinesym.sim.grasp_exec import grasp_pose_from_points
+from kinesym.sim.world import TABLE_TOP_Z
+from kinesym.types import RGBDFrame
+
+
+@dataclass(frozen=True, eq=False)
+class ObjectPercept:
+    """One perceived object.
+
+    Attributes
+    ----------
+    color : str
+    state9 : ndarray, shape (9,)
+        Centroid and the two ordered grasp points, camera frame (m) — the paper's object dims.
+    centroid : ndarray, shape (3,)
+        Perceived centroid, world (m).
+    grasp_target : ndarray, shape (3,)
+        Top-down grasp-point target, world (m).
+    yaw : float
+        Gripper yaw of the grasp (rad).
+    bottom_z : float
+        Perceived lowest height of the object, world z (m).
+    """
+
+    color: str
+    state9: np.ndarray
+    centroid: np.ndarray
+    grasp_target: np.ndarray
+    yaw: float
+    bottom_z: float
+
+
+def check_color(color: str) -> str:
+    """``color`` if it is an object colour, else :class:`~kinesym.errors.InvalidParameterError`."""
+    if color not in OBJECT_COLORS:
+        raise InvalidParameterError(f"unknown object colour {color!r} (colours: {list(OBJECT_COLORS)})")
+    return color
+
+
+def perceive_object_pose(frame: RGBDFrame, color: str, *, table_z: float | None = TABLE_TOP_Z) -> ObjectPercept:
+    """Locate the ``color`` object, plan its grasp and estimate its bottom.
+
+    Parameters
+    ----------
+    frame : RGBDFrame
+    color : str
+    table_z : float or None
+        Keep the grasp point above this table height (``None`` for an object held in the air).
+
+    Raises
+    ------
+    ObjectNotFound, NoGraspFound, ContourError
+        From perception.
+    """
+    state9, obs = perceive_object(frame, check_color(color))
+    T = frame.T_world_camera
+    centroid = to_world(T, obs.centroid)
+    points = to_world(T, obs.grasp_points)
+    kwargs = {} if table_z is not None else {"table_z": -np.inf}
+    target, yaw = grasp_pose_from_points(points, centroid=centroid, eye=T[:3, 3], **kwargs)
+    cloud, _ = point_cloud(frame.depth, frame.K, obs.mask)
+    bottom = float(np.percentile(to_world(T, cloud)[:, 2], 3)) if cloud.shape[0] else float(centroid[2])
+    return ObjectPercept(color, state9, centroid, target, float(yaw), bottom)
+
+
+def perceive_glove(frame: RGBDFrame) -> tuple[np.ndarray, np.ndarray]:
+    """Perceived glove centroid and the handover point it implies, both world (3,), m.
+
+    The visible surface of the glove lies in front of and above its centre; like the grasp
+    pose of an object (:func:`~kinesym.sim.grasp_exec.grasp_pose_from_points`), the centroid
+    is moved back along the horizontal line of sight and down by the glove's half depth, then
+    by the glove's offset from the point where the hand holds an object.
+    """
+    _, obs = perceive_hand(frame, GLOVE_COLOR)
+    T = frame.T_world_camera
+    glove = to_world(T, obs.centroid)
+    sight = glove - T[:3, 3]
+    sight[2] = 0.0
+    half = GLOVE_HALF_EXTENTS[0]
+    centre = glove + half * sight / max(float(np.linalg.norm(sight)), 1e-9) - np.array([0.0, 0.0, half])
+    return glove, centre - np.asarray(GLOVE_OFFSET)
+
+
+def perceived_centroids(frame: RGBDFrame, colors: tuple[str, ...]) -> dict[str, np.ndarray]:
+    """World centroids of the objects of ``colors`` that are visible (others are left out)."""
+    out = {}
+    for color in colors:
+        try:
+            out[color] = to_world(frame.T_world_camera, perceive_hand(frame, color)[1].centroid)
+        except KinesymError:
+            continue
+    return out
+
+
+def free_spot(region: Region, occupied: list[np.ndarray], *, clearance_m: float = 0.065) -> np.ndarray:
+    """A point (x, y) in ``region`` at least ``clearance_m`` from every occupied (x, y).
+
+    Candidates: the centre, then the four inner corners of a 4.5 cm offset, the first free
+    one wins; if none is free, the one farthest from its nearest neighbour.
+    """
+    c = np.asarray(region.centre, float)
+    d = 0.045
+    candidates = [c] + [c + np.array([sx * d, sy * d]) for sx in (-1, 1) for sy in (-1, 1)]
+    occ = [np.asarray(o, float)[:2] for o in occupied]
+    if not occ:
+        return c
+    gaps = [min(float(np.linalg.norm(q - o)) for o in occ) for q in candidates]
+    for q, g in zip(candidates, gaps, strict=True):
+        if g >= clearance_m:
+            return q
+    return candidates[int(np.argmax(gaps))]

@@ -1,0 +1,140 @@
+"""A skill: a name, a ProMP over ``[context, 7 joints, gripper]``, its perceived context, executor, judge.
+
+Execution (no IK): render the chest camera, build the context (:mod:`kinesym.skills.kinds`),
+condition the motion model on it (static context, Paraschos et al. 2013 eq. 5–6 as
+:meth:`kinesym.promp.ProMP.condition_context`), take the posterior mean of the 7 joints
+(clipped to the joint limits) and of the gripper channel over the mean demonstrated
+duration, track it in physics (:func:`kinesym.skills.motion.track`), and let the skill's
+physics judge decide.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from kinesym.errors import InvalidParameterError, KinesymError, ObjectNotFound
+from kinesym.skills.kinds import KINDS, NotStarted, SkillKind, Target
+from kinesym.skills.motion import track
+from kinesym.types import RGBDFrame
+
+#: Conditioning noise variance of each context value (m²): (1 mm)², as for the demo's reach.
+CONTEXT_NOISE_VAR = 1e-6
+#: Samples per second of the executed reference trajectory.
+RATE_HZ = 60.0
+
+
+@dataclass(frozen=True)
+class SkillOutcome:
+    """How one execution ended, judged from physics.
+
+    Attributes
+    ----------
+    success : bool
+    reason : str
+        ``""`` on success, else why (``"not lifted"``, ``"slipped"``, ``"dropped"``,
+        ``"target out of reach"``, ``"nothing held"``, ``"hand did not close"``, ...).
+    duration_s : float
+        Simulated time the skill took (0 if it did not start).
+    info : dict
+        Colour, region, the context and the wall time (``wall_s``).
+    """
+
+    success: bool
+    reason: str
+    duration_s: float
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+class Skill:
+    """One learned skill.
+
+    Parameters
+    ----------
+    name : str
+        ``"pick"``, ``"place"``, ``"give"`` or ``"take"``.
+    model : ProMP
+        Fitted over ``[context (c), joints (7), gripper (1)]``.
+
+    Attributes
+    ----------
+    context_dims : tuple of int
+        Indices of the model's dims the skill conditions on (``range(c)``).
+    context_names : tuple of str
+    """
+
+    def __init__(self, name: str, model: Any) -> None:
+        if name not in KINDS:
+            raise InvalidParameterError(f"unknown skill {name!r} (skills: {sorted(KINDS)})")
+        self.name = name
+        self.kind: SkillKind = KINDS[name]
+        self.model = model
+        self.context_names = self.kind.context_names
+        self.context_dims = tuple(range(len(self.context_names)))
+        n_dims = getattr(model, "n_dims_", None)
+        if n_dims is not None and n_dims != len(self.context_dims) + 8:
+            raise InvalidParameterError(f"skill {name!r}: the model has {n_dims} dims, expected "
+                                        f"{len(self.context_dims) + 8} (context, 7 joints, gripper)")
+
+    def __repr__(self) -> str:
+        return f"Skill({self.name!r}, context={list(self.context_names)})"
+
+    def perceive(self, scene, **args: Any) -> Target:
+        """The skill's target from a fresh chest-camera frame (raises :class:`NotStarted`)."""
+        args = self.kind.check_args(args)
+        return self.kind.target(scene, scene.render(), args)
+
+    def context(self, world_or_obs, **args: Any) -> np.ndarray:
+        """The context vector (c,): from a :class:`CollabScene` (renders) or a :class:`Target`."""
+        if isinstance(world_or_obs, Target):
+            return world_or_obs.context
+        if isinstance(world_or_obs, RGBDFrame):
+            raise InvalidParameterError("Skill.context needs the scene (the robot's hand pose is part of it)")
+        return self.perceive(world_or_obs, **args).context
+
+    def plan(self, target: Target) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Posterior-mean trajectory for ``target``: times (n,), joints (n, 7) clipped, gripper (n,)."""
+        c = len(self.context_dims)
+        post = self.model.condition_context(target.context, dims=list(self.context_dims), noise=CONTEXT_NOISE_VAR)
+        if hasattr(post, "most_probable"):
+            post = post.most_probable()
+        duration = float(self.model.duration_mean_)
+        n = max(int(round(duration * RATE_HZ)), 10)
+        y = post.mean_trajectory(np.linspace(0.0, 1.0, n))
+        return np.linspace(0.0, duration, n), y[:, c:c + 7], y[:, c + 7]
+
+    def execute(self, scene, **args: Any) -> SkillOutcome:
+        """Perceive, condition, track and judge in ``scene``'s physics.
+
+        Raises
+        ------
+        InvalidParameterError
+            Unknown colour, region or argument (bad input, not a physical failure).
+        """
+        wall = time.perf_counter()
+        t0 = scene.world.time_s
+        args = self.kind.check_args(args)
+        try:
+            target = self.kind.target(scene, scene.render(), args)
+        except NotStarted as exc:
+            return SkillOutcome(False, str(exc), 0.0, {"wall_s": time.perf_counter() - wall, **args})
+        except ObjectNotFound as exc:
+            return SkillOutcome(False, f"not visible: {exc}", 0.0, {"wall_s": time.perf_counter() - wall, **args})
+        except KinesymError as exc:
+            if isinstance(exc, InvalidParameterError):
+                raise
+            return SkillOutcome(False, f"not perceived: {exc}", 0.0, {"wall_s": time.perf_counter() - wall, **args})
+        t, q, grip = self.plan(target)
+        robot = scene.world.robot
+        q = np.clip(q, robot.lower, robot.upper)
+        tracked = track(scene, t, q, grip, gate=self.kind.gate(scene, target))
+        reason = self.kind.judge(scene, target, tracked.aborted)
+        self.kind.finish(scene, target, reason)
+        info = {**target.info, "context": target.context.tolist(), "wall_s": time.perf_counter() - wall}
+        return SkillOutcome(not reason, reason, float(scene.world.time_s - t0), info)
