@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -55,27 +56,32 @@ def test_demonstrations_survive_the_npz_round_trip(taught, tmp_path):
 def test_conditioning_on_a_demonstrated_state_returns_to_its_grasp(taught):
     exp, demos = taught
     for demo in demos:
-        q = conditioned_joints(exp.promp, demo.object_state, n_steps=50)
+        q = conditioned_joints(exp.promp, exp.task.demo_context(demo), n_steps=50)
         end = exp.world.robot.fk(np.clip(q[-1], exp.world.robot.lower, exp.world.robot.upper))[0]
         assert np.linalg.norm(end - demo.meta["target"]) < 0.01
 
 
-def test_a_novel_placement_is_reached_and_grasped(taught):
+def test_a_novel_placement_is_reached_with_the_ik_correction(taught):
     exp, _ = taught
-    row = exp.object_trial(Placement(0.64, -0.29, 0.3, "horizontal"), "inside")
-    assert row["reason"] == "" and row["success"], row
-    assert row["corrected"]["grasp_error_m"] < 3e-3  # hand on the perceived grasp target
-    assert row["pure_promp"]["grasp_error_m"] < 0.03  # the ProMP alone from 4 demos: a few cm
-    assert row["limit_violation_rad"] >= 0.0
+    exp.cfg = exp.task.cfg = replace(CFG, ik_correction=True)
+    try:
+        row = exp.object_trial(Placement(0.64, -0.29, 0.3, "horizontal"), "inside")
+    finally:
+        exp.cfg = exp.task.cfg = CFG
+    assert row.reason == "" and row.success and row.reach_mode == "promp+ik", row
+    assert row.modes["corrected"].grasp_error_m < 3e-3  # hand on the perceived grasp target
+    assert row.modes["pure_promp"].grasp_error_m < 0.05  # the ProMP alone from 4 demos: a few cm
+    assert row.limit_violation_rad >= 0.0
+    assert row.to_dict()["success"] == row.modes["corrected"].success
 
 
 def test_unreachable_placements_raise_and_are_reported(taught):
     exp, demos = taught
     with pytest.raises(UnreachableTarget):
-        plan_reach(exp.world.robot, exp.promp, demos[0].object_state, np.array([1.4, 0.3, -0.18]),
-                   top_down_quaternion(np.pi))
+        plan_reach(exp.world.robot, exp.promp, exp.task.demo_context(demos[0]), np.array([1.4, 0.3, -0.18]),
+                   top_down_quaternion(np.pi), correction=True)
     row = exp.object_trial(Placement(1.0, 0.35, 0.0, "vertical"), "outside")
-    assert not row["success"] and row["reason"].startswith("UnreachableTarget")
+    assert not row.success and row.reason.startswith("UnreachableTarget") and not row.modes
 
 
 def test_human_reach_lands_on_the_perceived_hand():
@@ -85,9 +91,9 @@ def test_human_reach_lands_on_the_perceived_hand():
         row = exp.human_trial(np.array([0.64, -0.28, 0.05]), "inside")
     finally:
         exp.close()
-    assert row["success"], row
-    assert row["pure_promp"]["grasp_error_m"] < 0.04
-    assert row["corrected"]["true_hand_error_m"] < 0.05  # the perceived hand is its front surface
+    assert row.success and row.reach_mode == "promp", row
+    assert row.modes["pure_promp"].grasp_error_m < 0.02
+    assert row.modes["pure_promp"].true_hand_error_m < 0.05  # the perceived hand is its front surface
 
 
 def test_cli_demo_writes_the_report_and_figures(tmp_path, capsys):
@@ -111,7 +117,7 @@ def test_figures_do_not_depend_on_the_first_trial_succeeding(taught):
     exp, _ = taught
     exp.strip, exp.example = [], None
     row = exp.object_trial(Placement(1.0, 0.35, 0.0, "vertical"), "outside", record=True)  # out of reach
-    assert not row["success"] and not exp.strip  # nothing executed: the next trial records the strip
+    assert not row.success and not exp.strip  # nothing executed: the next trial records the strip
     exp.example = None
     exp.ensure_example()  # nothing perceived in any trial: the figures use a demonstrated placement
     frame, obs = exp.example

@@ -1,7 +1,9 @@
 """``kinesym demo``: the paper's reach-to-grasp experiment end to end in the simulated Baxter.
 
-Teaches ``--demos`` kinesthetic demonstrations, fits the ProMP, reproduces ``--trials`` novel
-placements (or hand positions with ``--target human``) and writes ``report.json``,
+Teaches ``--demos`` kinesthetic demonstrations over ``--workspace``, fits the motion model
+(``--model``), reproduces ``--trials`` novel placements (or hand positions with ``--target
+human``) with the conditioned ProMP alone — or, with ``--ik-correction``, with the IK
+correction faded in (``reach_mode`` ``"promp+ik"``) — and writes ``report.json``,
 ``demos.npz``, ``promp.npz``, ``demos.png``, ``grasp.png``, ``trials.png`` and ``frames.png``
 to ``--out``. Progress and a results table go to stderr; ``--json`` prints the summary as one
 JSON line on stdout.
@@ -27,7 +29,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("demo", help="teach, learn and reproduce reach-to-grasp in the simulated Baxter")
     parser.add_argument("--out", default="kinesym-demo", help="output directory (default ./kinesym-demo)")
     add_seed(parser)
-    parser.add_argument("--demos", type=int, default=18, help="kinesthetic demonstrations (default 18)")
+    parser.add_argument("--demos", type=int, default=None,
+                        help="kinesthetic demonstrations (default 18 for --workspace paper, 36 for table)")
     parser.add_argument("--trials", type=int, default=24, help="novel placements to reproduce (default 24)")
     parser.add_argument("--width", type=int, default=640, help="camera frame width in pixels (default 640)")
     parser.add_argument("--height", type=int, default=480, help="camera frame height in pixels (default 480)")
@@ -35,21 +38,32 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="reach to grasp an object, or reach to a person's hand (default object)")
     parser.add_argument("--object", choices=sorted(OBJECTS), default="cylinder",
                         help="object to grasp: a green 4x10 cm cylinder or a blue 4x4x10 cm box (default cylinder)")
-    parser.add_argument("--no-correction", action="store_true",
-                        help="execute only the pure ProMP reach (default: also the IK-corrected one)")
+    parser.add_argument("--workspace", choices=("paper", "table"), default="paper",
+                        help="where objects are placed: the paper-sized 16x20 cm region, or the whole table the arm "
+                             "reaches, x 0.45..0.75 m, y -0.65..0.10 m, any yaw (default paper)")
+    parser.add_argument("--model", choices=("promp", "mixture", "auto"), default="auto",
+                        help="motion model: one ProMP, a mixture of ProMPs, or the mixture when held-out likelihood "
+                             "prefers it (default auto)")
+    parser.add_argument("--ik-correction", action="store_true",
+                        help="fade the IK solution of the perceived grasp pose into the end of the reach and judge "
+                             "that (reach_mode promp+ik; the pure ProMP reach is also run and reported). Default: the "
+                             "conditioned ProMP alone decides the grasp (reach_mode promp)")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line on stdout")
     parser.set_defaults(handler=_run)
 
 
 def _summary(report: dict[str, Any]) -> dict[str, Any]:
-    keys = ("target", "n_demos", "n_trials", "success_rate", "success_rate_pure_promp", "median_grasp_error_m",
-            "median_grasp_error_m_pure_promp", "by_region", "by_orientation", "teacher", "seconds", "out")
+    keys = ("target", "workspace", "reach_mode", "model", "n_demos", "n_trials", "success_rate",
+            "success_rate_pure_promp", "success_rate_promp_ik", "median_grasp_error_m",
+            "median_grasp_error_m_pure_promp", "median_grasp_error_m_promp_ik", "by_region", "by_orientation",
+            "trial_span_m", "teacher", "seconds", "out")
     return {k: report[k] for k in keys if k in report}
 
 
 def _table(report: dict[str, Any]) -> Table:
     corrected = report.get("correction", False)
-    table = Table(title=f"kinesym demo: {report['target']} trials", show_lines=False, pad_edge=False)
+    table = Table(title=f"kinesym demo: {report['target']} trials ({report.get('workspace', 'paper')} workspace)",
+                  show_lines=False, pad_edge=False)
     for col in ("#", "x,y,z (m)", "kind", "yaw°", "where", "ProMP", "mm"):
         table.add_column(col, justify="right" if col in ("#", "yaw°", "mm") else "left", no_wrap=True)
     if corrected:
@@ -79,6 +93,21 @@ def _table(report: dict[str, Any]) -> Table:
     return table
 
 
+def _headline(report: dict[str, Any], out: str) -> str:
+    """One line: the executed mode's success and median error, then the other mode's, labelled."""
+    def mm(v: float | None) -> str:
+        return "-" if v is None else f"{1000 * v:.1f} mm"
+
+    mode = report["reach_mode"]
+    model = (report.get("model") or {}).get("kind", "promp")
+    line = (f"[bold]{mode}: success {100 * report['success_rate']:.0f} %[/] of {report['n_trials']} trials, "
+            f"median grasp-point error {mm(report.get('median_grasp_error_m'))} ({model} model)")
+    if mode == "promp+ik":
+        line += (f"; pure ProMP alone: {100 * (report.get('success_rate_pure_promp') or 0):.0f} %, "
+                 f"{mm(report.get('median_grasp_error_m_pure_promp'))}")
+    return f"{line}; {report['seconds']:.0f} s → {out}"
+
+
 def _run(args: argparse.Namespace) -> int:
     from kinesym.pipeline import DemoConfig, run_demo
     from kinesym.sim.world import ObjectSpec
@@ -86,10 +115,10 @@ def _run(args: argparse.Namespace) -> int:
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise InvalidParameterError(f"--out {args.out!r} exists and is not a directory")
     cfg = DemoConfig(n_demos=args.demos, n_trials=args.trials, seed=args.seed, width=args.width,
-                     height=args.height, target=args.target, correction=not args.no_correction,
-                     spec=ObjectSpec(*OBJECTS[args.object]))
+                     height=args.height, target=args.target, ik_correction=args.ik_correction,
+                     spec=ObjectSpec(*OBJECTS[args.object]), workspace=args.workspace, model=args.model)
     with progress(disable=args.json and not console.is_terminal) as bar:
-        tasks = {"demos": bar.add_task("teaching demonstrations", total=cfg.n_demos),
+        tasks = {"demos": bar.add_task("teaching demonstrations", total=cfg.n_demos),  # resolved by the workspace
                  "trials": bar.add_task("reproducing novel placements", total=cfg.n_trials)}
 
         def update(stage: str, done: int, total: int) -> None:
@@ -98,14 +127,7 @@ def _run(args: argparse.Namespace) -> int:
         report = run_demo(cfg, args.out, update)
     report["out"] = str(args.out)
     console.print(_table(report))
-    rate, pure = report["success_rate"], report.get("success_rate_pure_promp")
-    med = report.get("median_grasp_error_m")
-    line = f"[bold]success {100 * rate:.0f} %[/] of {report['n_trials']} trials"
-    if cfg.correction and pure is not None:
-        line += f" (pure ProMP {100 * pure:.0f} %, median error {1000 * (report.get('median_grasp_error_m_pure_promp') or 0):.1f} mm)"
-    if med is not None:
-        line += f"; median grasp-point error {1000 * med:.1f} mm"
-    console.print(f"{line}; {report['seconds']:.0f} s → {args.out}")
+    console.print(_headline(report, str(args.out)))
     if args.json:
         emit_json(_summary(report))
     return 0

@@ -1,24 +1,70 @@
 """End-to-end jobs: perceive → grasp → condition → execute, in the simulated Baxter world.
 
+* :mod:`~kinesym.pipeline.tasks` — task kinds as objects (:class:`ObjectGraspTask`,
+  :class:`HandReachTask`; base :class:`Task`) with perceive / context / target / judge
+  methods, and the :class:`TrialResult` dataclass of one trial.
 * :func:`perceive_object` / :func:`perceive_hand` — a chest-camera frame → the paper's 9 dims.
-* :func:`plan_reach` / :func:`execute_reach` — conditioned ProMP (+ optional IK correction) →
+* :mod:`~kinesym.pipeline.context` — the features of a perceived object the ProMP is conditioned on.
+* :func:`plan_reach` / :func:`execute_reach` — conditioned ProMP (+ the opt-in IK correction) →
   executed joint trajectory.
 * :class:`DemoConfig`, :class:`Experiment`, :func:`run_demo` — the ``kinesym demo`` experiment.
 """
 
-from kinesym.pipeline.experiment import Experiment, run_demo, summarize
-from kinesym.pipeline.job import DemoConfig, demo_placements, hand_positions, trial_placements
+from kinesym.pipeline.context import CONTEXTS, ContextFeatures
+from kinesym.pipeline.experiment import DEFINITIONS, Experiment, run_demo, summarize
+from kinesym.pipeline.job import (
+    MODELS,
+    REACH_MODES,
+    WORKSPACES,
+    DemoConfig,
+    Workspace,
+    demo_placements,
+    hand_positions,
+    trial_placements,
+)
+from kinesym.pipeline.motion import MotionModelInfo, fit_motion_model
 from kinesym.pipeline.perceive import perceive_hand, perceive_object
 from kinesym.pipeline.reach import ReachPlan, conditioned_joints, execute_reach, plan_reach
+from kinesym.pipeline.tasks import (
+    MODE_KEYS,
+    TASKS,
+    HandReachTask,
+    ModeResult,
+    ObjectGraspTask,
+    Percept,
+    Scene,
+    Task,
+    TrialResult,
+    make_task,
+)
 
 __all__ = [
+    "CONTEXTS",
+    "DEFINITIONS",
+    "MODELS",
+    "MODE_KEYS",
+    "REACH_MODES",
+    "TASKS",
+    "WORKSPACES",
+    "ContextFeatures",
     "DemoConfig",
     "Experiment",
+    "HandReachTask",
+    "ModeResult",
+    "MotionModelInfo",
+    "ObjectGraspTask",
+    "Percept",
     "ReachPlan",
+    "Scene",
+    "Task",
+    "TrialResult",
+    "Workspace",
     "conditioned_joints",
     "demo_placements",
     "execute_reach",
+    "fit_motion_model",
     "hand_positions",
+    "make_task",
     "perceive_hand",
     "perceive_object",
     "plan_reach",

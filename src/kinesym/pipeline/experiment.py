@@ -1,4 +1,5 @@
-"""Running the experiment of :mod:`kinesym.pipeline.job`: one trial, all trials, the report."""
+"""Running the experiment of :mod:`kinesym.pipeline.job` for a task of :mod:`kinesym.pipeline.tasks`:
+one trial, all trials, the report."""
 
 from __future__ import annotations
 
@@ -8,26 +9,24 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.errors import InvalidParameterError, KinesymError, ObjectNotFound, UnreachableTarget
-from kinesym.pipeline.job import (
-    DemoConfig,
-    Progress,
-    demo_placements,
-    hand_positions,
-    trial_placements,
-)
-from kinesym.pipeline.perceive import perceive_hand, perceive_object, to_world
+from kinesym.errors import InvalidParameterError, KinesymError, UnreachableTarget
+from kinesym.pipeline.job import DemoConfig, Progress
+from kinesym.pipeline.motion import MotionModelInfo, fit_motion_model
 from kinesym.pipeline.reach import OBJECT_NOISE_VAR, execute_reach, plan_reach
+from kinesym.pipeline.tasks import MODE_KEYS, Task, TrialResult, make_task
 from kinesym.promp import ProMP, save_demonstrations
 from kinesym.sim.camera import ChestCamera
-from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
-from kinesym.sim.robot import top_down_quaternion
-from kinesym.sim.teacher import Teacher, check_reachable
-from kinesym.sim.world import READY_YAW, ObjectSpec, Placement, World
+from kinesym.sim.teacher import Teacher
+from kinesym.sim.world import ObjectSpec, Placement, World
 from kinesym.types import Demonstration, ObjectObservation, RGBDFrame
 
 #: What the report's numbers mean (written into report.json).
 DEFINITIONS = {
+    "reach_mode": "what was executed and judged: 'promp' = the conditioned ProMP's mean joint trajectory alone "
+                  "(clipped to the joint limits; no IK anywhere in the reach), 'promp+ik' = the same with the IK "
+                  "solution of the perceived grasp pose faded in over the second half (--ik-correction)",
+    "success_rate": "fraction of trials whose executed reach (reach_mode) succeeded; trials[].success is the same "
+                    "judgement per trial",
     "success": "physics judge: object lifted >= 5 cm and held 1 s, both fingers touching it and within their "
                "joint limits (human target: grasp point within hand_tolerance_m of the perceived hand)",
     "grasp_error_m": "distance from the hand's grasp point (between the fingertips) at the end of the reach to the "
@@ -35,58 +34,56 @@ DEFINITIONS = {
                      "kinesym.sim.grasp_pose_from_points; for the human target: the perceived hand centroid)",
     "midpoint_error_m": "distance to the raw midpoint of the two perceived grasp points; these are points of the "
                         "visible surface, ~2 cm in front of / above the object's centre, so this is not a miss",
-    "pure_promp": "the conditioned ProMP's mean joint trajectory alone (clipped to the joint limits)",
-    "corrected": "the same with the IK correction of the perceived grasp pose faded in over the second half",
-    "region": "inside the demonstrated region or in the band up to margin_m outside it",
+    "pure_promp": "figures of the reach mode 'promp' (always executed; the headline unless reach_mode is 'promp+ik')",
+    "corrected": "figures of the reach mode 'promp+ik' (executed only with --ik-correction)",
+    "region": "paper workspace: inside the demonstrated region or in the band up to margin_m outside it; "
+              "table workspace: 'between' neighbouring demonstrated positions or 'anywhere' on it",
+    "model": "the motion model the reaches were conditioned on (a ProMP or a mixture of ProMPs) and why",
+    "context": "the perceived numbers the motion model is conditioned on",
 }
 
 
-def _median(values: list[float]) -> float | None:
+def _median(values: list[float | None]) -> float | None:
     finite = [v for v in values if v is not None and np.isfinite(v)]
     return float(np.median(finite)) if finite else None
 
 
 class Experiment:
-    """World, camera and teacher of one ``kinesym demo`` run (Baxter is loaded once).
+    """World, camera, task and teacher of one ``kinesym demo`` run (Baxter is loaded once).
 
     Parameters
     ----------
     cfg : DemoConfig
+    task : Task, optional
+        The task kind; default the one of ``cfg.target`` (:func:`~kinesym.pipeline.tasks.make_task`).
     """
 
-    def __init__(self, cfg: DemoConfig) -> None:
+    def __init__(self, cfg: DemoConfig, task: Task | None = None) -> None:
         self.cfg = cfg
         self.world = World()
         self.camera = ChestCamera(cfg.width, cfg.height, depth_noise=cfg.depth_noise, seed=cfg.seed)
         self.eye = self.camera.T_world_camera[:3, 3]
-        perceive = self._perceive_hand if cfg.target == "human" else self._perceive_object
-        self.teacher = Teacher(self.world, self.camera, perceive, seed=cfg.seed)
-        self.promp: ProMP | None = None
+        self.task = task or make_task(cfg, self.camera.T_world_camera)
+        self.teacher = Teacher(self.world, self.camera, lambda frame: self.task.perceive(frame).state9, seed=cfg.seed)
+        self.promp: Any = None  #: the motion model reached with (a ProMP or a ProMP mixture)
+        self.single_promp: ProMP | None = None
+        self.model_info: MotionModelInfo | None = None
         self.strip: list[tuple[float, np.ndarray]] = []
         self.example: tuple[RGBDFrame, ObjectObservation] | None = None
-        self.example_context: tuple[np.ndarray, list[int]] | None = None
+        self.example_context: np.ndarray | None = None
 
     def close(self) -> None:
         self.world.close()
 
-    def _perceive_object(self, frame: RGBDFrame) -> np.ndarray:
-        return perceive_object(frame, self.cfg.spec.color)[0]
-
-    def _perceive_hand(self, frame: RGBDFrame) -> np.ndarray:
-        return perceive_hand(frame, self.cfg.hand_color)[0]
-
     # --- teaching ------------------------------------------------------------------------
 
     def collect(self, progress: Progress | None = None) -> list[Demonstration]:
-        """Make ``cfg.n_demos`` demonstrations; placements the teacher cannot demonstrate are skipped."""
-        cfg, demos, failures = self.cfg, [], []
-        jobs: list[Any] = demo_placements(cfg) if cfg.target == "object" else [p for p, _ in hand_positions(cfg, cfg.n_demos, novel=False)]
+        """Make ``cfg.n_demos`` demonstrations; jobs the teacher cannot demonstrate are skipped."""
+        demos, failures = [], []
+        jobs = self.task.demo_jobs()
         for i, job in enumerate(jobs):
             try:
-                if cfg.target == "object":
-                    demos.append(self.teacher.demonstrate_grasp(cfg.spec, job, index=i))
-                else:
-                    demos.append(self.teacher.demonstrate_handover(job, color=cfg.hand_color, index=i))
+                demos.append(self.task.demonstrate(self.teacher, job, i))
             except KinesymError as exc:  # the teacher could not demonstrate it (unreachable, not perceived)
                 failures.append(f"{type(exc).__name__}: {exc}")
             if progress:
@@ -96,8 +93,17 @@ class Experiment:
             raise UnreachableTarget(f"only {len(demos)} of {len(jobs)} demonstrations succeeded; need >= 3{why}")
         return demos
 
-    def fit(self, demos: list[Demonstration]) -> ProMP:
-        self.promp = ProMP(self.cfg.n_basis).fit(demos)
+    def trajectories(self, demos: list[Demonstration]) -> list[np.ndarray]:
+        """Each demonstration as ``[context (tiled), joints]``, shape (T_i, c + J)."""
+        return [np.hstack([np.broadcast_to(self.task.demo_context(d), (d.t.size, len(self.task.context_names))),
+                           d.joints]) for d in demos]
+
+    def fit(self, demos: list[Demonstration]) -> Any:
+        """Fit the motion model of ``cfg.model`` on the demonstrations' contexts and joints."""
+        names = (*self.task.context_names, *(f"q{j}" for j in range(1, demos[0].joints.shape[1] + 1)))
+        self.promp, self.single_promp, self.model_info = fit_motion_model(self.trajectories(demos), [d.t for d in demos],
+                                                       kind=self.cfg.model, n_basis=self.cfg.n_basis,
+                                                       dim_names=names)
         return self.promp
 
     # --- reproduction --------------------------------------------------------------------
@@ -123,154 +129,131 @@ class Experiment:
 
         return on_record
 
-    def object_trial(self, placement: Placement, region: str, *, record: bool = False) -> dict[str, Any]:
-        """Perceive, condition, execute (pure and corrected), grasp and judge one placement."""
-        cfg, world = self.cfg, self.world
-        spec = cfg.spec
-        body = self.place(spec, placement)
-        row: dict[str, Any] = {
-            "position": world.object_pose(body)[0].tolist(), "orientation": placement.orientation,
-            "yaw": placement.yaw, "region": region, "success": False, "grasp_error_m": None, "reason": "",
-        }
+    def trial(self, job: Any, region: str, *, record: bool = False) -> TrialResult:
+        """Stage, perceive, condition, execute (the pure ProMP, and the corrected reach with
+        ``cfg.ik_correction``) and judge one novel job of the task."""
+        cfg, world, task = self.cfg, self.world, self.task
+        scene = task.stage(world, job)
+        result = task.trial(job, region, scene)
         try:
             frame = self.camera.render(world.client)
-            state9, obs = perceive_object(frame, spec.color)
+            percept = task.perceive(frame)
+            context = task.context(percept.state9)
             if record:
-                self.example, self.example_context = (frame, obs), (state9, list(range(9)))
-            points = to_world(frame.T_world_camera, obs.grasp_points)
-            target, yaw = grasp_pose_from_points(points, centroid=to_world(frame.T_world_camera, obs.centroid), eye=self.eye)
-            plan = plan_reach(world.robot, self.promp, state9, target, top_down_quaternion(yaw),
-                              correction=cfg.correction)
+                self.example, self.example_context = (frame, percept.observation), context
+            target, orientation = task.target(percept)
+            plan = plan_reach(world.robot, self.promp, context, target, orientation, correction=cfg.ik_correction)
         except KinesymError as exc:
-            if isinstance(exc, ObjectNotFound):  # out of view: say so if it is out of reach, too
-                try:
-                    check_reachable(world.robot, spec, placement)
-                except UnreachableTarget as far:
-                    exc = far
-            row["reason"] = f"{type(exc).__name__}: {exc}"
-            return row
-        midpoint = points.mean(axis=0)
-        row.update(limit_violation_rad=plan.limit_violation_rad, promp_end_error_m=plan.promp_end_error_m,
-                   target=target.tolist(), perceived_midpoint=midpoint.tolist())
-        modes = [("pure_promp", plan.q_promp)] + ([("corrected", plan.q)] if cfg.correction else [])
-        for k, (mode, q) in enumerate(modes):
+            exc = task.explain_failure(world, job, exc)
+            result.reason = f"{type(exc).__name__}: {exc}"
+            return result
+        result.limit_violation_rad, result.promp_end_error_m = plan.limit_violation_rad, plan.promp_end_error_m
+        result.target = target.tolist()
+        if percept.midpoint is not None:
+            result.perceived_midpoint = percept.midpoint.tolist()
+        modes = [(MODE_KEYS["promp"], plan.q_promp)] + ([(MODE_KEYS["promp+ik"], plan.q)] if cfg.ik_correction else [])
+        for k, (key, q) in enumerate(modes):
             if k:
-                body = self.place(spec, placement)
+                scene = task.stage(world, job)
             last = k == len(modes) - 1
             hand = execute_reach(world, q, plan.t, on_record=self._recorder(record and last))
-            result = grasp_lift_hold(world, body)
-            if record and last:
+            result.modes[key] = task.judge(world, scene, hand, percept)
+            if record and last and scene.body is not None:
                 self.strip.append((float("inf"), self.camera.render(world.client).rgb))
-            row[mode] = {"success": result.success, "reason": result.reason,
-                         "grasp_error_m": float(np.linalg.norm(hand - target)),
-                         "midpoint_error_m": float(np.linalg.norm(hand - midpoint)), "lift_m": result.lift_m}
-        final = row[modes[-1][0]]
-        row.update(success=final["success"], grasp_error_m=final["grasp_error_m"], reason=final["reason"],
-                   midpoint_error_m=final["midpoint_error_m"])
-        return row
+        return result
 
-    def human_trial(self, hand: np.ndarray, region: str, *, record: bool = False) -> dict[str, Any]:
-        """Perceive the hand marker, condition on its position, reach; success within tolerance."""
-        cfg, world = self.cfg, self.world
-        world.clear()
-        world.reset_robot()
-        world.add_marker(hand, color=cfg.hand_color)
-        row: dict[str, Any] = {"position": np.asarray(hand, float).tolist(), "orientation": "hand", "yaw": 0.0,
-                               "region": region, "success": False, "grasp_error_m": None, "reason": ""}
-        try:
-            frame = self.camera.render(world.client)
-            state9, obs = perceive_hand(frame, cfg.hand_color)
-            if record:
-                self.example, self.example_context = (frame, obs), (state9, list(range(3)))
-            target = to_world(frame.T_world_camera, obs.centroid)
-            plan = plan_reach(world.robot, self.promp, state9, target, top_down_quaternion(READY_YAW), dims=range(3),
-                              correction=cfg.correction)
-        except KinesymError as exc:
-            row["reason"] = f"{type(exc).__name__}: {exc}"
-            return row
-        row.update(limit_violation_rad=plan.limit_violation_rad, promp_end_error_m=plan.promp_end_error_m,
-                   target=target.tolist())
-        modes = [("pure_promp", plan.q_promp)] + ([("corrected", plan.q)] if cfg.correction else [])
-        for k, (mode, q) in enumerate(modes):
-            if k:
-                world.reset_robot()
-            end = execute_reach(world, q, plan.t, on_record=self._recorder(record and k == len(modes) - 1))
-            err = float(np.linalg.norm(end - target))
-            ok = err <= cfg.hand_tolerance_m
-            row[mode] = {"success": ok, "reason": "" if ok else f"hand {100 * err:.1f} cm from target",
-                         "grasp_error_m": err, "true_hand_error_m": float(np.linalg.norm(end - hand))}
-        final = row[modes[-1][0]]
-        row.update(success=final["success"], grasp_error_m=final["grasp_error_m"], reason=final["reason"])
-        return row
+    def object_trial(self, placement: Placement, region: str, *, record: bool = False) -> TrialResult:
+        """:meth:`trial` of a placement (object task)."""
+        return self.trial(placement, region, record=record)
+
+    def human_trial(self, hand: np.ndarray, region: str, *, record: bool = False) -> TrialResult:
+        """:meth:`trial` of a hand position (human task)."""
+        return self.trial(hand, region, record=record)
 
     def ensure_example(self) -> None:
-        """If no trial was perceived, perceive the first demonstrated placement for ``grasp.png``."""
+        """If no trial was perceived, perceive the first demonstrated job for ``grasp.png``."""
         if self.example is not None:
             return
-        cfg, world = self.cfg, self.world
         try:
-            if cfg.target == "object":
-                self.place(cfg.spec, demo_placements(cfg)[0])
-                frame = self.camera.render(world.client)
-                self.example = (frame, perceive_object(frame, cfg.spec.color)[1])
-            else:
-                world.clear()
-                world.reset_robot()
-                world.add_marker(hand_positions(cfg, cfg.n_demos, novel=False)[0][0], color=cfg.hand_color)
-                frame = self.camera.render(world.client)
-                self.example = (frame, perceive_hand(frame, cfg.hand_color)[1])
+            self.task.stage(self.world, self.task.demo_jobs()[0])
+            frame = self.camera.render(self.world.client)
+            self.example = (frame, self.task.perceive(frame).observation)
         except KinesymError:
             pass  # nothing perceivable at all: the report's reasons say why
 
-    def trials(self, progress: Progress | None = None) -> list[dict[str, Any]]:
-        """Run every novel placement; the first one that is perceived and executed gives the
+    def trials(self, progress: Progress | None = None) -> list[TrialResult]:
+        """Run every novel job; the first one that is perceived and executed gives the
         example camera view and the frame strip."""
-        cfg = self.cfg
-        jobs: list[tuple[Any, str]] = (trial_placements(cfg) if cfg.target == "object"
-                                       else hand_positions(cfg, cfg.n_trials, novel=True))
+        jobs = self.task.trial_jobs()
         rows = []
         for i, (job, region) in enumerate(jobs):
-            run = self.object_trial if cfg.target == "object" else self.human_trial
-            row = run(job, region, record=not self.strip)
-            row["failure_reason"] = row["reason"] or None
-            rows.append(row)
+            rows.append(self.trial(job, region, record=not self.strip))
             if progress:
                 progress("trials", i + 1, len(jobs))
         return rows
 
 
-def summarize(cfg: DemoConfig, demos: list[Demonstration], rows: list[dict[str, Any]], seconds: float) -> dict[str, Any]:
-    """The report: the issue's keys plus pure-ProMP numbers and breakdowns."""
-    def rate(sel: list[dict[str, Any]], key: str | None = None) -> float | None:
-        if not sel:
-            return None
-        return float(np.mean([(r[key]["success"] if key and key in r else r["success"]) for r in sel]))
+def _rate(results: list[TrialResult], key: str | None = None) -> float | None:
+    """Success rate of ``results``: of the executed mode, or of mode ``key`` (trials where it ran)."""
+    if key is None:
+        return float(np.mean([r.success for r in results])) if results else None
+    ran = [r.modes[key].success if key in r.modes else False for r in results]
+    return float(np.mean(ran)) if ran else None
 
-    pure = [r["pure_promp"]["grasp_error_m"] for r in rows if "pure_promp" in r]
+
+def _span(rows: list[TrialResult]) -> dict[str, float] | None:
+    if not rows:
+        return None
+    xy = np.array([r.position[:2] for r in rows])
+    return {"x_m": float(np.ptp(xy[:, 0])), "y_m": float(np.ptp(xy[:, 1]))}
+
+
+def summarize(cfg: DemoConfig, demos: list[Demonstration], rows: list[TrialResult], seconds: float, *,
+              model_info: MotionModelInfo | None = None, context_names: tuple[str, ...] = ()) -> dict[str, Any]:
+    """The report: headline figures of the executed reach mode, per-mode figures and breakdowns."""
+    pure, corr = MODE_KEYS["promp"], MODE_KEYS["promp+ik"]
+
+    def errors(key: str, name: str = "grasp_error_m") -> list[float | None]:
+        return [getattr(r.modes[key], name) for r in rows if key in r.modes]
+
+    executed = MODE_KEYS[cfg.reach_mode]
     report: dict[str, Any] = {
         "target": cfg.target,
+        "workspace": cfg.workspace,
+        "reach_mode": cfg.reach_mode,
         "n_demos": len(demos),
         "n_demos_requested": cfg.n_demos,
         "n_trials": len(rows),
-        "success_rate": rate(rows),
-        "success_rate_pure_promp": rate([r for r in rows if "pure_promp" in r], "pure_promp") if rows else None,
-        "correction": cfg.correction,
-        "median_grasp_error_m": _median([r["grasp_error_m"] for r in rows]),
-        "median_grasp_error_m_pure_promp": _median(pure),
+        "success_rate": _rate(rows),
+        "success_rate_pure_promp": _rate(rows, pure) if rows else None,
+        "correction": cfg.ik_correction,
+        "median_grasp_error_m": _median(errors(executed)),
+        "median_grasp_error_m_pure_promp": _median(errors(pure)),
         "seconds": seconds,
-        "by_region": {g: rate([r for r in rows if r["region"] == g]) for g in sorted({r["region"] for r in rows})},
-        "by_orientation": {g: rate([r for r in rows if r["orientation"] == g])
-                           for g in sorted({r["orientation"] for r in rows})},
-        "teacher": {"grasp_success_rate": rate([{"success": d.meta["grasp"]["success"]} for d in demos
-                                                if "grasp" in d.meta]),
+        "by_region": {g: _rate([r for r in rows if r.region == g]) for g in sorted({r.region for r in rows})},
+        "by_orientation": {g: _rate([r for r in rows if r.orientation == g])
+                           for g in sorted({r.orientation for r in rows})},
+        "trial_span_m": _span(rows),
+        "model": model_info.to_dict() if model_info else None,
+        "context": list(context_names),
+        "teacher": {"grasp_success_rate": _rate_of([d.meta["grasp"]["success"] for d in demos if "grasp" in d.meta]),
                     "median_reach_error_m": _median([d.meta.get("reach_error_m") for d in demos])},
         "config": cfg.to_dict(),
         "definitions": DEFINITIONS,
-        "trials": rows,
+        "trials": [r.to_dict() for r in rows],
     }
-    if rows and "midpoint_error_m" in rows[0]:
-        report["median_midpoint_error_m"] = _median([r.get("midpoint_error_m") for r in rows])
+    if cfg.ik_correction:
+        report["success_rate_promp_ik"] = _rate(rows, corr)
+        report["median_grasp_error_m_promp_ik"] = _median(errors(corr))
+    midpoints = errors(executed, "midpoint_error_m")
+    if any(m is not None for m in midpoints):
+        report["median_midpoint_error_m"] = _median(midpoints)
+        report["median_midpoint_error_m_pure_promp"] = _median(errors(pure, "midpoint_error_m"))
     return report
+
+
+def _rate_of(flags: list[bool]) -> float | None:
+    return float(np.mean(flags)) if flags else None
 
 
 def run_demo(cfg: DemoConfig, out: str | Path, progress: Progress | None = None) -> dict[str, Any]:
@@ -289,19 +272,23 @@ def run_demo(cfg: DemoConfig, out: str | Path, progress: Progress | None = None)
     exp = Experiment(cfg)
     try:
         demos = exp.collect(progress)
-        save_demonstrations(out / "demos.npz", demos, meta={"target": cfg.target, "seed": cfg.seed})
+        save_demonstrations(out / "demos.npz", demos, meta={"target": cfg.target, "seed": cfg.seed,
+                                                            "workspace": cfg.workspace})
         promp = exp.fit(demos)
         promp.save(out / "promp.npz")
         rows = exp.trials(progress)
         exp.ensure_example()
     finally:
         exp.close()
-    report = summarize(cfg, demos, rows, time.perf_counter() - start)
+    report = summarize(cfg, demos, rows, time.perf_counter() - start, model_info=exp.model_info,
+                       context_names=exp.task.context_names)
     conditioned = None
+    n_context = len(exp.task.context_names)
     if exp.example_context is not None:
-        state9, dims = exp.example_context
-        conditioned = promp.condition_context(state9[dims], dims=dims, noise=OBJECT_NOISE_VAR)
-    plot_promp(promp, demos, conditioned, path=out / "demos.png", dims=list(range(9, 16)),
+        post = promp.condition_context(exp.example_context, dims=range(n_context), noise=OBJECT_NOISE_VAR)
+        conditioned = post.most_probable() if hasattr(post, "most_probable") else post
+    plot_promp(exp.single_promp, exp.trajectories(demos), conditioned, path=out / "demos.png",
+               dims=list(range(n_context, exp.single_promp.n_dims_)),
                title=f"{len(demos)} demonstrations (joints), the ProMP ±2σ and its conditioning on trial 0")
     if exp.example is not None:
         plot_observation(*exp.example, out / "grasp.png", title="chest camera: mask, contour, grasp points")

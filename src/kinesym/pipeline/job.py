@@ -2,12 +2,20 @@
 
 1. The scripted teacher makes ``n_demos`` reach-to-grasp demonstrations for placements spread
    over the demonstrated region (half standing, half lying, random yaw), each perceived on the
-   chest camera; the object state and the measured joints form the 16-D y_t.
-2. A ProMP is fitted to the demonstrations.
-3. For ``n_trials`` novel placements — half inside the demonstrated region, half in a band up
-   to ``margin_m`` outside it, both orientations — the robot renders, perceives, conditions
-   the ProMP, executes the reach (pure ProMP, and with the IK correction if enabled), closes,
-   lifts and holds; physics judges the grasp.
+   chest camera; the task's context features of the perceived object and the measured joints
+   form y_t (:mod:`kinesym.pipeline.tasks`).
+2. A ProMP (or a mixture of ProMPs, ``model``) is fitted to the demonstrations.
+3. For ``n_trials`` novel placements the robot renders, perceives, conditions the motion model,
+   executes the reach (the conditioned ProMP alone, or with the IK correction when
+   ``ik_correction``), closes, lifts and holds; physics judges the grasp.
+
+Two workspaces (``workspace``):
+
+* ``"paper"`` — the paper-sized region (16 × 20 cm, yaw ±50°); trials: half inside it, half in
+  a band up to ``margin_m`` outside it.
+* ``"table"`` — all of the table the right arm reaches top-down, x ∈ [0.45, 0.75] m,
+  y ∈ [−0.65, 0.10] m, any yaw; trials: half ``"between"`` (midpoints of neighbouring
+  demonstrated positions, jittered), half ``"anywhere"`` (stratified over the whole region).
 
 The human variant does the same with a coloured marker as the person's hand floating above
 the table; the ProMP is conditioned on the perceived hand position only and success is the
@@ -22,10 +30,46 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from kinesym.errors import InvalidParameterError
-from kinesym.sim.world import ObjectSpec, Placement
+from kinesym.sim.world import TABLE_X, TABLE_Y, ObjectSpec, Placement
+
+#: Object centres stay this far inside the table's edge (:class:`~kinesym.sim.world.Placement` refuses others).
+PLACE_MARGIN_M = 0.05
 
 #: ``progress(stage, done, total)`` — stage is ``"demos"`` or ``"trials"``.
 Progress = Callable[[str, int, int], None]
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """Where demonstrations and trials are placed.
+
+    Attributes
+    ----------
+    x_range, y_range : (float, float)
+        Object centres (m, world frame).
+    yaw_deg : float
+        Demonstrated yaws are uniform in ±yaw_deg (180 = any yaw).
+    n_demos : int
+        Default number of demonstrations.
+    """
+
+    x_range: tuple[float, float]
+    y_range: tuple[float, float]
+    yaw_deg: float
+    n_demos: int
+
+
+#: ``--workspace``: the paper-sized region, or the whole table reachable top-down (measured with IK
+#: at table height, yaw 0 and 90°). The table's near edge is at x = 0.44 m, so objects of the
+#: ``table`` workspace stand at x >= 0.49 m (DemoConfig clips the range to where they can stand).
+WORKSPACES = {
+    "paper": Workspace((0.56, 0.72), (-0.38, -0.18), 50.0, 18),
+    "table": Workspace((0.45, 0.75), (-0.65, 0.10), 180.0, 36),
+}
+#: ``reach_mode`` values: the conditioned ProMP alone, or with the final IK correction faded in.
+REACH_MODES = ("promp", "promp+ik")
+#: ``model`` values: one ProMP, a mixture of ProMPs, or the mixture when held-out likelihood prefers it.
+MODELS = ("promp", "mixture", "auto")
 
 
 @dataclass(frozen=True)
@@ -34,22 +78,31 @@ class DemoConfig:
 
     Attributes
     ----------
-    n_demos, n_trials : int
+    n_demos : int or None
+        Demonstrations; None = the workspace's default (18 paper, 36 table).
+    n_trials : int
     seed : int
     width, height : int
         Chest-camera frame size (pixels).
     target : str
         ``"object"`` (reach to grasp) or ``"human"`` (reach to a hand marker).
-    correction : bool
-        Also execute the reach with the final IK correction (both are reported).
+    ik_correction : bool
+        Fade the IK correction of the perceived grasp pose into the end of the reach
+        (``reach_mode`` ``"promp+ik"``); the pure ProMP reach is then executed and reported
+        too. Default False: the conditioned ProMP alone decides the grasp.
     spec : ObjectSpec
         The object to grasp.
-    x_range, y_range : (float, float)
-        Demonstrated region of object centres (m, world frame).
+    workspace : str
+        ``"paper"`` or ``"table"`` (:data:`WORKSPACES`).
+    model : str
+        ``"promp"``, ``"mixture"`` or ``"auto"`` (:data:`MODELS`).
+    x_range, y_range : (float, float) or None
+        Demonstrated region of object centres (m, world frame); None = the workspace's.
     z_range : (float, float)
         Demonstrated heights of the hand marker (human target only, m).
-    yaw_deg : float
-        Demonstrated yaws are uniform in ±yaw_deg; trials use ±(yaw_deg + 10).
+    yaw_deg : float or None
+        Demonstrated yaws are uniform in ±yaw_deg; trials use ±(yaw_deg + 10) (capped at 180);
+        None = the workspace's.
     margin_m : float
         Trials reach this far outside the demonstrated region.
     n_basis : int
@@ -61,18 +114,20 @@ class DemoConfig:
         Kinect-like depth noise, σ = depth_noise · z² (m); 0.0015 is ~1.5 mm at 1 m.
     """
 
-    n_demos: int = 18
+    n_demos: int | None = None
     n_trials: int = 24
     seed: int = 0
     width: int = 640
     height: int = 480
     target: str = "object"
-    correction: bool = True
+    ik_correction: bool = False
     spec: ObjectSpec = field(default_factory=ObjectSpec)
-    x_range: tuple[float, float] = (0.56, 0.72)
-    y_range: tuple[float, float] = (-0.38, -0.18)
+    workspace: str = "paper"
+    model: str = "auto"
+    x_range: tuple[float, float] | None = None
+    y_range: tuple[float, float] | None = None
     z_range: tuple[float, float] = (-0.05, 0.15)
-    yaw_deg: float = 50.0
+    yaw_deg: float | None = None
     margin_m: float = 0.05
     n_basis: int = 12
     hand_tolerance_m: float = 0.02
@@ -80,6 +135,20 @@ class DemoConfig:
     depth_noise: float = 0.0015
 
     def __post_init__(self) -> None:
+        if self.workspace not in WORKSPACES:
+            raise InvalidParameterError(f"workspace must be one of {sorted(WORKSPACES)}, got {self.workspace!r}")
+        if self.model not in MODELS:
+            raise InvalidParameterError(f"model must be one of {MODELS}, got {self.model!r}")
+        ws = WORKSPACES[self.workspace]
+        for name in ("n_demos", "yaw_deg"):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, getattr(ws, name))
+        for name, table in (("x_range", TABLE_X), ("y_range", TABLE_Y)):
+            if getattr(self, name) is None:  # the workspace's, where an object can stand (5 cm from the edge)
+                lo, hi = getattr(ws, name)
+                object.__setattr__(self, name, (max(lo, table[0] + PLACE_MARGIN_M), min(hi, table[1] - PLACE_MARGIN_M)))
+        if not (isinstance(self.yaw_deg, int | float | np.number) and 0.0 <= self.yaw_deg <= 180.0):
+            raise InvalidParameterError(f"yaw_deg must be in [0, 180], got {self.yaw_deg!r}")
         for name in ("n_demos", "n_trials", "seed", "width", "height", "n_basis"):
             if not isinstance(getattr(self, name), int | np.integer) or isinstance(getattr(self, name), bool):
                 raise InvalidParameterError(f"{name} must be an integer, got {getattr(self, name)!r}")
@@ -102,8 +171,13 @@ class DemoConfig:
         if not 0.0 <= self.margin_m <= 0.1:
             raise InvalidParameterError(f"margin_m must be in [0, 0.1], got {self.margin_m}")
 
+    @property
+    def reach_mode(self) -> str:
+        """``"promp+ik"`` with the IK correction, else ``"promp"``."""
+        return REACH_MODES[1] if self.ik_correction else REACH_MODES[0]
+
     def to_dict(self) -> dict:
-        return asdict(self)
+        return dict(asdict(self), reach_mode=self.reach_mode)
 
 
 def _stratified(n: int, lo: float, hi: float, rng: np.random.Generator) -> np.ndarray:
@@ -133,23 +207,59 @@ def _outside_point(cfg: DemoConfig, rng: np.random.Generator, dims: int) -> np.n
             return pt
 
 
-def trial_placements(cfg: DemoConfig) -> list[tuple[Placement, str]]:
-    """Novel placements: half inside the region, half up to ``margin_m`` outside; both orientations.
+def _trial_yaw(cfg: DemoConfig, rng: np.random.Generator) -> float:
+    half = min(cfg.yaw_deg + 10.0, 180.0)
+    return float(np.radians(rng.uniform(-half, half)))
 
-    Returns (placement, ``"inside"`` | ``"outside"``) pairs. Seeded apart from the demos.
+
+def trial_placements(cfg: DemoConfig) -> list[tuple[Placement, str]]:
+    """Novel placements, both orientations alternating; seeded apart from the demos.
+
+    ``paper`` workspace: half inside the region (``"inside"``), half up to ``margin_m`` outside
+    (``"outside"``). ``table`` workspace: half between the demonstrations' positions
+    (``"between"``: the midpoint of a demonstrated position and its nearest neighbour,
+    jittered by ±1 cm), half over the whole region (``"anywhere"``: its four corners first, so the
+    trials span the region, then stratified).
+
+    Returns
+    -------
+    list of (Placement, region str)
     """
     rng = np.random.default_rng(cfg.seed + 7919)
     n_in = cfg.n_trials // 2
     out: list[tuple[Placement, str]] = []
+    if cfg.workspace == "table":
+        return _table_trials(cfg, rng)
     xs, ys = _stratified(max(n_in, 1), *cfg.x_range, rng), _stratified(max(n_in, 1), *cfg.y_range, rng)
     for i in range(cfg.n_trials):
-        yaw = float(np.radians(rng.uniform(-cfg.yaw_deg - 10, cfg.yaw_deg + 10)))
+        yaw = _trial_yaw(cfg, rng)
         orientation = ("vertical", "horizontal")[i % 2]
         if i < n_in:
             out.append((Placement(float(xs[i]), float(ys[i]), yaw, orientation), "inside"))
         else:
             x, y = _outside_point(cfg, rng, 2)
             out.append((Placement(float(x), float(y), yaw, orientation), "outside"))
+    return out
+
+
+def _table_trials(cfg: DemoConfig, rng: np.random.Generator) -> list[tuple[Placement, str]]:
+    demos = np.array([(d.x, d.y) for d in demo_placements(cfg)])
+    n_between = cfg.n_trials // 2
+    n_any = cfg.n_trials - n_between
+    xs, ys = _stratified(max(n_any, 1), *cfg.x_range, rng), _stratified(max(n_any, 1), *cfg.y_range, rng)
+    lo, hi = np.array([cfg.x_range[0], cfg.y_range[0]]), np.array([cfg.x_range[1], cfg.y_range[1]])
+    out: list[tuple[Placement, str]] = []
+    for i, k in enumerate(rng.permutation(len(demos))[:n_between] if n_between else []):
+        dist = np.linalg.norm(demos - demos[k], axis=1)
+        dist[k] = np.inf
+        mid = 0.5 * (demos[k] + demos[int(np.argmin(dist))]) + rng.uniform(-0.01, 0.01, 2)
+        x, y = np.clip(mid, lo, hi)
+        out.append((Placement(float(x), float(y), _trial_yaw(cfg, rng), ("vertical", "horizontal")[i % 2]), "between"))
+    corners = [(x, y) for x in cfg.x_range for y in cfg.y_range]
+    for i in range(n_any):
+        orientation = ("vertical", "horizontal")[(n_between + i) % 2]
+        x, y = corners[i] if i < len(corners) else (xs[i], ys[i])
+        out.append((Placement(float(x), float(y), _trial_yaw(cfg, rng), orientation), "anywhere"))
     return out
 
 

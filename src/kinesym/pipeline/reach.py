@@ -1,24 +1,25 @@
 """Reproduction: perceived object → conditioned ProMP → joint trajectory → executed reach.
 
-For a new placement the ProMP learned from the demonstrations is conditioned on the
-perceived 9 object dims (paper §II-A: "the robot end-effector trajectory is inferred by
-computing the posterior probability distribution of the weights w conditioned on the
-observed object configuration"); its mean joint trajectory, clipped to the joint limits
-(violations are reported), is the *pure ProMP* reach. Optionally a short correction is
-blended into the end of the trajectory: IK for the perceived grasp pose, seeded with the
-ProMP's final joints, and the joint difference faded in with a minimum-jerk weight over the
-last part of the phase. Both are reported by the demo job.
+For a new placement the motion model learned from the demonstrations (a ProMP over
+``[context c dims, joints 7]``, or a mixture of them) is conditioned on the task's perceived
+context (paper §II-A: "the robot end-effector trajectory is inferred by computing the
+posterior probability distribution of the weights w conditioned on the observed object
+configuration"); its mean joint trajectory, clipped to the joint limits (violations are
+reported), is the *pure ProMP* reach (reach mode ``"promp"``, the default). Only with
+``correction`` a short correction is blended into the end of the trajectory (reach mode
+``"promp+ik"``): IK for the perceived grasp pose, seeded with the ProMP's final joints, and
+the joint difference faded in with a minimum-jerk weight over the last part of the phase.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from kinesym.errors import InvalidParameterError
-from kinesym.promp import ProMP
 from kinesym.sim.robot import Baxter
 from kinesym.sim.teacher import min_jerk
 from kinesym.sim.world import World
@@ -36,9 +37,9 @@ class ReachPlan:
     ----------
     t : ndarray, shape (n,)
         Time stamps (s).
-    q_promp : ndarray, shape (n, 7)
+    q_promp : ndarray, shape (n, J)
         Conditioned ProMP mean, clipped to the joint limits (rad).
-    q : ndarray, shape (n, 7)
+    q : ndarray, shape (n, J)
         The trajectory to execute: ``q_promp`` or the corrected one (rad).
     target : ndarray, shape (3,)
         Grasp-point target from perception (world, m).
@@ -58,40 +59,42 @@ class ReachPlan:
     corrected: bool
 
 
-def conditioned_joints(promp: ProMP, state9: np.ndarray, *, dims: Sequence[int] = range(9),
-                       noise: float = OBJECT_NOISE_VAR, n_steps: int = 200) -> np.ndarray:
-    """Mean joint trajectory of ``promp`` given the perceived object, shape (n_steps, 7).
+def conditioned_joints(model: Any, context: np.ndarray, *, noise: float = OBJECT_NOISE_VAR,
+                       n_steps: int = 200) -> np.ndarray:
+    """Mean joint trajectory of ``model`` given a perceived context, shape (n_steps, J).
 
-    Uses static-context conditioning (:meth:`ProMP.condition_context`) on ``dims`` of the
-    16-D state ``[object 9, joints 7]``.
+    ``model`` is a ProMP (or a ProMP mixture) over ``[context c dims, joints J]``; it is
+    conditioned with static-context conditioning (:meth:`ProMP.condition_context`) on its
+    first ``c = len(context)`` dims. A mixture's posterior is executed as its most probable
+    component (a responsibility-weighted average of two distinct reaches is neither).
     """
-    dims = list(dims)
-    values = np.asarray(state9, float)[dims]
-    post = promp.condition_context(values, dims=dims, noise=noise)
-    return post.mean_trajectory(np.linspace(0.0, 1.0, n_steps))[:, 9:16]
+    values = np.asarray(context, float).ravel()
+    dims = list(range(values.size))
+    post = model.condition_context(values, dims=dims, noise=noise)
+    if hasattr(post, "most_probable"):
+        post = post.most_probable()
+    return post.mean_trajectory(np.linspace(0.0, 1.0, n_steps))[:, values.size:]
 
 
-def plan_reach(robot: Baxter, promp: ProMP, state9: np.ndarray, target: np.ndarray,
-               orientation: tuple[float, float, float, float], *, dims: Sequence[int] = range(9),
-               correction: bool = True, blend_from: float = 0.5, rate_hz: float = 60.0,
+def plan_reach(robot: Baxter, model: Any, context: np.ndarray, target: np.ndarray,
+               orientation: tuple[float, float, float, float], *,
+               correction: bool = False, blend_from: float = 0.5, rate_hz: float = 60.0,
                noise: float = OBJECT_NOISE_VAR) -> ReachPlan:
     """Condition, clip, optionally correct: the joint trajectory of one reproduction.
 
     Parameters
     ----------
     robot : Baxter
-    promp : ProMP
-        Fitted on 16-D demonstrations.
-    state9 : array, shape (9,)
-        Perceived object state (camera frame).
+    model : ProMP or ProMP mixture
+        Fitted on ``[context, joints]`` demonstrations.
+    context : array, shape (c,)
+        The task's perceived context (:meth:`kinesym.pipeline.tasks.Task.context`).
     target : array, shape (3,)
-        Grasp-point target from perception (world).
+        Grasp-point target from perception (world); only measured against, unless ``correction``.
     orientation : quaternion
-        Gripper orientation at the target.
-    dims : sequence of int
-        Object dims to condition on (all 9 for objects, the centroid for a hand).
+        Gripper orientation at the target (used by the correction only).
     correction : bool
-        Blend in the IK correction.
+        Blend in the IK correction (reach mode ``"promp+ik"``); without it IK is not called.
     blend_from : float
         Phase in (0, 1) where the correction starts fading in.
     rate_hz : float
@@ -102,19 +105,19 @@ def plan_reach(robot: Baxter, promp: ProMP, state9: np.ndarray, target: np.ndarr
     Raises
     ------
     UnreachableTarget
-        If IK finds no configuration for the target (the placement is out of reach).
+        With ``correction``, if IK finds no configuration for the target (out of reach).
     """
     if not 0.0 < blend_from < 1.0:
         raise InvalidParameterError(f"blend_from must be in (0, 1), got {blend_from}")
-    duration = float(promp.duration_mean_)
+    duration = float(model.duration_mean_)
     n = max(int(round(duration * rate_hz)), 10)
-    q_raw = conditioned_joints(promp, state9, dims=dims, noise=noise, n_steps=n)
+    q_raw = conditioned_joints(model, context, noise=noise, n_steps=n)
     violation = float(np.max(np.maximum(robot.lower - q_raw, 0.0) + np.maximum(q_raw - robot.upper, 0.0)))
     q_promp = np.clip(q_raw, robot.lower, robot.upper)
     end_error = float(np.linalg.norm(robot.fk(q_promp[-1])[0] - target))
-    q_ik = robot.ik(np.asarray(target, float), orientation, seed=q_promp[-1])  # raises if unreachable
     q = q_promp
     if correction:
+        q_ik = robot.ik(np.asarray(target, float), orientation, seed=q_promp[-1])  # raises if unreachable
         s = np.linspace(0.0, 1.0, n)
         weight = min_jerk((s - blend_from) / (1.0 - blend_from))[:, None]
         q = np.clip(q_promp + weight * (q_ik - q_promp[-1]), robot.lower, robot.upper)

@@ -1,0 +1,344 @@
+"""Task kinds of ``kinesym demo``: what is placed, perceived, reached for and how a reach is judged.
+
+A task is an object (:class:`Task`) with one method per step of a trial, so the experiment
+(:mod:`kinesym.pipeline.experiment`) runs any task the same way:
+
+``jobs`` (demonstrated / novel placements) → ``stage`` (build the scene) → ``perceive`` (a chest
+camera frame → :class:`Percept`) → ``context`` (the numbers the ProMP is conditioned on) →
+``target`` (where the hand must end, for the judge and the optional IK correction) → execute →
+``judge`` (:class:`ModeResult`). ``demonstrate`` lets the scripted teacher record one
+demonstration of the task.
+
+Tasks here: :class:`ObjectGraspTask` (reach to grasp a cylinder or box on the table, judged by
+physics) and :class:`HandReachTask` (reach to a person's hand marker, judged by distance).
+Trial outcomes are :class:`TrialResult` dataclasses with a ``to_dict`` for ``report.json``.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from kinesym.errors import KinesymError, ObjectNotFound, UnreachableTarget
+from kinesym.pipeline.context import CONTEXTS, ContextFeatures, hand_context
+from kinesym.pipeline.job import DemoConfig, demo_placements, hand_positions, trial_placements
+from kinesym.pipeline.perceive import perceive_hand, perceive_object, to_world
+from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
+from kinesym.sim.robot import top_down_quaternion
+from kinesym.sim.teacher import Teacher, check_reachable
+from kinesym.sim.world import READY_YAW, Placement, World
+from kinesym.types import Demonstration, ObjectObservation, RGBDFrame
+
+#: Report key of each reach mode's sub-result in ``trials[]`` (kept from the first report format).
+MODE_KEYS = {"promp": "pure_promp", "promp+ik": "corrected"}
+
+
+@dataclass(frozen=True, eq=False)
+class Percept:
+    """What a task perceived in one chest-camera frame.
+
+    Attributes
+    ----------
+    state9 : ndarray, shape (9,)
+        The paper's object state ``[centroid, grasp point 1, grasp point 2]`` (camera frame, m).
+    observation : ObjectObservation
+        The full observation (camera frame).
+    target : ndarray, shape (3,)
+        Where the grasp point (between the fingertips) must end (world, m).
+    yaw : float
+        Gripper yaw at the target for :func:`~kinesym.sim.robot.top_down_quaternion` (rad).
+    midpoint : ndarray, shape (3,) or None
+        Raw midpoint of the perceived grasp points (world, m); None for a hand.
+    frame : RGBDFrame
+    """
+
+    state9: np.ndarray
+    observation: ObjectObservation
+    target: np.ndarray
+    yaw: float
+    midpoint: np.ndarray | None
+    frame: RGBDFrame
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A staged trial: the true pose of what is reached for, and its body (None for a marker)."""
+
+    position: tuple[float, float, float]
+    orientation: str
+    yaw: float
+    body: int | None = None
+
+
+@dataclass
+class ModeResult:
+    """Outcome of one executed reach (one reach mode).
+
+    Attributes
+    ----------
+    success : bool
+        The task's judge (physics for objects, distance for a hand).
+    reason : str
+        Why not, "" on success.
+    grasp_error_m : float
+        Final grasp point to the perceived target (m).
+    midpoint_error_m, lift_m, true_hand_error_m : float or None
+        Task-specific extras (None = not measured; left out of :meth:`to_dict`).
+    """
+
+    success: bool
+    reason: str
+    grasp_error_m: float
+    midpoint_error_m: float | None = None
+    lift_m: float | None = None
+    true_hand_error_m: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        out = {"success": self.success, "reason": self.reason, "grasp_error_m": self.grasp_error_m}
+        for name in ("midpoint_error_m", "lift_m", "true_hand_error_m"):
+            if getattr(self, name) is not None:
+                out[name] = getattr(self, name)
+        return out
+
+
+@dataclass
+class TrialResult:
+    """One novel placement: what was staged, perceived, executed and judged.
+
+    ``success``, ``grasp_error_m`` and ``midpoint_error_m`` are those of ``reach_mode``, the
+    mode that ran; ``modes`` holds every executed mode by report key (``"pure_promp"``, and
+    ``"corrected"`` when the IK correction ran).
+    """
+
+    position: list[float]
+    orientation: str
+    yaw: float
+    region: str
+    reach_mode: str
+    modes: dict[str, ModeResult] = field(default_factory=dict)
+    reason: str = ""  #: why nothing was executed (perception, reachability), "" otherwise
+    target: list[float] | None = None
+    perceived_midpoint: list[float] | None = None
+    limit_violation_rad: float | None = None
+    promp_end_error_m: float | None = None
+
+    @property
+    def executed(self) -> ModeResult | None:
+        """The result of the mode that ran, None when nothing was executed."""
+        return self.modes.get(MODE_KEYS[self.reach_mode])
+
+    @property
+    def success(self) -> bool:
+        return bool(self.executed and self.executed.success)
+
+    @property
+    def grasp_error_m(self) -> float | None:
+        return self.executed.grasp_error_m if self.executed else None
+
+    @property
+    def failure_reason(self) -> str | None:
+        why = self.reason or (self.executed.reason if self.executed else "")
+        return why or None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``trials[]`` row of report.json."""
+        out: dict[str, Any] = {
+            "position": list(self.position), "orientation": self.orientation, "yaw": self.yaw, "region": self.region,
+            "reach_mode": self.reach_mode, "success": self.success, "grasp_error_m": self.grasp_error_m,
+            "reason": self.failure_reason or "", "failure_reason": self.failure_reason,
+        }
+        if self.executed is not None and self.executed.midpoint_error_m is not None:
+            out["midpoint_error_m"] = self.executed.midpoint_error_m
+        for name in ("limit_violation_rad", "promp_end_error_m", "target", "perceived_midpoint"):
+            if getattr(self, name) is not None:
+                out[name] = getattr(self, name)
+        out.update({key: mode.to_dict() for key, mode in self.modes.items()})
+        return out
+
+
+class Task(ABC):
+    """One kind of reach: placements, scene, perception, context, target and judge.
+
+    Parameters
+    ----------
+    cfg : DemoConfig
+    T_world_camera : array, shape (4, 4)
+        The chest camera's pose; perception is mapped to the world with it.
+    """
+
+    #: ``DemoConfig.target`` value of the task.
+    name: str = ""
+
+    def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray) -> None:
+        self.cfg = cfg
+        self.T_world_camera = np.asarray(T_world_camera, float)
+        self.eye = self.T_world_camera[:3, 3]
+
+    # --- what is learned -----------------------------------------------------------------
+    @property
+    @abstractmethod
+    def context_names(self) -> tuple[str, ...]:
+        """Names of the context dims, in the order of :meth:`context`."""
+
+    @abstractmethod
+    def context(self, state9: np.ndarray) -> np.ndarray:
+        """ProMP context of a perceived state, shape (len(context_names),)."""
+
+    def demo_context(self, demo: Demonstration) -> np.ndarray:
+        """The context of a demonstration (from its perceived object state)."""
+        return self.context(demo.object_state if demo.object_state.ndim == 1 else demo.object_state[0])
+
+    # --- a trial -------------------------------------------------------------------------
+    @abstractmethod
+    def demo_jobs(self) -> list[Any]:
+        """What to demonstrate (one job per demonstration)."""
+
+    @abstractmethod
+    def trial_jobs(self) -> list[tuple[Any, str]]:
+        """Novel jobs with their region label."""
+
+    @abstractmethod
+    def stage(self, world: World, job: Any) -> Scene:
+        """Empty the table, ready the arm and build the job's scene."""
+
+    @abstractmethod
+    def perceive(self, frame: RGBDFrame) -> Percept:
+        """Perceive what is reached for (raises a KinesymError if it cannot)."""
+
+    def target(self, percept: Percept) -> tuple[np.ndarray, tuple[float, float, float, float]]:
+        """Grasp-point position (3,) and gripper quaternion the reach must end at."""
+        return percept.target, top_down_quaternion(percept.yaw)
+
+    @abstractmethod
+    def judge(self, world: World, scene: Scene, hand: np.ndarray, percept: Percept) -> ModeResult:
+        """Judge the reach that ended with the grasp point at ``hand`` (world, m)."""
+
+    @abstractmethod
+    def demonstrate(self, teacher: Teacher, job: Any, index: int) -> Demonstration:
+        """Let the teacher record one demonstration of ``job``."""
+
+    def explain_failure(self, world: World, job: Any, exc: KinesymError) -> KinesymError:
+        """The error to report for a trial that failed before executing (default: ``exc``)."""
+        return exc
+
+    def trial(self, job: Any, region: str, scene: Scene) -> TrialResult:
+        """An empty result for ``job`` staged as ``scene``."""
+        return TrialResult(position=list(scene.position), orientation=scene.orientation, yaw=scene.yaw,
+                           region=region, reach_mode=self.cfg.reach_mode)
+
+
+class ObjectGraspTask(Task):
+    """Reach to grasp ``cfg.spec`` standing or lying on the table; physics judges the grasp.
+
+    Parameters
+    ----------
+    cfg : DemoConfig
+    T_world_camera : array, shape (4, 4)
+    context : str
+        A key of :data:`kinesym.pipeline.context.CONTEXTS` (default ``"grasp"``).
+    """
+
+    name = "object"
+
+    def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray, *, context: str = "grasp") -> None:
+        super().__init__(cfg, T_world_camera)
+        self.features: ContextFeatures = CONTEXTS[context]
+
+    @property
+    def context_names(self) -> tuple[str, ...]:
+        return self.features.names
+
+    def grasp(self, state9: np.ndarray) -> tuple[np.ndarray, float]:
+        """World grasp target (3,) and yaw of a perceived state, as the teacher computes them."""
+        T = self.T_world_camera
+        points = to_world(T, np.asarray(state9, float)[3:].reshape(2, 3))
+        return grasp_pose_from_points(points, centroid=to_world(T, state9[:3]), eye=self.eye)
+
+    def context(self, state9: np.ndarray) -> np.ndarray:
+        target, yaw = self.grasp(state9)
+        return self.features(np.asarray(state9, float), target, yaw)
+
+    def demo_jobs(self) -> list[Placement]:
+        return demo_placements(self.cfg)
+
+    def trial_jobs(self) -> list[tuple[Placement, str]]:
+        return trial_placements(self.cfg)
+
+    def stage(self, world: World, job: Placement) -> Scene:
+        world.clear()
+        world.reset_robot()
+        body = world.add_object(self.cfg.spec, job)
+        world.settle(0.2)
+        return Scene(tuple(world.object_pose(body)[0].tolist()), job.orientation, job.yaw, body)
+
+    def perceive(self, frame: RGBDFrame) -> Percept:
+        state9, obs = perceive_object(frame, self.cfg.spec.color)
+        target, yaw = self.grasp(state9)
+        midpoint = to_world(frame.T_world_camera, obs.grasp_points).mean(axis=0)
+        return Percept(state9, obs, target, yaw, midpoint, frame)
+
+    def judge(self, world: World, scene: Scene, hand: np.ndarray, percept: Percept) -> ModeResult:
+        result = grasp_lift_hold(world, scene.body)
+        return ModeResult(result.success, result.reason, float(np.linalg.norm(hand - percept.target)),
+                          midpoint_error_m=float(np.linalg.norm(hand - percept.midpoint)), lift_m=result.lift_m)
+
+    def demonstrate(self, teacher: Teacher, job: Placement, index: int) -> Demonstration:
+        return teacher.demonstrate_grasp(self.cfg.spec, job, index=index)
+
+    def explain_failure(self, world: World, job: Placement, exc: KinesymError) -> KinesymError:
+        if isinstance(exc, ObjectNotFound):  # out of view: say so if it is out of reach, too
+            try:
+                check_reachable(world.robot, self.cfg.spec, job)
+            except UnreachableTarget as far:
+                return far
+        return exc
+
+
+class HandReachTask(Task):
+    """Reach to a person's hand (a coloured marker above the table); success within ``hand_tolerance_m``.
+
+    The context is the perceived hand centroid in the world frame (a hand has no grasp points).
+    """
+
+    name = "human"
+    context_names = ("hand_x", "hand_y", "hand_z")
+
+    def context(self, state9: np.ndarray) -> np.ndarray:
+        return hand_context(to_world(self.T_world_camera, np.asarray(state9, float)[:3]))
+
+    def demo_jobs(self) -> list[np.ndarray]:
+        return [p for p, _ in hand_positions(self.cfg, self.cfg.n_demos, novel=False)]
+
+    def trial_jobs(self) -> list[tuple[np.ndarray, str]]:
+        return hand_positions(self.cfg, self.cfg.n_trials, novel=True)
+
+    def stage(self, world: World, job: np.ndarray) -> Scene:
+        world.clear()
+        world.reset_robot()
+        world.add_marker(np.asarray(job, float), color=self.cfg.hand_color)
+        return Scene(tuple(np.asarray(job, float).tolist()), "hand", 0.0, None)
+
+    def perceive(self, frame: RGBDFrame) -> Percept:
+        state9, obs = perceive_hand(frame, self.cfg.hand_color)
+        return Percept(state9, obs, to_world(frame.T_world_camera, obs.centroid), READY_YAW, None, frame)
+
+    def judge(self, world: World, scene: Scene, hand: np.ndarray, percept: Percept) -> ModeResult:
+        err = float(np.linalg.norm(hand - percept.target))
+        ok = err <= self.cfg.hand_tolerance_m
+        return ModeResult(ok, "" if ok else f"hand {100 * err:.1f} cm from target", err,
+                          true_hand_error_m=float(np.linalg.norm(hand - np.asarray(scene.position))))
+
+    def demonstrate(self, teacher: Teacher, job: np.ndarray, index: int) -> Demonstration:
+        return teacher.demonstrate_handover(job, color=self.cfg.hand_color, index=index)
+
+
+#: ``DemoConfig.target`` → task class.
+TASKS: dict[str, type[Task]] = {ObjectGraspTask.name: ObjectGraspTask, HandReachTask.name: HandReachTask}
+
+
+def make_task(cfg: DemoConfig, T_world_camera: np.ndarray) -> Task:
+    """The task of ``cfg.target``."""
+    return TASKS[cfg.target](cfg, T_world_camera)
