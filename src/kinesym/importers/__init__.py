@@ -1,0 +1,61 @@
+"""Demonstrations recorded outside kinesym: CSV files and ROS bags → the demonstrations file.
+
+One file (or bag) is one demonstration. :func:`import_demonstrations` reads several, checks
+they agree on their joints, and the result goes to
+:func:`kinesym.promp.save_demonstrations` (what ``kinesym promp fit`` reads).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from kinesym.errors import RecordingError
+from kinesym.importers.bagwrite import BAG_FORMATS, write_demo_bag
+from kinesym.importers.csv import import_csv
+from kinesym.importers.rosbag import import_bag, is_bag
+from kinesym.types import Demonstration
+
+__all__ = ["BAG_FORMATS", "import_bag", "import_csv", "import_demonstrations", "is_bag", "write_demo_bag"]
+
+
+def import_demonstrations(
+    paths: Sequence[str | os.PathLike[str]],
+    *,
+    csv_options: dict | None = None,
+    bag_options: dict | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[Demonstration]:
+    """Import each path (a ``.csv`` or a ROS bag) as one demonstration.
+
+    Parameters
+    ----------
+    csv_options, bag_options : dict, optional
+        Keyword arguments of :func:`import_csv` / :func:`import_bag`.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each file.
+
+    Raises
+    ------
+    RecordingError
+        If a path is neither, or the demonstrations disagree on their joint names.
+    """
+    if not paths:
+        raise RecordingError("no recordings given")
+    demos: list[Demonstration] = []
+    for i, raw in enumerate(paths):
+        path = Path(raw)
+        if path.suffix.lower() == ".csv":
+            demo = import_csv(path, **(csv_options or {}))
+        elif is_bag(path):
+            demo = import_bag(path, **(bag_options or {}))
+        else:
+            raise RecordingError(f"{str(path)!r}: not a .csv file or a ROS bag (.bag, .db3, .mcap, bag directory)")
+        if demos and demo.meta["joint_names"] != demos[0].meta["joint_names"]:
+            raise RecordingError(f"{str(path)!r} has joints {demo.meta['joint_names']}, "
+                                 f"{demos[0].meta['source']!r} has {demos[0].meta['joint_names']}")
+        demos.append(demo)
+        if progress:
+            progress(i + 1, len(paths))
+    return demos
