@@ -32,7 +32,7 @@ import signal
 import tempfile
 import threading
 import zipfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -161,24 +161,45 @@ def _signals_deferred() -> Iterator[None]:
             signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
+#: File that marks a directory written by :func:`atomic_directory` (so it may be replaced whole).
+DIR_MARKER = ".kinesym-dir"
+
+
+def _check_replaceable(target: Path, new: Path, owned: frozenset[str]) -> None:
+    """Refuse to replace a directory that holds files the new one lacks, unless kinesym wrote it."""
+    if not target.is_dir() or (target / DIR_MARKER).exists():
+        return
+    lost = sorted({e.name for e in target.iterdir()} - {e.name for e in new.iterdir()} - owned)
+    if lost:
+        raise OutputError(f"refusing to replace {target}: it holds files kinesym did not write "
+                          f"({', '.join(lost[:3])}{', ...' if len(lost) > 3 else ''}); "
+                          "choose a new or empty directory")
+
+
 @contextlib.contextmanager
-def atomic_directory(path: str | os.PathLike[str]) -> Iterator[Path]:
+def atomic_directory(path: str | os.PathLike[str], *, owned: Iterable[str] = ()) -> Iterator[Path]:
     """Write a directory as a unit: yield a sibling temporary directory, then swap it in.
 
     On success the temporary replaces ``path`` as a whole (an atomic exchange of the two
     names where the OS has one, else two renames with interrupts held back). On any
     exception, ``KeyboardInterrupt`` included, the temporary is removed and the old ``path``
     is left exactly as it was. Temporaries of crashed runs are removed on the next call.
+    The new directory holds a marker file :data:`DIR_MARKER`; an existing directory without
+    one is replaced only if it holds nothing the new one lacks (user files are never lost).
 
     Parameters
     ----------
     path : path-like
         The directory to (re)write. If it exists it must be a directory.
+    owned : iterable of str, optional
+        Entry names the writer owns even when this run does not write them (stale outputs of
+        an earlier run, such as a problem file that could not be grounded this time).
 
     Raises
     ------
     OutputError
-        If ``path`` exists and is not a directory, or its parent is not writable.
+        If ``path`` exists and is not a directory, or its parent is not writable, or it holds
+        files that kinesym did not write.
     """
     target = Path(path)
     if target.exists() and not target.is_dir():
@@ -192,6 +213,9 @@ def atomic_directory(path: str | os.PathLike[str]) -> Iterator[Path]:
         raise _as_output_error(target, exc) from None
     try:
         yield tmp
+        (tmp / DIR_MARKER).write_text("written by kinesym as a unit; rewriting replaces it whole\n")
+        os.chmod(tmp / DIR_MARKER, file_mode())
+        _check_replaceable(target, tmp, frozenset(owned))
         with _signals_deferred():
             if not target.exists():
                 os.rename(tmp, target)

@@ -87,6 +87,7 @@ def test_bad_demonstrations_file_raises(tmp_path, model):
         load_demonstrations(model.save(tmp_path / "model.npz"))  # a model is not a demo set
     broken = save_npz(tmp_path / "broken.npz", "demonstrations",
                       {"t": np.zeros(4), "joints": np.zeros((4, 7)), "object_state": np.zeros((4, 9)),
-                       "object_constant": np.array([True]), "offsets": np.array([0, 9])})
-    with pytest.raises(ModelFileError, match="inconsistent"):
+                       "object_constant": np.array([True]), "offsets": np.array([0, 9])},
+                      {"n_demos": 1, "dim_names": [f"y{i}" for i in range(16)]})
+    with pytest.raises(ModelFileError, match="offsets"):
         load_demonstrations(broken)

@@ -102,7 +102,7 @@ def test_unwritable_outputs_exit_2_with_one_line(tmp_path, capsys):
                  ["domains", "render", "--domain", "treasure", "--out", str(blocker / "r.png")]):
         assert main(argv) == 2
         err = capsys.readouterr().err.strip().splitlines()
-        assert err[-1].startswith("kinesym") and "cannot use" in err[-1] and "Traceback" not in "".join(err)
+        assert err[-1].startswith("kinesym") and "cannot write" in err[-1] and "Traceback" not in "".join(err)
 
 
 def test_malformed_metadata_is_a_data_set_error(data, tmp_path):

@@ -31,7 +31,8 @@ def test_collect_then_learn_from_the_file(tmp_path, capsys):
     # 2 000 samples rarely make the monkey cry twice: then no symbol describes ``cry`` and
     # the goal is refused (named in the warning) rather than approximated
     assert (out / "problem.pddl").is_file() or "cry" in payload["warning"]
-    assert all(k in stats["seconds"] for k in ("partition", "symbols", "initiation", "operators"))
+    assert "seconds" not in stats  # timings are in the report, so identical runs write identical files
+    assert all(k in payload["seconds_by_stage"] for k in ("partition", "symbols", "initiation", "operators"))
 
 
 def test_bad_inputs_exit_2_with_one_line(tmp_path, capsys):

@@ -2,37 +2,78 @@
 
 Each module in this package adds one subcommand group through ``register(subparsers)``;
 they are discovered at start-up, so a stage adds its CLI without touching this file.
-A handler returns an exit code; any :class:`~kinesym.errors.KinesymError` becomes one
-line on stderr and exit code 2 (no traceback).
+A handler returns an exit code. Whatever goes wrong, the user sees one line on stderr:
+
+- any :class:`~kinesym.errors.KinesymError` (and any unusable path, ``OSError``) -> exit 2;
+- every output option (``--out``, ``--plot``, ``--save-plan``) is checked before the command
+  runs (:func:`kinesym.validate.check_cli_outputs`), so an unwritable place fails at once;
+- Ctrl-C at any moment, start-up and imports included -> ``interrupted``, exit 130, and no
+  partial output (files are written atomically);
+- anything else is a bug: one line naming it, exit 1 (``KINESYM_DEBUG=1`` shows the traceback).
+
+Importing this module is cheap (standard library only); the subcommand modules and their
+heavy dependencies are imported inside :func:`main`, under its interrupt handling.
 """
 
 from __future__ import annotations
 
-import argparse
-import importlib
-import pkgutil
+import os
+import signal
 import sys
 from collections.abc import Sequence
-from typing import NoReturn
-
-from kinesym import __version__
-from kinesym.errors import KinesymError
+from typing import TYPE_CHECKING, Any, NoReturn
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
 EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+
+if TYPE_CHECKING:
+    import argparse
 
 
-class _OneLineErrorParser(argparse.ArgumentParser):
-    """An ``ArgumentParser`` whose usage errors are one line on stderr and exit code 2."""
+def _interrupted_at_startup(signum: int, frame: Any) -> None:
+    """SIGINT before :func:`main` runs (or after it returned): one line, exit 130, nothing else."""
+    os.write(2, b"kinesym: interrupted\n")
+    os._exit(EXIT_INTERRUPTED)
 
-    def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see --help)\n")
+
+def _is_console_entry() -> bool:
+    """True when this process is the ``kinesym`` command (console script or ``python -m kinesym``)."""
+    argv0 = sys.argv[0] if sys.argv else ""
+    norm = argv0.replace(os.sep, "/")
+    return os.path.basename(argv0) == "kinesym" or norm.endswith(("kinesym/__main__.py", "kinesym/cli/__main__.py"))
+
+
+_STARTUP_HANDLER = False
+if _is_console_entry():
+    try:
+        signal.signal(signal.SIGINT, _interrupted_at_startup)
+        _STARTUP_HANDLER = True
+    except ValueError:  # not the main thread
+        pass
+
+
+def _parser_class() -> type:
+    import argparse
+
+    class OneLineErrorParser(argparse.ArgumentParser):
+        """An ``ArgumentParser`` whose usage errors are one line on stderr and exit code 2."""
+
+        def error(self, message: str) -> NoReturn:
+            self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see --help)\n")
+
+    return OneLineErrorParser
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every discovered subcommand registered."""
-    parser = _OneLineErrorParser(
+    import importlib
+    import pkgutil
+
+    from kinesym import __version__
+
+    parser = _parser_class()(
         prog="kinesym",
         description="Kinesthetic demonstrations to robot skills a planner can sequence.",
     )
@@ -48,22 +89,62 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _say(command: str, message: str) -> None:
+    text = " ".join(str(message).split())  # one line, whatever the message holds
+    try:
+        sys.stderr.write(f"{command}: {text}\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``kinesym`` console script; returns the process exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    handler = getattr(args, "handler", None)
-    if handler is None:
-        parser.print_help()
-        return EXIT_BAD_INPUT if args.command is None and argv else EXIT_OK
+    command = "kinesym"
+    if _STARTUP_HANDLER and signal.getsignal(signal.SIGINT) is _interrupted_at_startup:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
-        return int(handler(args) or EXIT_OK)
-    except KinesymError as exc:
-        print(f"kinesym {args.command}: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        from kinesym.errors import KinesymError
+
+        try:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            command = f"kinesym {args.command}" if getattr(args, "command", None) else "kinesym"
+            handler = getattr(args, "handler", None)
+            if handler is None:
+                parser.print_help()
+                return EXIT_BAD_INPUT if args.command is None and argv else EXIT_OK
+            from kinesym.validate import check_cli_outputs
+
+            check_cli_outputs(args)
+            return int(handler(args) or EXIT_OK)
+        except KinesymError as exc:
+            _say(command, f"error: {exc}")
+            return EXIT_BAD_INPUT
+        except OSError as exc:
+            where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
+            _say(command, f"error: cannot use{where}: {exc.strerror or type(exc).__name__}")
+            return EXIT_BAD_INPUT
+        except MemoryError:
+            _say(command, "error: out of memory (the input asks for more than this machine has)")
+            return EXIT_BAD_INPUT
+        except RecursionError:
+            _say(command, "error: input nested too deeply")
+            return EXIT_BAD_INPUT
+        except Exception as exc:  # a bug: still one line for the user
+            if os.environ.get("KINESYM_DEBUG"):
+                raise
+            _say(command, f"internal error: {type(exc).__name__}: {exc} (KINESYM_DEBUG=1 shows the traceback)")
+            return EXIT_FAILURE
     except KeyboardInterrupt:
-        print(f"kinesym {args.command}: interrupted", file=sys.stderr)
-        return 130
+        _say(command, "interrupted")
+        return EXIT_INTERRUPTED
+    finally:
+        if _STARTUP_HANDLER:
+            try:
+                signal.signal(signal.SIGINT, _interrupted_at_startup)
+            except ValueError:
+                pass
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -18,7 +18,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     render.add_argument("--out", required=True, help="image file (.png, .svg)")
     render.add_argument("--steps", type=int, default=0, help="random available options to run first")
     add_seed(render)
-    render.set_defaults(handler=os_errors_as_kinesym(_render))
+    render.set_defaults(handler=os_errors_as_kinesym(_render), output_kinds={"out": "figure"})
     parser.set_defaults(handler=lambda args: (parser.print_help(), 2)[1])
 
 

@@ -33,7 +33,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     fit.add_argument("--prior-strength", type=float, default=2.0,
                      help="Normal-inverse-Wishart pseudo-demonstrations (default 2)")
     fit.add_argument("--plot", metavar="PNG", default=None, help="figure of demos and the prior band")
-    fit.set_defaults(handler=_fit)
+    fit.set_defaults(handler=_fit, output_kinds={"out": "file"})
 
     cond = sub.add_parser("condition", help="condition a ProMP on observed dims; write the trajectory CSV")
     cond.add_argument("model", metavar="MODEL.npz")
@@ -51,7 +51,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     cond.add_argument("--out", required=True, metavar="TRAJ.csv", help="phase, time, mean and std per dim")
     cond.add_argument("--plot", metavar="PNG", default=None, help="figure: demos, prior and conditioned bands")
     cond.add_argument("--demos", metavar="DEMOS.npz", default=None, help="demonstrations to draw in --plot")
-    cond.set_defaults(handler=_condition)
+    cond.set_defaults(handler=_condition, output_kinds={"out": "file"})
 
 
 def _fit(args: argparse.Namespace) -> int:

@@ -19,7 +19,7 @@ from pathlib import Path
 from kinesym.cli._common import add_seed, console, emit_json, progress
 from kinesym.domains import DOMAINS, make_domain
 from kinesym.errors import InvalidParameterError, ModelFileError, PlanningError
-from kinesym.io import save_json
+from kinesym.io import atomic_directory, save_json
 
 log = logging.getLogger(__name__)
 
@@ -46,7 +46,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _add_common(collect)
     collect.add_argument("--samples", type=int, required=True, help="number of (s, o, r, s') samples")
     collect.add_argument("--out", required=True, help="data set file (.npz)")
-    collect.set_defaults(handler=os_errors_as_kinesym(_collect))
+    collect.set_defaults(handler=os_errors_as_kinesym(_collect), output_kinds={"out": "file"})
 
     learn = sub.add_parser("learn", help="learn a symbolic model (and its PPDDL/PDDL files)")
     _add_common(learn)
@@ -56,7 +56,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     learn.add_argument("--out", required=True, help="output directory")
     learn.add_argument("--min-samples", type=int, default=5, help="smallest partition kept (default 5)")
     learn.add_argument("--plot", action="store_true", help="also write figures to DIR/plots/")
-    learn.set_defaults(handler=os_errors_as_kinesym(_learn))
+    learn.set_defaults(handler=os_errors_as_kinesym(_learn), output_kinds={"out": "dir"})
     parser.set_defaults(handler=lambda args: (parser.print_help(), 2)[1])
 
 
@@ -67,6 +67,24 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--backend", default="loky", choices=("loky", "threading", "sequential", "ray"),
                         help="joblib backend for collection (ray needs the [ray] extra)")
     parser.add_argument("--episode-length", type=int, default=None, help="options per episode")
+    parser.add_argument("--config", default=None, metavar="JSON",
+                        help='domain keyword arguments as a JSON object, e.g. \'{"task": "serve"}\' (tabletop)')
+
+
+def _domain(args: argparse.Namespace):
+    """The domain named by ``--domain``, built with ``--config``'s keyword arguments."""
+    import json
+
+    try:
+        config = json.loads(args.config) if args.config else {}
+    except json.JSONDecodeError as exc:
+        raise InvalidParameterError(f"--config is not JSON: {exc}") from None
+    if not isinstance(config, dict):
+        raise InvalidParameterError("--config must be a JSON object of domain keyword arguments")
+    try:
+        return make_domain(args.domain, **config)
+    except TypeError as exc:
+        raise InvalidParameterError(f"--config does not fit domain {args.domain!r}: {exc}") from None
 
 
 def _collect_data(args: argparse.Namespace, n_samples: int):
@@ -76,7 +94,7 @@ def _collect_data(args: argparse.Namespace, n_samples: int):
         raise InvalidParameterError(f"--samples must be >= 1, got {n_samples}")
     with progress() as bar:
         task = bar.add_task(f"collecting {args.domain}", total=n_samples)
-        data = collect(args.domain, n_samples, seed=args.seed, jobs=args.jobs, backend=args.backend,
+        data = collect(_domain(args), n_samples, seed=args.seed, jobs=args.jobs, backend=args.backend,
                        episode_length=args.episode_length,
                        on_progress=lambda done, total: bar.update(task, completed=done))
     return data
@@ -89,6 +107,10 @@ def _collect(args: argparse.Namespace) -> int:
     emit_json({"domain": args.domain, "samples": len(data), "episodes": data.meta["n_episodes"],
                "goals": int(data.done.sum()), "seconds": round(time.perf_counter() - t0, 3), "out": args.out})
     return 0
+
+
+#: Everything ``learn`` may write into its directory.
+_MODEL_DIR_FILES = ("model.npz", "stats.json", "domain.ppddl", "domain.pddl", "problem.pddl", "problem.json", "plots")
 
 
 def _learn(args: argparse.Namespace) -> int:
@@ -106,19 +128,23 @@ def _learn(args: argparse.Namespace) -> int:
     with console.status("learning the symbolic model") as status:
         model = learn_model(data, seed=args.seed, jobs=args.jobs, min_samples=args.min_samples,
                             on_stage=lambda name: status.update(f"learning: {name}"))
-    model.stats["seconds"]["collect"] = t_collect if args.data is None else 0.0
+    # wall-clock times go to the report (stdout), never into the files: same inputs, same bytes
+    seconds = {**model.stats.pop("seconds", {}), "collect": t_collect if args.data is None else 0.0}
     out = Path(args.out)
-    model.save(out)
-    save_json(out / "stats.json", "symbols-stats", model.stats)
-    files, warning = _planning_files(model, out, domain, args.seed, data)
-    if args.plot:
-        from kinesym.plots.symbols import plot_model
+    with atomic_directory(out, owned=_MODEL_DIR_FILES) as tmp:  # the directory is the old one or the new one, never a mix
+        model.save(tmp)
+        save_json(tmp / "stats.json", "symbols-stats", model.stats)
+        files, warning = _planning_files(model, tmp, domain, args.seed, data)
+        if args.plot:
+            from kinesym.plots.symbols import plot_model
 
-        files.update(plot_model(model, data, out / "plots"))
+            files.update(plot_model(model, data, tmp / "plots"))
+    files = {k: out / Path(p).relative_to(tmp) for k, p in files.items()}
     table = {k: model.stats[k] for k in ("n_samples", "n_partitions", "n_factors", "n_symbols", "n_operators")}
     console.print(f"[bold]{args.domain}[/]: " + ", ".join(f"{k[2:]} {v}" for k, v in table.items()))
     emit_json({"domain": args.domain, **table, "seconds": round(time.perf_counter() - t0, 3),
-               "out": str(out), "files": sorted(str(p) for p in files.values()), "warning": warning})
+               "seconds_by_stage": seconds, "out": str(out),
+               "files": sorted(str(p) for p in files.values()), "warning": warning})
     return 0
 
 

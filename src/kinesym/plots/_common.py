@@ -21,8 +21,14 @@ def new_figure(*args: Any, **kwargs: Any) -> tuple[Figure, Any]:
 
 
 def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: int = 120) -> None:
-    """Save ``fig`` to ``path`` atomically (format from the suffix) and close it."""
+    """Save ``fig`` to ``path`` atomically (format from the suffix) and close it.
+
+    Raises OutputError for an unwritable place or an extension the writer does not support.
+    """
+    from kinesym.validate import check_output
+
     try:
+        check_output(path, option="figure", kind="figure")
         with atomic_path(path) as tmp:
             fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
     finally:

@@ -25,9 +25,11 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.errors import DemonstrationError, ModelFileError
-from kinesym.io import load_npz, save_npz
+from kinesym.errors import DemonstrationError
+from kinesym.io import save_npz
 from kinesym.types import Demonstration
+from kinesym.validate import Array, Int, ListOf, MapOf, Opt, Schema, Str, Struct
+from kinesym.validate.schema import Context
 
 KIND = "demonstrations"
 VERSION = 1
@@ -98,34 +100,63 @@ def save_demonstrations(
     return save_npz(path, KIND, arrays, header, version=VERSION)
 
 
+def _check_demos(arrays: dict[str, np.ndarray], meta: dict[str, Any], ctx: Context) -> None:
+    """Offsets delimit non-empty demos, times increase within each, extras match the rows."""
+    offsets, n, total = arrays["offsets"], ctx.symbols["N"], ctx.symbols["T"]
+    if n < 1 or offsets[0] != 0 or offsets[-1] != total:
+        ctx.fail("offsets", f"must run from 0 to the {total} stored steps, got {offsets[0]}..{offsets[-1]}")
+    if meta["n_demos"] != n:
+        ctx.fail("n_demos", f"is {meta['n_demos']} but the arrays hold {n} demonstrations")
+    if len(meta["dim_names"]) != 9 + ctx.symbols["J"]:
+        ctx.fail("dim_names", f"has {len(meta['dim_names'])} names for 9 + {ctx.symbols['J']} dims")
+    if meta["demo_meta"] is not None and len(meta["demo_meta"]) != n:
+        ctx.fail("demo_meta", f"has {len(meta['demo_meta'])} entries for {n} demonstrations")
+    t = arrays["t"]
+    for i in range(n):
+        steps = np.diff(t[offsets[i]:offsets[i + 1]])
+        if (steps <= 0).any():
+            ctx.fail("t", f"demo {i}: time stamps must increase (step {int(np.argmax(steps <= 0)) + 1})")
+    for key in meta["extra_keys"]:
+        ctx.array(f"extra__{key}", Array("real", shape=("T", f"k_{key}")))
+
+
+#: What a ``demonstrations`` file holds (module docstring); ``Schema.load`` checks all of it.
+SCHEMA = Schema(
+    kind=KIND,
+    versions=(VERSION,),
+    meta=Struct({
+        "n_demos": Int(ge=1),
+        "dim_names": ListOf(Str(nonempty=True), unique=True),
+        "extra_keys": Opt(ListOf(Str(pattern=r"[A-Za-z0-9_.-]+"), unique=True)),
+        "demo_meta": Opt(ListOf(MapOf())),
+    }),
+    arrays={
+        "t": Array("real", shape=("T",)),
+        "joints": Array("real", shape=("T", "J")),
+        "object_state": Array("real", shape=("T", 9)),
+        "object_constant": Array("bool", shape=("N",)),
+        "offsets": Array("integer", shape=("N+1",), increasing=True),
+    },
+    checks=(_check_demos,),
+)
+
+
 def load_demonstrations(path: str | os.PathLike[str]) -> list[Demonstration]:
     """Read a file written by :func:`save_demonstrations`.
 
     Raises
     ------
     ModelFileError
-        If the file is missing, foreign, of another version or internally inconsistent.
-    DemonstrationError
-        If a stored demonstration is itself invalid (e.g. non-increasing time stamps).
+        If the file is missing, foreign, of another version or breaks :data:`SCHEMA`
+        (shapes, dtypes, offsets, non-increasing time stamps, NaN).
     """
-    arrays, meta = load_npz(path, KIND, versions=(VERSION,))
-    try:
-        t, joints, obj = arrays["t"], arrays["joints"], arrays["object_state"]
-        offsets, constant = arrays["offsets"], arrays["object_constant"]
-        extra_keys = list(meta.get("extra_keys", []))
-        extras = {key: arrays[f"extra__{key}"] for key in extra_keys}
-    except KeyError as exc:
-        raise ModelFileError(f"{path}: demonstrations file lacks array {exc}") from None
+    arrays, meta, _ = SCHEMA.load(path)
+    t, joints, obj = arrays["t"], arrays["joints"], arrays["object_state"]
+    offsets, constant = arrays["offsets"], arrays["object_constant"]
+    extra_keys = list(meta["extra_keys"] or [])
+    extras = {key: arrays[f"extra__{key}"] for key in extra_keys}
     n = constant.shape[0]
-    total = t.shape[0]
-    ok = (
-        offsets.shape == (n + 1,) and n >= 1 and offsets[0] == 0 and offsets[-1] == total
-        and np.all(np.diff(offsets) > 0) and joints.ndim == 2 and joints.shape[0] == total
-        and obj.shape == (total, 9) and all(v.shape[0] == total for v in extras.values())
-    )
-    if not ok:
-        raise ModelFileError(f"{path}: demonstrations file has inconsistent array shapes")
-    demo_meta = list(meta.get("demo_meta", [{}] * n))
+    demo_meta = list(meta["demo_meta"] or [{}] * n)
     demos = []
     for i in range(n):
         lo, hi = int(offsets[i]), int(offsets[i + 1])
@@ -136,7 +167,7 @@ def load_demonstrations(path: str | os.PathLike[str]) -> list[Demonstration]:
                 object_state=state,
                 joints=joints[lo:hi],
                 extra={key: v[lo:hi] for key, v in extras.items()},
-                meta=dict(demo_meta[i]) if i < len(demo_meta) else {},
+                meta=dict(demo_meta[i]),
             )
         )
     return demos

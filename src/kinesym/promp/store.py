@@ -3,8 +3,9 @@
 Arrays: ``weight_mean`` (D*K,), ``weight_cov`` (D*K, D*K), ``noise_var`` (D,), ``durations`` (N,).
 Metadata: ``n_basis``, ``width``, ``ridge``, ``prior_strength``, ``dim_names``, ``n_demos``,
 ``conditioned_on`` (the list of conditioning steps applied, empty for a prior).
-Loading checks every shape and value, so a file that is a kinesym ``promp`` by its header but
-garbled inside still raises :class:`~kinesym.errors.ModelFileError`.
+Loading goes through :data:`SCHEMA` (:mod:`kinesym.validate`), so a file that is a kinesym
+``promp`` by its header but garbled inside still raises :class:`~kinesym.errors.ModelFileError`
+naming the field.
 """
 
 from __future__ import annotations
@@ -16,7 +17,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from kinesym.errors import KinesymError, ModelFileError
-from kinesym.io import load_npz, save_npz
+from kinesym.io import save_npz
+from kinesym.validate import LIMITS, Array, Int, ListOf, MapOf, Opt, Real, Schema, Str, Struct
+from kinesym.validate.schema import Context
 
 if TYPE_CHECKING:
     from kinesym.promp.model import ProMP
@@ -45,54 +48,59 @@ def save_model(model: ProMP, path: str | os.PathLike[str]) -> Path:
     return save_npz(path, KIND, arrays, meta, version=VERSION)
 
 
+def _durations_match_demos(arrays: dict, meta: dict, ctx: Context) -> None:
+    if meta["n_demos"] != ctx.symbols["N"]:
+        ctx.fail("n_demos", f"is {meta['n_demos']} but durations has {ctx.symbols['N']} entries")
+
+
+#: What a ``promp`` file holds (see the module docstring); ``Schema.load`` checks all of it.
+SCHEMA = Schema(
+    kind=KIND,
+    versions=(VERSION,),
+    meta=Struct({
+        "n_basis": Int(ge=1, le=LIMITS.max_basis, bind="K"),
+        "width": Real(gt=0),
+        "ridge": Real(ge=0),
+        "prior_strength": Real(gt=0),
+        "dim_names": ListOf(Str(nonempty=True), min_len=1, unique=True, bind="D"),
+        "n_demos": Int(ge=1),
+        "conditioned_on": Opt(ListOf(MapOf())),
+    }),
+    arrays={
+        "weight_mean": Array("real", shape=("D*K",)),
+        "weight_cov": Array("real", shape=("D*K", "D*K"), symmetric_psd=True),
+        "noise_var": Array("real", shape=("D",), gt=0),
+        "durations": Array("real", shape=("N",), gt=0),
+    },
+    checks=(_durations_match_demos,),
+)
+
+
 def load_model(path: str | os.PathLike[str]) -> ProMP:
     """Read a model written by :func:`save_model`.
 
     Raises
     ------
     ModelFileError
-        Missing, truncated, foreign, pickled, other version, or inconsistent contents.
+        Missing, truncated, foreign, pickled, other version, or contents that break
+        :data:`SCHEMA` (types, shapes, ranges, a covariance that is not symmetric PSD).
     """
     from kinesym.promp.model import ProMP
 
-    arrays, meta = load_npz(path, KIND, versions=(VERSION,))
+    arrays, meta, _ = SCHEMA.load(path)
     try:
-        names = [str(n) for n in meta["dim_names"]]
-        model = ProMP(
-            int(meta["n_basis"]),
-            width=float(meta["width"]),
-            ridge=float(meta["ridge"]),
-            prior_strength=float(meta["prior_strength"]),
-            dim_names=names,
-        )
-        mean = np.array(arrays["weight_mean"], dtype=float)
-        cov = np.array(arrays["weight_cov"], dtype=float)
-        noise = np.array(arrays["noise_var"], dtype=float)
-        durations = np.array(arrays["durations"], dtype=float)
-        n_demos = int(meta["n_demos"])
-        conditioned = list(meta.get("conditioned_on", []))
-    except (KeyError, TypeError, ValueError, KinesymError) as exc:
-        raise ModelFileError(f"{path}: promp file has missing or invalid entries ({exc})") from None
-    d, k = len(names), model.n_basis
-    problems = []
-    if mean.shape != (d * k,):
-        problems.append(f"weight_mean shape {mean.shape} != ({d * k},)")
-    if cov.shape != (d * k, d * k):
-        problems.append(f"weight_cov shape {cov.shape} != ({d * k}, {d * k})")
-    if noise.shape != (d,) or np.any(noise <= 0):
-        problems.append("noise_var must be (D,) positive")
-    if durations.ndim != 1 or durations.shape[0] < 1 or np.any(durations <= 0):
-        problems.append("durations must be a non-empty positive vector")
-    if not problems and not all(np.all(np.isfinite(a)) for a in (mean, cov, noise, durations)):
-        problems.append("non-finite values")
-    if not problems and not np.allclose(cov, cov.T, rtol=1e-10, atol=1e-12 * float(np.abs(cov).max() + 1e-300)):
-        problems.append("weight_cov is not symmetric")
-    if problems:
-        raise ModelFileError(f"{path}: corrupt promp file: {'; '.join(problems)}")
-    model.weight_mean, model.weight_cov, model.noise_var_ = mean, cov, noise
+        model = ProMP(meta["n_basis"], width=float(meta["width"]), ridge=float(meta["ridge"]),
+                      prior_strength=float(meta["prior_strength"]), dim_names=meta["dim_names"])
+    except KinesymError as exc:
+        raise ModelFileError(f"{path}: promp file has invalid parameters ({exc})") from None
+    durations = np.array(arrays["durations"], dtype=float)
+    model.weight_mean = np.array(arrays["weight_mean"], dtype=float)
+    model.weight_cov = np.array(arrays["weight_cov"], dtype=float)
+    model.noise_var_ = np.array(arrays["noise_var"], dtype=float)
     model.durations_ = durations
     model.duration_mean_ = float(durations.mean())
     model.duration_std_ = float(durations.std(ddof=1)) if durations.shape[0] > 1 else 0.0
-    model.n_demos_, model.n_dims_, model.dim_names_ = n_demos, d, tuple(names)
-    model.conditioned_on = conditioned
+    model.n_demos_, model.n_dims_ = meta["n_demos"], len(meta["dim_names"])
+    model.dim_names_ = tuple(meta["dim_names"])
+    model.conditioned_on = list(meta["conditioned_on"] or [])
     return model

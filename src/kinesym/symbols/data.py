@@ -22,8 +22,10 @@ import numpy as np
 from kinesym.domains import DOMAINS, OptionDomain, make_domain
 from kinesym.domains.base import episode_rng
 from kinesym.errors import DataSetError, DependencyError, InvalidParameterError
-from kinesym.io import load_npz, save_npz
+from kinesym.io import save_npz
 from kinesym.types import Transition
+from kinesym.validate import LIMITS, Array, Int, ListOf, MapOf, Opt, Schema, Str, Struct, check_allocation
+from kinesym.validate.schema import Context
 
 log = logging.getLogger(__name__)
 KIND = "option-data"
@@ -81,7 +83,9 @@ class OptionDataset:
             if np.shape(getattr(self, name)) != shape:
                 raise DataSetError(f"{name} has shape {np.shape(getattr(self, name))}, expected {shape}")
         option = np.asarray(self.option)
-        if N and (not np.issubdtype(option.dtype, np.integer) or option.min() < 0 or option.max() >= k):
+        if not np.issubdtype(option.dtype, np.integer) and not (N == 0 and option.size == 0):
+            raise DataSetError(f"option indices must be integers, got dtype {option.dtype}")
+        if N and (option.min() < 0 or option.max() >= k):
             raise DataSetError(f"option indices must be integers in 0..{k - 1}")
         for flag in ("done", "available"):
             arr = np.asarray(getattr(self, flag))
@@ -91,6 +95,16 @@ class OptionDataset:
             if not np.all(np.isfinite(arr)):
                 row = int(np.flatnonzero(~np.isfinite(arr.reshape(N, -1)).all(axis=1))[0])
                 raise DataSetError(f"{name} holds NaN or inf (first at sample {row})")
+        episode = np.asarray(self.episode)
+        if episode.dtype.kind not in "iu" and not (episode.dtype.kind == "f" and np.isfinite(episode).all()
+                                                   and (episode == np.round(episode)).all()):
+            raise DataSetError(f"episode ids must be finite integers, got dtype {episode.dtype}")
+
+        def fail(name: str, reason: str) -> None:
+            raise DataSetError(f"{name}: {reason}")
+
+        check_consistency(option.astype(np.int64), np.asarray(self.available, bool),
+                          episode.astype(np.int64), fail)
         object.__setattr__(self, "s", s)
         object.__setattr__(self, "s_next", s_next)
         object.__setattr__(self, "reward", reward)
@@ -126,27 +140,77 @@ class OptionDataset:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> OptionDataset:
-        """Read a data set written by :meth:`save`.
+        """Read a data set written by :meth:`save`, checked against :data:`SCHEMA`.
 
         Raises
         ------
         ModelFileError
             Missing, truncated, foreign or other-version file.
         DataSetError
-            Well-formed file whose contents are inconsistent (NaN, shapes).
+            Well-formed file whose contents break the schema (types, shapes, NaN, an
+            option index out of range, decreasing episode ids, an executed option marked
+            unavailable), naming the file and the field.
         """
-        arrays, meta = load_npz(path, KIND, versions=(VERSION,))
-        try:
-            domain, names, options = meta.pop("domain"), meta.pop("state_names"), meta.pop("options")
-            if not isinstance(domain, str) or domain not in DOMAINS:
-                raise DataSetError(f"{path}: data set is from unknown domain {domain!r}; "
-                                   f"known domains: {', '.join(sorted(DOMAINS))}")
-            return cls(domain, tuple(names), tuple(options), arrays["s"], arrays["option"], arrays["reward"],
-                       arrays["s_next"], arrays["done"], arrays["available"], arrays["episode"], meta)
-        except KeyError as exc:
-            raise DataSetError(f"{path}: data set lacks {exc}") from None
-        except TypeError as exc:
-            raise DataSetError(f"{path}: malformed data set metadata ({exc})") from None
+        arrays, meta, _ = SCHEMA.load(path)
+        extra = {k: v for k, v in meta.items() if k not in ("domain", "state_names", "options")}
+        return cls(meta["domain"], tuple(meta["state_names"]), tuple(meta["options"]), arrays["s"],
+                   arrays["option"], arrays["reward"], arrays["s_next"], arrays["done"],
+                   arrays["available"], arrays["episode"], extra)
+
+
+def check_consistency(option: np.ndarray, available: np.ndarray, episode: np.ndarray,
+                      fail: Callable[[str, str], None]) -> None:
+    """Cross-array invariants of option data, reported through ``fail(field, reason)``.
+
+    Episode ids are non-decreasing (episodes are stored in order), and the option executed
+    at a sample is one the same sample's initiation labels mark available.
+    """
+    if episode.size and (np.diff(episode) < 0).any():
+        i = int(np.argmax(np.diff(episode) < 0)) + 1
+        fail("episode", f"episode ids must be non-decreasing; sample {i} goes back from "
+                        f"{episode[i - 1]} to {episode[i]}")
+    if option.size:
+        executed = available[np.arange(option.shape[0]), option]
+        if not executed.all():
+            i = int(np.argmin(executed))
+            fail("available", f"sample {i} executed option {int(option[i])} where the same sample "
+                              "marks it unavailable")
+
+
+def _check_schema_consistency(arrays: dict[str, np.ndarray], meta: dict[str, Any], ctx: Context) -> None:
+    if meta["domain"] not in DOMAINS:
+        ctx.fail("domain", f"data set is from unknown domain {meta['domain']!r}; known domains: "
+                           f"{', '.join(sorted(DOMAINS))}")
+    check_consistency(arrays["option"].astype(np.int64), arrays["available"].astype(bool),
+                      arrays["episode"], ctx.fail)
+
+
+#: What an ``option-data`` file holds; ``OptionDataset.load`` goes through it.
+SCHEMA = Schema(
+    kind=KIND,
+    versions=(VERSION,),
+    error=DataSetError,
+    meta=Struct({
+        "domain": Str(nonempty=True),
+        "state_names": ListOf(Str(nonempty=True), min_len=1, unique=True, bind="n"),
+        "options": ListOf(Str(nonempty=True), min_len=1, unique=True, bind="k"),
+        "seed": Opt(Int(ge=0)),
+        "n_samples": Opt(Int(ge=0)),
+        "n_episodes": Opt(Int(ge=0)),
+        "episode_length": Opt(Int(ge=1)),
+        "config": Opt(MapOf()),
+    }),
+    arrays={
+        "s": Array("real", shape=("N", "n")),
+        "option": Array("integer", shape=("N",), index_of="k"),
+        "reward": Array("real", shape=("N",)),
+        "s_next": Array("real", shape=("N", "n")),
+        "done": Array("flag", shape=("N",)),
+        "available": Array("flag", shape=("N", "k")),
+        "episode": Array("integer", shape=("N",), ge=0),
+    },
+    checks=(_check_schema_consistency,),
+)
 
 
 def check_dataset_domain(data: OptionDataset, domain: OptionDomain | None = None) -> None:
@@ -255,6 +319,10 @@ def collect(
     n_samples = int(n_samples)
     if int(n_samples) < 1:
         raise InvalidParameterError(f"n_samples must be >= 1, got {n_samples}")
+    if n_samples > LIMITS.max_samples:
+        raise InvalidParameterError(f"n_samples must be <= {LIMITS.max_samples}, got {n_samples}")
+    # s and s_next, plus their copies while the episodes are concatenated
+    check_allocation("the data set", (4, n_samples, env.n_state + env.n_options))
     if int(jobs) == 0 or int(jobs) < -1:
         raise InvalidParameterError(f"jobs must be >= 1 or -1, got {jobs}")
     length = int(env.episode_length if episode_length is None else episode_length)

@@ -215,7 +215,8 @@ class SymbolicModel:
         meta = {"domain": self.domain_name, "state_names": list(self.state_names), "options": list(self.options),
                 "factors": [list(f) for f in self.factors], "symbols": symbols, "classifiers": classifiers,
                 "operators": [_operator_to_json(op) for op in self.operators],
-                "partitions": self.partitions, "stats": self.stats}
+                "partitions": self.partitions,
+                "stats": {k: v for k, v in self.stats.items() if k != "seconds"}}  # no wall-clock in files
         path = Path(directory) / MODEL_FILE
         Path(directory).mkdir(parents=True, exist_ok=True)
         save_npz(path, KIND, arrays, meta, version=VERSION)
