@@ -37,7 +37,9 @@ def gaussian_update(
     A_dof: np.ndarray,
     y: np.ndarray,
     noise: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
+    *,
+    with_evidence: bool = False,
+) -> tuple[np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, float]:
     """Posterior of ``w ~ N(mean, cov)`` after observing ``A_dof w_d`` for each DOF d in ``dims``.
 
     The observation matrix is ``H = blockdiag_{d in dims}(A_dof)`` placed in the dim-major
@@ -55,11 +57,19 @@ def gaussian_update(
         Observations, dim-major (all r rows of ``dims[0]`` first).
     noise : ndarray, shape (q*r,)
         Observation noise variances (> 0).
+    with_evidence : bool
+        Also return the log evidence ``log N(y | H mu, S) = -(m log 2 pi + log det S +
+        |L^-1 (y - H mu)|^2) / 2`` (nats, m = q*r), from the same factorization. For
+        compressed observations it is the evidence of the compressed vector, which differs
+        from the raw one by a term that does not depend on ``mean``/``cov`` (so it ranks
+        models of the same observation, e.g. mixture components, exactly).
 
     Returns
     -------
     mean_post : ndarray, shape (D*K,)
     cov_post : ndarray, shape (D*K, D*K)
+    log_evidence : float
+        Only with ``with_evidence``.
     """
     p = mean.shape[0]
     r, k = A_dof.shape
@@ -90,7 +100,12 @@ def gaussian_update(
     gain_t = np.ascontiguousarray(solved[:, :p])  # L^-1 H Sigma
     white = solved[:, p]  # L^-1 (y - H mu)
     downdate = gain_t.T @ gain_t  # numpy evaluates G^T G as a SYRK: exactly symmetric
-    return mean + white @ gain_t, np.subtract(cov, downdate, out=downdate)
+    post = mean + white @ gain_t, np.subtract(cov, downdate, out=downdate)
+    if not with_evidence:
+        return post
+    m = q * r
+    log_det = 2.0 * float(np.sum(np.log(np.diag(chol))))
+    return (*post, -0.5 * (m * np.log(2.0 * np.pi) + log_det + float(white @ white)))
 
 
 def compress_observations(phi: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

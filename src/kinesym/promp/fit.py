@@ -30,11 +30,79 @@ Three steps (Paraschos et al. 2013, §2.1 "learning from demonstrations"; the pa
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
 
+from kinesym.errors import DemonstrationError
 from kinesym.promp.basis import RBFBasis
+
+
+@dataclass(frozen=True)
+class StandardizedWeights:
+    """Per-demo weights in standardized units and the map back (steps 1–2).
+
+    Attributes
+    ----------
+    weights : ndarray, shape (N, D, K)
+    offset, scale : ndarray, shape (D,)
+        Per-DOF standardization ``y~ = (y - offset) / scale``.
+    noise_var : ndarray, shape (D,)
+        ``Sigma_y`` in original units^2.
+    durations : ndarray, shape (N,)
+        Seconds.
+    dim_names : tuple of str
+    """
+
+    weights: np.ndarray
+    offset: np.ndarray
+    scale: np.ndarray
+    noise_var: np.ndarray
+    durations: np.ndarray
+    dim_names: tuple[str, ...]
+
+    def to_original(self, mean_std: np.ndarray, cov_std: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Weight mean (P,) and covariance (P, P) in original units.
+
+        ``w_d = s_d w~_d + m_d 1`` is exact for a partition-of-unity basis (step 1).
+
+        Raises
+        ------
+        DemonstrationError
+            If the result overflows float64.
+        """
+        k = self.weights.shape[2]
+        s = np.repeat(self.scale, k)
+        with np.errstate(over="ignore", invalid="ignore"):
+            mean = s * mean_std + np.repeat(self.offset, k)
+            cov = cov_std * s[:, None] * s[None, :]
+        if not (np.all(np.isfinite(cov)) and np.all(np.isfinite(mean))):
+            raise DemonstrationError(
+                "demonstration values are too large: their variance overflows float64 (rescale the units)"
+            )
+        return mean, cov
+
+
+def standardized_weights(
+    basis: RBFBasis,
+    arrays: Sequence[np.ndarray],
+    phases: Sequence[np.ndarray],
+    ridge: float,
+    durations: np.ndarray,
+    dim_names: tuple[str, ...],
+) -> StandardizedWeights:
+    """Steps 1–2 for validated demos ``arrays`` (each (T_i, D)) at ``phases`` (each (T_i,))."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        offset, scale = standardization(arrays)
+        standardized = [(a - offset) / scale for a in arrays]
+        weights, resid_var = demo_weights(basis, phases, standardized, ridge)
+        noise_var = np.maximum(resid_var, 1e-12) * scale**2
+    if not (np.all(np.isfinite(weights)) and np.all(np.isfinite(noise_var))):
+        raise DemonstrationError(
+            "demonstration values are too large: their variance overflows float64 (rescale the units)"
+        )
+    return StandardizedWeights(weights, offset, scale, noise_var, np.asarray(durations, dtype=float), dim_names)
 
 
 def standardization(trajectories: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -119,10 +187,50 @@ def weight_distribution(weights: np.ndarray, prior_strength: float) -> tuple[np.
     mean = flat.mean(axis=0)
     centred = flat - mean
     scatter = centred.T @ centred
-    per_dof = np.einsum("ndk,ndk->d", centred.reshape(n, d, k), centred.reshape(n, d, k)) / (n * k)
+    return mean, map_covariance(scatter, n, prior_target(weights), prior_strength)
+
+
+def prior_target(weights: np.ndarray) -> np.ndarray:
+    """Diagonal of the prior scale ``T = blockdiag(tau_d I_K)`` (module docstring, step 3).
+
+    Parameters
+    ----------
+    weights : ndarray, shape (N, D, K)
+        Standardized per-demo weights.
+
+    Returns
+    -------
+    ndarray, shape (D*K,)
+        ``tau_d`` (the DOF's mean per-weight sample variance, floored at 1e-6 of the largest)
+        repeated K times.
+    """
+    n, d, k = weights.shape
+    centred = weights - weights.mean(axis=0)
+    per_dof = np.einsum("ndk,ndk->d", centred, centred) / (n * k)
     floor = 1e-6 * max(float(per_dof.max()), 1e-12)
-    target = np.repeat(np.maximum(per_dof, floor), k)
+    return np.repeat(np.maximum(per_dof, floor), k)
+
+
+def map_covariance(scatter: np.ndarray, n_eff: float, target: np.ndarray, prior_strength: float) -> np.ndarray:
+    """``(S + nu_0 T) / (n + nu_0)`` for a (weighted) scatter S of n (effective) demos.
+
+    Parameters
+    ----------
+    scatter : ndarray, shape (P, P)
+        Overwritten (used as the output buffer).
+    n_eff : float
+        Number (or total responsibility) of the demos in ``scatter``.
+    target : ndarray, shape (P,)
+        Diagonal of T (:func:`prior_target`).
+    prior_strength : float
+        ``nu_0``.
+
+    Returns
+    -------
+    ndarray, shape (P, P)
+        Symmetric.
+    """
     cov = scatter
     cov[np.diag_indices_from(cov)] += prior_strength * target
-    cov /= n + prior_strength
-    return mean, 0.5 * (cov + cov.T)
+    cov /= n_eff + prior_strength
+    return 0.5 * (cov + cov.T)

@@ -117,6 +117,15 @@ class ProMP:
         -------
         self
         """
+        data = self._standardized_weights(trajectories, durations, times)
+        mean_std, cov_std = _fit.weight_distribution(data.weights, self.prior_strength)
+        self._set_distribution(*data.to_original(mean_std, cov_std), data)
+        return self
+
+    def _standardized_weights(
+        self, trajectories: Sequence[Any], durations: Sequence[float] | None, times: Sequence[np.ndarray] | None
+    ) -> _fit.StandardizedWeights:
+        """Validate demonstrations and fit their per-demo weights (steps 1–2 of :mod:`.fit`)."""
         arrays, demo_times = check_trajectories(trajectories)
         if times is None and durations is None and demo_times is not None:
             times = demo_times
@@ -125,31 +134,20 @@ class ProMP:
         names = self.dim_names or default_dim_names(n_dims)
         if len(names) != n_dims:
             raise DemonstrationError(f"dim_names has {len(names)} names for {n_dims} dims")
-        with np.errstate(over="ignore", invalid="ignore"):
-            offset, scale = _fit.standardization(arrays)
-            standardized = [(a - offset) / scale for a in arrays]
-            weights, resid_var = _fit.demo_weights(self._basis, phases, standardized, self.ridge)
-            mean_std, cov_std = _fit.weight_distribution(weights, self.prior_strength)
-            # back to original units: w_d = s_d w~_d + m_d 1 (exact for a partition-of-unity basis)
-            s = np.repeat(scale, self.n_basis)
-            weight_mean = s * mean_std + np.repeat(offset, self.n_basis)
-            cov = cov_std * s[:, None] * s[None, :]
-            noise_var = np.maximum(resid_var, 1e-12) * scale**2
-        if not (np.all(np.isfinite(cov)) and np.all(np.isfinite(weight_mean)) and np.all(np.isfinite(noise_var))):
-            raise DemonstrationError(
-                "demonstration values are too large: their variance overflows float64 (rescale the units)"
-            )
-        self.weight_mean = weight_mean
+        return _fit.standardized_weights(self._basis, arrays, phases, self.ridge, dur, tuple(names))
+
+    def _set_distribution(self, mean: np.ndarray, cov: np.ndarray, data: _fit.StandardizedWeights) -> None:
+        """Install a fitted weight distribution (original units) and the data's bookkeeping."""
+        self.weight_mean = mean
         self.weight_cov = 0.5 * (cov + cov.T)
-        self.noise_var_ = noise_var
-        self.durations_ = dur
-        self.duration_mean_ = float(dur.mean())
-        self.duration_std_ = float(dur.std(ddof=1))
-        self.n_demos_ = len(arrays)
-        self.n_dims_ = n_dims
-        self.dim_names_ = tuple(names)
+        self.noise_var_ = data.noise_var
+        self.durations_ = data.durations
+        self.duration_mean_ = float(data.durations.mean())
+        self.duration_std_ = float(data.durations.std(ddof=1))
+        self.n_demos_ = data.weights.shape[0]
+        self.n_dims_ = data.weights.shape[1]
+        self.dim_names_ = data.dim_names
         self.conditioned_on = []
-        return self
 
     def _require_fitted(self) -> None:
         if not hasattr(self, "weight_mean"):
@@ -201,6 +199,10 @@ class ProMP:
         ProMP
             A new model; this one is unchanged.
         """
+        return self._condition_with_evidence(dims, values, phases, noise)[0]
+
+    def _condition_with_evidence(self, dims: Any, values: Any, phases: Any, noise: Any) -> tuple[ProMP, float]:
+        """:meth:`condition` plus the log evidence of the observation (see ``gaussian_update``)."""
         self._require_fitted()
         idx = check_dims(dims, self.dim_names_)
         z = check_phases_in_range(phases)
@@ -212,9 +214,11 @@ class ProMP:
         else:
             a_dof, y_dof = phi, vals
         y, r = _cond.stack_observations(y_dof, var)
-        mean, cov = _cond.gaussian_update(self.weight_mean, self.weight_cov, idx, a_dof, y, r)
+        mean, cov, evidence = _cond.gaussian_update(
+            self.weight_mean, self.weight_cov, idx, a_dof, y, r, with_evidence=True
+        )
         record = {"mode": "trajectory", "dims": idx.tolist(), "n_phases": int(z.shape[0])}
-        return self._copy_with(mean, cov, record)
+        return self._copy_with(mean, cov, record), evidence
 
     def condition_context(self, values: Any, dims: Any = range(9), noise: Any = DEFAULT_NOISE) -> ProMP:
         """Static-context conditioning: each observed DOF as one number, not a trajectory.
@@ -235,14 +239,20 @@ class ProMP:
         -------
         ProMP
         """
+        return self._condition_context_with_evidence(values, dims, noise)[0]
+
+    def _condition_context_with_evidence(self, values: Any, dims: Any, noise: Any) -> tuple[ProMP, float]:
+        """:meth:`condition_context` plus the log evidence of the context observation."""
         self._require_fitted()
         idx = check_dims(dims, self.dim_names_)
         vals = check_values(values, 1, idx.shape[0])
         var = check_noise(noise, idx.shape[0])
         a_dof = self._basis.mean_activation()[None, :]
         y, r = _cond.stack_observations(vals, var)
-        mean, cov = _cond.gaussian_update(self.weight_mean, self.weight_cov, idx, a_dof, y, r)
-        return self._copy_with(mean, cov, {"mode": "context", "dims": idx.tolist(), "n_phases": 0})
+        mean, cov, evidence = _cond.gaussian_update(
+            self.weight_mean, self.weight_cov, idx, a_dof, y, r, with_evidence=True
+        )
+        return self._copy_with(mean, cov, {"mode": "context", "dims": idx.tolist(), "n_phases": 0}), evidence
 
     def estimate_phase(self, dims: Any, times_s: Any, values: Any, **kwargs: Any) -> PhaseEstimate:
         """Speed factor and phase of a partially observed movement.
