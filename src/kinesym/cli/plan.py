@@ -79,7 +79,7 @@ def _execution_glue(directory: Path, meta: dict[str, Any], model: Any = None) ->
         raise ModelFileError(f"{directory}/problem.json names no domain to execute in")
     model = _load_model(directory) if model is None else model
     names = {model_name: pddl for pddl, model_name in dict(meta.get("symbols") or {}).items()}
-    return make_domain(meta["domain"]), abstraction(model, names)
+    return make_domain(meta["domain"], **dict(meta.get("domain_config") or {})), abstraction(model, names)
 
 
 def run(args: argparse.Namespace) -> int:

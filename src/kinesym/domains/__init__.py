@@ -12,15 +12,16 @@ from typing import Any
 
 from kinesym.domains.base import OptionDomain
 from kinesym.domains.playroom import Playroom
+from kinesym.domains.tabletop import Tabletop
 from kinesym.domains.treasure import TreasureGame
 from kinesym.errors import DomainError
 
 #: Registry of domain names to their classes.
-DOMAINS: dict[str, type[OptionDomain]] = {"playroom": Playroom, "treasure": TreasureGame}
+DOMAINS: dict[str, type[OptionDomain]] = {"playroom": Playroom, "tabletop": Tabletop, "treasure": TreasureGame}
 
 
 def make_domain(name: str, **kwargs: Any) -> OptionDomain:
-    """Build the option domain registered as ``name`` (``"playroom"`` or ``"treasure"``).
+    """Build the option domain registered as ``name`` (``"playroom"``, ``"tabletop"``, ``"treasure"``).
 
     Raises
     ------
@@ -34,4 +35,4 @@ def make_domain(name: str, **kwargs: Any) -> OptionDomain:
     return cls(**kwargs)
 
 
-__all__ = ["DOMAINS", "OptionDomain", "Playroom", "TreasureGame", "make_domain"]
+__all__ = ["DOMAINS", "OptionDomain", "Playroom", "Tabletop", "TreasureGame", "make_domain"]

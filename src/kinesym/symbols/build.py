@@ -36,6 +36,7 @@ from kinesym.symbols.model import Symbol, SymbolicModel
 from kinesym.symbols.partition import (
     Partition,
     PartitionResult,
+    cluster,
     context_variables,
     decides_context,
     partition_options,
@@ -49,6 +50,8 @@ SUCCESS_CERTAIN = 0.95
 PRECONDITION_SAMPLES = 40
 #: Relative width of a symbol's narrowest kernel: a share of the variable's visited range.
 SCALE_FLOOR_FRACTION = 0.03
+#: Fewest episode starts in a start cluster that becomes a start symbol.
+START_MIN_EPISODES = 5
 
 
 def compute_factors(partitions: list[Partition], n_vars: int) -> list[tuple[int, ...]]:
@@ -157,19 +160,29 @@ def _add_start_symbols(data: OptionDataset, factors, found: list[dict], floor: n
 
     No option produces the key lying where it starts or the bolt locked, so no effect
     symbol could say "not carrying the key". The states that start episodes are treated
-    like one more effect (of ``reset``) on each factor whose start values all lie within
-    two kernel-scale floors; duplicates of existing symbols are merged as usual.
+    like one more effect (of ``reset``) on each factor: when its start values all lie within
+    two kernel-scale floors they are one start set; otherwise they are clustered like effects
+    (:func:`~kinesym.symbols.partition.cluster`, in floor units) and every cluster of at least
+    ``START_MIN_EPISODES`` starts that is that tight is one (a layout that puts an object in
+    one of a few spots). Duplicates of existing symbols are merged as usual.
     """
     first = np.flatnonzero(np.r_[True, data.episode[1:] != data.episode[:-1]])
     for f, variables in enumerate(factors):
         X = data.s[np.ix_(first, list(variables))]
-        if X.std(axis=0).max() > 2 * floor[list(variables)].min():
-            continue
-        dens = fit_density(X, floor[list(variables)], rng)
-        match = next((s for s in found if s["factor"] == f and s["constrained"] == tuple(variables)
-                      and overlaps(s["density"], dens)), None)
-        if match is None:
-            found.append({"factor": f, "constrained": tuple(variables), "X": X, "density": dens, "parts": []})
+        fl = floor[list(variables)]
+        tight = lambda Y: Y.std(axis=0).max() <= 2 * fl.min()  # noqa: E731
+        if tight(X):
+            sets = [X]
+        else:
+            labels = cluster(X / fl, START_MIN_EPISODES, rng)
+            sets = [X[labels == k] for k in range(labels.max() + 1)]
+            sets = [Y for Y in sets if len(Y) >= START_MIN_EPISODES and tight(Y)]
+        for Y in sets:
+            dens = fit_density(Y, fl, rng)
+            match = next((s for s in found if s["factor"] == f and s["constrained"] == tuple(variables)
+                          and overlaps(s["density"], dens)), None)
+            if match is None:
+                found.append({"factor": f, "constrained": tuple(variables), "X": Y, "density": dens, "parts": []})
 
 
 def _group_training(data: OptionDataset, result: PartitionResult, masks_of: list[tuple[int, ...]]):

@@ -338,6 +338,7 @@ def write_planning_files(
     atomic_write_text(paths["problem.pddl"], pddl_problem(problem, dname, f"{dname}-problem"))
     meta = {
         "domain": getattr(model, "domain_name", None),
+        "domain_config": domain.config() if callable(getattr(domain, "config", None)) else {},
         "symbols": back,
         "init": init_info,
         "goal_source": source,

@@ -1,0 +1,60 @@
+"""``kinesym collab``: the collaborative tabletop from taught skills to executed plans.
+
+Stages (rich progress bars on stderr): teach skills → collect option data → learn
+symbols → write the planning files to ``DIR/model/`` → plan and execute ``--episodes``
+episodes on unseen layouts. Writes ``DIR/report.json``, figures in ``DIR/plots/`` and
+``DIR/index.html``; prints one JSON line on stdout (see :mod:`kinesym.pipeline.collab`).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from kinesym.cli._common import add_seed, console, emit_json, progress
+from kinesym.cli.symbols import os_errors_as_kinesym
+from kinesym.errors import InvalidParameterError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``collab`` subcommand."""
+    p = subparsers.add_parser("collab", help="learn symbols of the collaborative tabletop and execute plans")
+    p.add_argument("--out", required=True, type=Path, help="output directory")
+    add_seed(p)
+    p.add_argument("--task", choices=("sort", "serve"), default="sort", help="goal of the executed episodes")
+    p.add_argument("--samples", type=int, default=None, help="option samples to collect (default 1200)")
+    p.add_argument("--episodes", type=int, default=20, help="episodes to execute (default 20)")
+    p.add_argument("--jobs", type=int, default=2, help="collection workers (default 2)")
+    p.add_argument("--backend", default="loky", choices=("loky", "sequential", "ray"), help="joblib backend")
+    p.add_argument("--data", type=Path, default=None, metavar="FILE", help="reuse an option data set")
+    p.add_argument("--skills", type=Path, default=None, metavar="DIR", help="reuse a skill library")
+    p.add_argument("--planner", default="vi", choices=("vi", "fd", "pyperplan"), help="planner (default vi)")
+    p.add_argument("--no-plots", action="store_true", help="skip the figures and the HTML page")
+    p.set_defaults(handler=os_errors_as_kinesym(run))
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handler of ``kinesym collab``."""
+    from kinesym.pipeline.collab import CollabConfig, run_collab
+
+    if args.samples is not None and args.data is not None:
+        raise InvalidParameterError("give --samples or --data, not both")
+    if args.data is not None and not args.data.is_file():
+        raise InvalidParameterError(f"--data {args.data}: no such file")
+    config = CollabConfig(out=args.out, seed=args.seed, task=args.task, samples=args.samples or 1200,
+                          episodes=args.episodes, jobs=args.jobs, backend=args.backend, data=args.data,
+                          skills=args.skills, planner=args.planner)
+    with progress() as bar:
+        tasks: dict[str, int] = {}
+
+        def on_progress(stage: str, done: int, total: int) -> None:
+            if stage not in tasks:
+                tasks[stage] = bar.add_task(stage, total=total)
+            bar.update(tasks[stage], completed=done, total=total)
+
+        result = run_collab(config, on_progress, plots=not args.no_plots)
+    console.print(f"[bold]collab {args.task}[/]: executed success {result.success_rate:.0%} over "
+                  f"{len(result.episodes)} episodes (model predicted {result.predicted_success:.0%}); "
+                  f"{result.n_partitions} partitions, {result.n_symbols} symbols, {result.n_operators} operators")
+    emit_json({k: v for k, v in result.to_dict().items() if k != "episodes"} | {"out": str(args.out)})
+    return 0

@@ -1,0 +1,316 @@
+"""``kinesym collab``: skills → option data → symbols → PPDDL → closed-loop plans in physics.
+
+The whole chain of the collaborative tabletop (:mod:`kinesym.domains.tabletop`):
+
+1. teach the skills (or load ``skills``) into ``DIR/skills``;
+2. collect option data by random exploration in parallel workers (or load ``data``),
+   saved as ``DIR/data.npz``;
+3. learn the symbolic model (:func:`kinesym.symbols.learn_model`), nothing hand-coded;
+4. write ``DIR/model/`` as a unit (:func:`kinesym.io.atomic_directory`): ``model.npz``,
+   ``domain.ppddl``, ``domain.pddl``, ``problem.pddl``, ``problem.json``;
+5. plan with value iteration from each episode's perceived start and execute the policy
+   closed loop (re-estimating the abstract state after every option, replanning from
+   unseen states) on ``episodes`` layouts never used for data.
+
+The headline ``success_rate`` is the executed success of that closed-loop mode, judged
+by the domain's goal test on the perceived state; ``predicted_success`` is the model's
+mean probability of reaching the goal from the episodes' starts.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from kinesym.errors import InvalidParameterError, PlanningError
+
+#: Episode seeds for evaluation start here (training episodes use spawned seed sequences).
+EVAL_SEED_BASE = 1_000_000
+MAX_OPTIONS = 25
+
+
+@dataclass(frozen=True)
+class CollabConfig:
+    """Settings of one ``kinesym collab`` run (see the module docstring)."""
+
+    out: Path
+    seed: int = 0
+    task: str = "sort"
+    samples: int = 1200
+    episodes: int = 20
+    jobs: int = 2
+    backend: str = "loky"
+    data: Path | None = None
+    skills: Path | None = None
+    planner: str = "vi"
+    max_options: int = MAX_OPTIONS
+
+    def __post_init__(self) -> None:
+        for name in ("seed", "samples", "episodes", "jobs", "max_options"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+                raise InvalidParameterError(f"{name} must be an integer, got {v!r}")
+        if self.seed < 0 or self.samples < 2 or self.episodes < 1 or self.max_options < 1:
+            raise InvalidParameterError("need seed >= 0, samples >= 2, episodes >= 1, max_options >= 1")
+
+
+@dataclass(frozen=True)
+class CollabEpisode:
+    """One executed episode on an unseen layout."""
+
+    task: str
+    seed: int
+    layout: dict
+    plan: list[str]
+    predicted_success: float
+    success: bool
+    reason: str
+    options_executed: list[str]
+    outcomes: list[dict] = field(default_factory=list)
+    seconds: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass
+class CollabResult:
+    """What one run produced (``report.json``'s content)."""
+
+    task: str
+    seed: int
+    n_samples: int
+    n_partitions: int
+    n_factors: int
+    n_symbols: int
+    n_operators: int
+    success_rate: float
+    predicted_success: float
+    episodes: list[CollabEpisode]
+    seconds: float
+    stage_seconds: dict[str, float]
+    mode: str = "closed loop, value-iteration policy, replanning from unseen abstract states"
+    goal: list[str] = field(default_factory=list)
+    symbols: list[str] = field(default_factory=list)
+    files: dict[str, str] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["episodes"] = [e.to_dict() for e in self.episodes]
+        return d
+
+
+Progress = Callable[[str, int, int], None]
+
+
+def _stage(progress: Progress | None, name: str, done: int, total: int) -> None:
+    if progress is not None:
+        progress(name, done, total)
+
+
+def teach_or_load_skills(config: CollabConfig, progress: Progress | None = None) -> Path:
+    """The skill library directory: ``config.skills`` if given, else taught into ``DIR/skills``."""
+    from kinesym.domains.tabletop_skills import teach_skills
+
+    if config.skills is not None:
+        if not (Path(config.skills) / "skills.json").is_file():
+            raise InvalidParameterError(f"{config.skills}: not a skill library directory (no skills.json)")
+        return Path(config.skills)
+    path = Path(config.out) / "skills"
+    _stage(progress, "teach skills", 0, 1)
+    teach_skills(path, seed=config.seed)
+    _stage(progress, "teach skills", 1, 1)
+    return path
+
+
+def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots: bool = True) -> CollabResult:
+    """Run the chain of the module docstring; writes everything under ``config.out``.
+
+    With ``plots``, also ``DIR/plots/`` (symbol map, plan graph, keyframes, GIF) and
+    ``DIR/index.html``.
+    """
+    from kinesym.domains import make_domain
+    from kinesym.io import atomic_directory, save_json
+    from kinesym.symbols import OptionDataset, collect, learn_model
+    from kinesym.symbols.data import check_dataset_domain
+    from kinesym.symbols.ppddl import symbol_pddl_names, write_planning_files
+
+    t_start = time.perf_counter()
+    out = Path(config.out)
+    out.mkdir(parents=True, exist_ok=True)
+    seconds: dict[str, float] = {}
+    t = time.perf_counter()
+    skills = teach_or_load_skills(config, progress)
+    seconds["skills"] = time.perf_counter() - t
+    domain = make_domain("tabletop", task=config.task, skills_dir=str(skills))
+
+    t = time.perf_counter()
+    if config.data is not None:
+        data = OptionDataset.load(config.data)
+        check_dataset_domain(data, domain)
+    else:
+        data = collect(domain, config.samples, seed=config.seed, jobs=config.jobs, backend=config.backend,
+                       on_progress=lambda d, n: _stage(progress, "collect option data", d, n))
+        data.save(out / "data.npz")
+    seconds["collect"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    _stage(progress, "learn symbols", 0, 1)
+    model = learn_model(data, seed=config.seed, jobs=config.jobs)
+    _stage(progress, "learn symbols", 1, 1)
+    seconds["learn"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    with atomic_directory(out / "model") as tmp:
+        model.save(tmp)
+        write_planning_files(model, tmp, domain=domain, seed=config.seed, data=data, n_starts=5)
+    seconds["planning_files"] = time.perf_counter() - t
+    from kinesym.planning.problem_io import load_problem
+
+    problem, meta = load_problem(out / "model" / "problem.json")
+    names = symbol_pddl_names(model)
+
+    t = time.perf_counter()
+    film = _Film()
+    episodes = execute_episodes(domain, model, problem, names, config, progress, film=film)
+    seconds["execute"] = time.perf_counter() - t
+    domain.close()
+    stats = model.stats
+    result = CollabResult(
+        task=config.task, seed=config.seed, n_samples=len(data), n_partitions=stats["n_partitions"],
+        n_factors=stats["n_factors"], n_symbols=stats["n_symbols"], n_operators=stats["n_operators"],
+        success_rate=float(np.mean([e.success for e in episodes])),
+        predicted_success=float(np.mean([e.predicted_success for e in episodes])),
+        episodes=episodes, seconds=time.perf_counter() - t_start, stage_seconds=seconds,
+        goal=sorted(problem.goal), symbols=[s.name for s in model.symbols],
+        files={"model": str(out / "model"), "data": str(config.data or out / "data.npz"), "skills": str(skills)},
+    )
+    if plots:
+        result.files.update(write_figures(out, model, problem, episodes, film))
+    save_json(out / "report.json", "collab-report", result.to_dict())
+    if plots:
+        result.files["html"] = str(write_page(out, result))
+    return result
+
+
+class _Film:
+    """Keeps the frames of the episode being run, and those of the first successful one."""
+
+    def __init__(self) -> None:
+        self.episode = -1
+        self.frames: list[np.ndarray] = []
+        self.labels: list[str] = []
+        self.kept: tuple[int, list[np.ndarray], list[str]] | None = None
+
+    def record(self, episode: int, frame: Any, label: str) -> None:
+        if episode != self.episode:
+            self.episode, self.frames, self.labels = episode, [], []
+        self.frames.append(np.asarray(frame.rgb))
+        self.labels.append(label)
+
+    def keep_if_first_success(self, episode: CollabEpisode, index: int) -> None:
+        if self.kept is None and episode.success:
+            self.kept = (index, list(self.frames), list(self.labels))
+
+
+def write_figures(out: Path, model, problem, episodes: list[CollabEpisode], film: _Film) -> dict[str, str]:
+    """The symbol map, the plan graph, and keyframes + GIF of the first successful episode."""
+    from kinesym.plots.collab import plot_keyframes, plot_symbol_map, write_gif
+    from kinesym.plots.planning import plot_plan_graph
+
+    plots = out / "plots"
+    plots.mkdir(parents=True, exist_ok=True)
+    files = {"symbols_png": plots / "symbols.png", "plan_graph_png": plots / "plan_graph.png"}
+    plot_symbol_map(model, files["symbols_png"])
+    plot_plan_graph(problem, files["plan_graph_png"], planner="vi")
+    if film.kept is not None:
+        i, frames, labels = film.kept
+        ep = episodes[i]
+        files["keyframes_png"] = plots / "keyframes.png"
+        files["episode_gif"] = plots / "episode.gif"
+        title = f"{ep.task}, episode {i} (seed {ep.seed}): {' -> '.join(ep.options_executed)}"
+        plot_keyframes(frames, labels, ep.outcomes, files["keyframes_png"], title=title)
+        write_gif(frames, labels, ep.outcomes, files["episode_gif"])
+    return {k: str(v) for k, v in files.items()}
+
+
+def write_page(out: Path, result: CollabResult) -> Path:
+    """``DIR/index.html`` through :func:`kinesym.report.write_html_report`."""
+    from kinesym.report import write_html_report
+
+    headline = [
+        ("success_rate", result.success_rate, f"executed success ({result.mode}) over {len(result.episodes)} "
+                                               f"unseen layouts, goal judged on the perceived state"),
+        ("predicted_success", result.predicted_success, "the learned model's mean probability of reaching the goal"),
+        ("n_samples", result.n_samples, "option executions in the data set"),
+        ("n_partitions", result.n_partitions, "partitioned options"),
+        ("n_symbols", result.n_symbols, "learned symbols"),
+        ("n_operators", result.n_operators, "PPDDL operators"),
+        ("seconds", round(result.seconds, 1), "wall time of the run"),
+    ]
+    figures = [Path(result.files[k]) for k in ("symbols_png", "plan_graph_png", "keyframes_png") if k in result.files]
+    trials = [{"seed": e.seed, "success": e.success, "reason": e.reason, "options": len(e.options_executed),
+               "predicted": round(e.predicted_success, 3), "executed": " ".join(e.options_executed)}
+              for e in result.episodes]
+    video = Path(result.files["episode_gif"]) if "episode_gif" in result.files else None
+    return write_html_report(out, title=f"kinesym collab — {result.task}", headline=headline, figures=figures,
+                             trials=trials, video=video, extra={"goal": result.goal, "stages_s": result.stage_seconds})
+
+
+def execute_episodes(domain, model, problem, names: dict[str, str], config: CollabConfig,
+                     progress: Progress | None = None, *, film: _Film | None = None) -> list[CollabEpisode]:
+    """Plan and execute ``config.episodes`` episodes closed loop on unseen layouts."""
+    from kinesym.planning import make_controller, plan
+    from kinesym.planning.execute import run_episode
+    from kinesym.symbols.ppddl import abstraction
+
+    abstract = abstraction(model, names)
+    controller = make_controller(problem, config.planner)
+    episodes = []
+    _stage(progress, "plan and execute", 0, config.episodes)
+    for i in range(config.episodes):
+        seed = EVAL_SEED_BASE + 1000 * config.seed + i
+        t0 = time.perf_counter()
+        domain.on_frame = None if film is None else (lambda frame, label, _i=i: film.record(_i, frame, label))
+        try:
+            s0 = domain.reset(seed)
+            try:
+                found = plan(problem, config.planner, init=abstract(s0))
+                planned, p_goal = list(found.plan), float(found.success_probability)
+            except PlanningError as exc:
+                planned, p_goal = [f"(no plan: {exc})"], 0.0
+            ep = run_episode(_Resumed(domain, s0), controller, abstract, seed, config.max_options)
+        finally:
+            domain.on_frame = None
+        episodes.append(CollabEpisode(config.task, seed, domain.layout.to_dict(), planned, p_goal, ep.success,
+                                      ep.reason, list(ep.options), list(domain.outcomes),
+                                      time.perf_counter() - t0))
+        if film is not None:
+            film.keep_if_first_success(episodes[-1], i)
+        _stage(progress, "plan and execute", i + 1, config.episodes)
+    return episodes
+
+
+class _Resumed:
+    """A domain whose next ``reset`` returns the state it is already in (the start was perceived)."""
+
+    def __init__(self, domain, s0: np.ndarray) -> None:
+        self._domain, self._s0 = domain, s0
+        self.options = domain.options
+
+    def reset(self, seed: int) -> np.ndarray:  # noqa: ARG002 - the episode was reset by the caller
+        return self._s0
+
+    def available(self, s):
+        return self._domain.available(s)
+
+    def step(self, option):
+        return self._domain.step(option)
+
+    def is_goal(self, s):
+        return self._domain.is_goal(s)
