@@ -1,4 +1,11 @@
-"""``kinesym perceive``: locate a coloured object in an RGB image + depth map."""
+"""``kinesym perceive``: locate a coloured object in an RGB image + depth map.
+
+Real RGB-D frames: a 16-bit depth PNG (``--depth-scale``, 0.001 for millimetres), intrinsics
+from a ROS CameraInfo YAML/JSON (``--camera-info``; lens distortion is removed first), the
+camera's pose in the world (``--T-world-camera``, a rigid 4×4 in JSON or CSV: the output is
+then in the world frame) and a known model (``--model`` .ply/.pcd) whose 6-D pose is found by
+correspondence grouping (:func:`kinesym.perception.recognize`).
+"""
 
 from __future__ import annotations
 
@@ -12,6 +19,7 @@ import numpy as np
 from kinesym.cli._common import console, emit_json
 from kinesym.errors import FrameError, InvalidParameterError
 from kinesym.perception.camera import intrinsics
+from kinesym.perception.camera_info import load_camera_info, load_transform, undistort_frame
 from kinesym.perception.locate import locate
 from kinesym.perception.segment import PRESETS
 from kinesym.types import RGBDFrame
@@ -26,7 +34,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("rgb", type=Path, help="colour image (PNG/JPEG)")
     parser.add_argument("depth", type=Path, help="depth: .npy (float metres or integer units) or 16-bit .png")
-    parser.add_argument("--intrinsics", required=True, metavar="FX,FY,CX,CY", help="pinhole intrinsics in pixels")
+    calib = parser.add_mutually_exclusive_group(required=True)
+    calib.add_argument("--intrinsics", metavar="FX,FY,CX,CY", help="pinhole intrinsics in pixels")
+    calib.add_argument("--camera-info", type=Path, metavar="FILE",
+                       help="ROS CameraInfo YAML/JSON (K/D/width/height, or camera_matrix: {data: [...]})")
+    parser.add_argument("--T-world-camera", type=Path, default=None, metavar="FILE",
+                        help="camera optical frame → world, a rigid 4x4 in JSON or CSV (output in the world frame)")
+    parser.add_argument("--model", type=Path, default=None, metavar="MODEL.ply|.pcd",
+                        help="known object model (metres, its own frame): report its 6-D pose by correspondence grouping")
+    parser.add_argument("--voxel-size", type=float, default=0.005, metavar="M",
+                        help="recognition voxel in metres (with --model; default 0.005)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the recognition's random steps (default 0)")
     parser.add_argument("--color", default="green", choices=sorted(PRESETS), help="colour preset (default green)")
     parser.add_argument("--depth-scale", type=float, default=None, metavar="M",
                         help="metres per depth unit (default: 0.001 for integer depth, e.g. a 16-bit PNG in mm; "
@@ -110,10 +128,44 @@ def observation_payload(obs: Any) -> dict[str, Any]:
     })
 
 
+def pose_6d(T: np.ndarray, frame: str) -> dict[str, Any]:
+    """A 4×4 pose as position, quaternion (x, y, z, w) and extrinsic xyz Euler angles (rad)."""
+    from scipy.spatial.transform import Rotation
+
+    rot = Rotation.from_matrix(T[:3, :3])
+    return {"frame": frame, "position_m": T[:3, 3].tolist(), "quaternion_xyzw": rot.as_quat().tolist(),
+            "euler_xyz_rad": rot.as_euler("xyz").tolist(), "matrix": T.tolist()}
+
+
+def _frame(args: argparse.Namespace) -> RGBDFrame:
+    """The RGB-D frame the arguments describe (undistorted, with intrinsics and extrinsics)."""
+    rgb, depth = _read_rgb(args.rgb), _read_depth(args.depth, args.depth_scale)
+    if rgb.shape[:2] != depth.shape:
+        raise FrameError(f"the colour image is {rgb.shape[1]}x{rgb.shape[0]}, the depth {depth.shape[1]}x{depth.shape[0]}"
+                         " (they must be registered, same size)")
+    if args.camera_info is not None:
+        info = load_camera_info(args.camera_info)
+        rgb, depth = undistort_frame(rgb, depth, info)
+        K = info.K
+    else:
+        K = _parse_intrinsics(args.intrinsics)
+    T = np.eye(4) if args.T_world_camera is None else load_transform(args.T_world_camera)
+    return RGBDFrame(rgb=rgb, depth=depth, K=K, T_world_camera=T)
+
+
 def _run(args: argparse.Namespace) -> int:
-    frame = RGBDFrame(rgb=_read_rgb(args.rgb), depth=_read_depth(args.depth, args.depth_scale),
-                      K=_parse_intrinsics(args.intrinsics))
-    obs = locate(frame, args.color, plan=not args.no_grasp, max_width_m=args.max_width)
+    frame = _frame(args)
+    model = None
+    if args.model is not None:
+        from kinesym.perception import ObjectModel
+        from kinesym.perception.model_file import read_model_points
+
+        if not args.voxel_size > 0:
+            raise InvalidParameterError(f"--voxel-size must be positive, got {args.voxel_size}")
+        model = ObjectModel.from_points(read_model_points(args.model, seed=args.seed), voxel_size=args.voxel_size)
+    obs = locate(frame, args.color, plan=not args.no_grasp, max_width_m=args.max_width, model=model,
+                 voxel_size=args.voxel_size, seed=args.seed)
+    shown = obs if args.T_world_camera is None else obs.to_world()
     if args.plot is not None:
         from kinesym.plots.perception import plot_observation
 
@@ -123,12 +175,19 @@ def _run(args: argparse.Namespace) -> int:
             plot_observation(frame, obs, args.plot)
         except (OSError, ValueError) as exc:  # unwritable place, unknown image format
             raise InvalidParameterError(f"cannot write --plot {str(args.plot)!r}: {exc}") from None
-    x, y, z = obs.centroid
-    msg = f"{obs.color}: {obs.extra['area_px']} px, centroid ({x:.3f}, {y:.3f}, {z:.3f}) m"
+    x, y, z = shown.centroid
+    msg = f"{obs.color}: {obs.extra['area_px']} px, centroid ({x:.3f}, {y:.3f}, {z:.3f}) m ({shown.frame} frame)"
     if obs.grasp is not None:
         w = float(np.linalg.norm(obs.grasp_points[0] - obs.grasp_points[1]))
         msg += f", grasp width {w * 100:.1f} cm, force closure {'yes' if obs.grasp.force_closure else 'no'}"
+    if shown.pose is not None:
+        msg += f", model pose at ({', '.join(f'{c:.3f}' for c in shown.pose[:3, 3])}) m, fitness {obs.extra['fitness']:.2f}"
     console.print(msg)
     if args.json:
-        emit_json(observation_payload(obs))
+        payload = observation_payload(shown)
+        payload["T_world_camera"] = frame.T_world_camera.tolist()
+        payload["pose_6d"] = None if shown.pose is None else pose_6d(shown.pose, shown.frame)
+        if args.model is not None:
+            payload["model"] = str(args.model)
+        emit_json(payload)
     return 0
