@@ -23,6 +23,8 @@ from kinesym.errors import InvalidParameterError
 
 #: The objects of ``--object``: ObjectSpec arguments (shape, size m, colour); PyBullet loads lazily.
 OBJECTS = {"cylinder": ("cylinder", (0.02, 0.10), "green"), "box": ("box", (0.04, 0.04, 0.10), "blue")}
+#: ``--robot`` choices: the keys of :data:`kinesym.sim.ROBOT_SPECS` (spelled out so PyBullet loads lazily).
+ROBOTS = ("baxter", "panda")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -48,6 +50,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="fade the IK solution of the perceived grasp pose into the end of the reach and judge "
                              "that (reach_mode promp+ik; the pure ProMP reach is also run and reported). Default: the "
                              "conditioned ProMP alone decides the grasp (reach_mode promp)")
+    parser.add_argument("--robot", choices=ROBOTS, default="baxter",
+                        help="the simulated robot: Baxter's right arm, or a Franka Panda mounted beside the table "
+                             "(kinesym.sim.ROBOT_SPECS; default baxter)")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line on stdout")
     parser.set_defaults(handler=_run)
 
@@ -116,7 +121,8 @@ def _run(args: argparse.Namespace) -> int:
         raise InvalidParameterError(f"--out {args.out!r} exists and is not a directory")
     cfg = DemoConfig(n_demos=args.demos, n_trials=args.trials, seed=args.seed, width=args.width,
                      height=args.height, target=args.target, ik_correction=args.ik_correction,
-                     spec=ObjectSpec(*OBJECTS[args.object]), workspace=args.workspace, model=args.model)
+                     spec=ObjectSpec(*OBJECTS[args.object]), workspace=args.workspace, model=args.model,
+                     robot=args.robot)
     with progress(disable=args.json and not console.is_terminal) as bar:
         tasks = {"demos": bar.add_task("teaching demonstrations", total=cfg.n_demos),  # resolved by the workspace
                  "trials": bar.add_task("reproducing novel placements", total=cfg.n_trials)}

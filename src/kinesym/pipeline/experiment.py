@@ -60,8 +60,8 @@ class Experiment:
 
     def __init__(self, cfg: DemoConfig, task: Task | None = None) -> None:
         self.cfg = cfg
-        self.world = World()
-        self.camera = ChestCamera(cfg.width, cfg.height, depth_noise=cfg.depth_noise, seed=cfg.seed)
+        self.world = World(cfg.robot)
+        self.camera = ChestCamera.for_robot(cfg.robot, cfg.width, cfg.height, depth_noise=cfg.depth_noise, seed=cfg.seed)
         self.eye = self.camera.T_world_camera[:3, 3]
         self.task = task or make_task(cfg, self.camera.T_world_camera)
         self.teacher = Teacher(self.world, self.camera, lambda frame: self.task.perceive(frame).state9, seed=cfg.seed)

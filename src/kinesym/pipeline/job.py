@@ -30,6 +30,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from kinesym.errors import InvalidParameterError
+from kinesym.sim.robot_spec import ROBOT_SPECS
 from kinesym.sim.world import TABLE_X, TABLE_Y, ObjectSpec, Placement
 
 #: Object centres stay this far inside the table's edge (:class:`~kinesym.sim.world.Placement` refuses others).
@@ -112,6 +113,8 @@ class DemoConfig:
     hand_color : str
     depth_noise : float
         Kinect-like depth noise, σ = depth_noise · z² (m); 0.0015 is ~1.5 mm at 1 m.
+    robot : str
+        The robot, a key of :data:`kinesym.sim.ROBOT_SPECS` (``"baxter"`` or ``"panda"``).
     """
 
     n_demos: int | None = None
@@ -133,8 +136,11 @@ class DemoConfig:
     hand_tolerance_m: float = 0.02
     hand_color: str = "yellow"
     depth_noise: float = 0.0015
+    robot: str = "baxter"
 
     def __post_init__(self) -> None:
+        if self.robot not in ROBOT_SPECS:
+            raise InvalidParameterError(f"robot must be one of {sorted(ROBOT_SPECS)}, got {self.robot!r}")
         if self.workspace not in WORKSPACES:
             raise InvalidParameterError(f"workspace must be one of {sorted(WORKSPACES)}, got {self.workspace!r}")
         if self.model not in MODELS:

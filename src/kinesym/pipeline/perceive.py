@@ -16,10 +16,12 @@ from dataclasses import replace
 import numpy as np
 
 from kinesym.perception import locate
+from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
 from kinesym.types import ObjectObservation, RGBDFrame
 
-#: Gripper opening handed to the grasp planner (m): the widened Baxter fingers open to ~6.4 cm.
-MAX_GRASP_WIDTH_M = 0.06
+#: Gripper opening handed to the grasp planner by default (m): Baxter's ``max_opening_m`` (the widened
+#: fingers open to ~6.4 cm); a run's own robot is passed as ``robot``.
+MAX_GRASP_WIDTH_M = BAXTER.max_opening_m
 
 
 def ordered(obs: ObjectObservation) -> ObjectObservation:
@@ -32,8 +34,9 @@ def ordered(obs: ObjectObservation) -> ObjectObservation:
     return replace(obs, grasp_points=pts[::-1].copy())
 
 
-def perceive_object(frame: RGBDFrame, color: str) -> tuple[np.ndarray, ObjectObservation]:
-    """Locate the ``color`` object and plan its grasp.
+def perceive_object(frame: RGBDFrame, color: str, *, robot: RobotSpec | str = BAXTER) -> tuple[np.ndarray, ObjectObservation]:
+    """Locate the ``color`` object and plan its grasp for ``robot``'s gripper (its ``max_opening_m``
+    and ``planner_friction``).
 
     Returns
     -------
@@ -47,7 +50,9 @@ def perceive_object(frame: RGBDFrame, color: str) -> tuple[np.ndarray, ObjectObs
     ObjectNotFound, NoGraspFound, ContourError
         From perception and the grasp planner.
     """
-    obs = ordered(locate(frame, color, max_width_m=MAX_GRASP_WIDTH_M))
+    spec = get_robot_spec(robot)
+    obs = ordered(locate(frame, color, max_width_m=spec.max_opening_m,
+                         grasp_options={"friction": spec.planner_friction}))
     return obs.state9(), obs
 
 

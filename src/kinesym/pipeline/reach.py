@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from kinesym.errors import InvalidParameterError
-from kinesym.sim.robot import Baxter
+from kinesym.sim.robot import Robot
 from kinesym.sim.teacher import min_jerk
 from kinesym.sim.world import World
 
@@ -76,7 +76,7 @@ def conditioned_joints(model: Any, context: np.ndarray, *, noise: float = OBJECT
     return post.mean_trajectory(np.linspace(0.0, 1.0, n_steps))[:, values.size:]
 
 
-def plan_reach(robot: Baxter, model: Any, context: np.ndarray, target: np.ndarray,
+def plan_reach(robot: Robot, model: Any, context: np.ndarray, target: np.ndarray,
                orientation: tuple[float, float, float, float], *,
                correction: bool = False, blend_from: float = 0.5, rate_hz: float = 60.0,
                noise: float = OBJECT_NOISE_VAR) -> ReachPlan:
@@ -84,7 +84,7 @@ def plan_reach(robot: Baxter, model: Any, context: np.ndarray, target: np.ndarra
 
     Parameters
     ----------
-    robot : Baxter
+    robot : Robot
     model : ProMP or ProMP mixture
         Fitted on ``[context, joints]`` demonstrations.
     context : array, shape (c,)
@@ -127,12 +127,12 @@ def plan_reach(robot: Baxter, model: Any, context: np.ndarray, target: np.ndarra
 
 def execute_reach(world: World, q: np.ndarray, t: np.ndarray, *, settle_s: float = 0.25,
                   on_record: Callable[[float], None] | None = None) -> np.ndarray:
-    """Track ``q`` (n, 7) at times ``t`` (n,) from the ready pose; returns the final grasp point (3,)."""
+    """Track ``q`` (n, n_joints) at times ``t`` (n,) from the ready pose; returns the final grasp point (3,)."""
     robot = world.robot
     start = world.ready_q
     q, t = np.asarray(q, dtype=float), np.asarray(t, dtype=float)
-    if q.ndim != 2 or q.shape[1] != 7 or q.shape[0] < 2:
-        raise InvalidParameterError(f"execute_reach: q must have shape (n >= 2, 7), got {q.shape}")
+    if q.ndim != 2 or q.shape[1] != robot.n_joints or q.shape[0] < 2:
+        raise InvalidParameterError(f"execute_reach: q must have shape (n >= 2, {robot.n_joints}), got {q.shape}")
     if np.max(np.abs(q[0] - start)) > 0.05:
         # The ProMP's start is the demonstrations' mean start; ease into it from the ready pose.
         ease = np.linspace(0.0, 1.0, 10)[:, None]

@@ -16,12 +16,16 @@ import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError, UnreachableTarget
+from kinesym.perception.camera import backproject
 from kinesym.sim.robot import quaternion_from_matrix
 from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
 from kinesym.sim.world import TABLE_TOP_Z, World
+from kinesym.types import RGBDFrame
 
 #: Finger-joint tolerance beyond the (widened) limits before the grasp counts as wedged (m).
 LIMIT_TOL_M = 0.001
+#: Gap kept between the palm and the top of the grasped object (m).
+PALM_CLEARANCE_M = 0.01
 
 
 @dataclass(frozen=True)
@@ -54,7 +58,7 @@ class GraspResult:
 
 def grasp_pose_from_points(points: np.ndarray, *, centroid: np.ndarray | None = None, eye: np.ndarray | None = None,
                            table_z: float = TABLE_TOP_Z, clearance_m: float = 0.015,
-                           robot: RobotSpec | str = BAXTER) -> tuple[np.ndarray, float]:
+                           robot: RobotSpec | str = BAXTER, top_z: float | None = None) -> tuple[np.ndarray, float]:
     """Top-down parallel-gripper pose from two perceived grasp points (and the object's centroid).
 
     *Direction*: the fingers close along the horizontal projection of ``p2 − p1``. A parallel
@@ -73,7 +77,10 @@ def grasp_pose_from_points(points: np.ndarray, *, centroid: np.ndarray | None = 
     the demo's placements (640×480): the estimate is within ~1 mm of the true axis across
     the fingers and ~4 mm (max 8 mm) along them, where closing centres the object.
 
-    Finally the grasp point is kept at least ``clearance_m`` above the table.
+    Finally the grasp point is kept at least ``clearance_m`` above the table and, given the
+    object's perceived top ``top_z``, at most ``palm_height_m − PALM_CLEARANCE_M`` below it, so the
+    palm stays clear of a tall standing object (the Panda's fingers are short: palm 3.5 cm above
+    the grasp point; Baxter's 10 cm never binds on the demo's objects).
 
     Parameters
     ----------
@@ -87,7 +94,10 @@ def grasp_pose_from_points(points: np.ndarray, *, centroid: np.ndarray | None = 
         Table height (m).
     clearance_m : float
     robot : RobotSpec or str
-        The robot whose wrist sets the yaw range (default Baxter).
+        The robot whose wrist sets the yaw range and whose palm height bounds the depth
+        (default Baxter).
+    top_z : float, optional
+        Perceived height of the object's top, world frame (m); see :func:`perceived_top_z`.
 
     Returns
     -------
@@ -103,7 +113,8 @@ def grasp_pose_from_points(points: np.ndarray, *, centroid: np.ndarray | None = 
     if np.hypot(axis[0], axis[1]) < 1e-6:
         raise InvalidParameterError("grasp points coincide in the horizontal plane; no finger direction")
     # Fingers close along (sin ψ, −cos ψ): solve for ψ, then wrap by the half-turn symmetry.
-    yaw = get_robot_spec(robot).wrap_grasp_yaw(float(np.arctan2(axis[0], -axis[1])))
+    spec = get_robot_spec(robot)
+    yaw = spec.wrap_grasp_yaw(float(np.arctan2(axis[0], -axis[1])))
     position = pts.mean(axis=0)
     if centroid is not None:
         if eye is None:
@@ -114,8 +125,64 @@ def grasp_pose_from_points(points: np.ndarray, *, centroid: np.ndarray | None = 
         half_w = 0.5 * float(np.linalg.norm(axis))
         position = c + half_w * sight / max(float(np.linalg.norm(sight)), 1e-9)
         position[2] = c[2] - half_w
+    if top_z is not None:
+        position[2] = max(position[2], float(top_z) - (spec.palm_height_m - PALM_CLEARANCE_M))
     position[2] = max(position[2], table_z + clearance_m)
     return position, yaw
+
+
+def perceived_top_z(frame: RGBDFrame, centre: np.ndarray, radius_m: float, *, table_z: float = TABLE_TOP_Z,
+                    min_rise_m: float = 0.005) -> float | None:
+    """Height of the highest depth point within ``radius_m`` (horizontally) of ``centre``, world frame (m).
+
+    Every valid pixel of the registered depth is lifted to the world (pinhole back-projection
+    with ``frame.K`` and ``frame.T_world_camera``); points less than ``min_rise_m`` above the
+    table are the table. The highest of the rest is the top of the object standing there. This
+    uses the depth image only (what an RGB-D sensor gives), no ground truth.
+
+    Parameters
+    ----------
+    frame : RGBDFrame
+    centre : array, shape (2,) or (3,)
+        Estimated object centre, world frame (m); only x and y are used.
+    radius_m : float
+        Horizontal search radius (m), e.g. half the grasp width plus a margin.
+
+    Returns
+    -------
+    float or None
+        None if no point rises above the table there.
+    """
+    depth = np.asarray(frame.depth, dtype=float)
+    v, u = np.nonzero(np.isfinite(depth) & (depth > 0))
+    if u.size == 0:
+        return None
+    pts = backproject(u, v, depth[v, u], frame.K) @ frame.T_world_camera[:3, :3].T + frame.T_world_camera[:3, 3]
+    c = np.asarray(centre, dtype=float)
+    near = (np.hypot(pts[:, 0] - c[0], pts[:, 1] - c[1]) <= radius_m) & (pts[:, 2] > table_z + min_rise_m)
+    return float(pts[near, 2].max()) if near.any() else None
+
+
+def grasp_target(frame: RGBDFrame, points: np.ndarray, centroid: np.ndarray, *,
+                 robot: RobotSpec | str = BAXTER, table_z: float = TABLE_TOP_Z) -> tuple[np.ndarray, float]:
+    """The top-down grasp pose for perceived grasp points and centroid (world frame) in ``frame``.
+
+    :func:`grasp_pose_from_points` with the camera position from the frame's pose and the object's
+    top from its depth (:func:`perceived_top_z` within half the grasp width plus 1.5 cm).
+
+    Returns
+    -------
+    position : ndarray, shape (3,)
+        Grasp-point target, world frame (m).
+    yaw : float
+        Gripper yaw (rad).
+    """
+    pts = np.asarray(points, dtype=float)
+    eye = np.asarray(frame.T_world_camera, float)[:3, 3]
+    position, _ = grasp_pose_from_points(pts, centroid=centroid, eye=eye, table_z=table_z, robot=robot)
+    radius = 0.5 * float(np.linalg.norm(pts[1] - pts[0])) + 0.015
+    top = perceived_top_z(frame, position, radius, table_z=table_z)
+    return grasp_pose_from_points(pts, centroid=centroid, eye=eye, table_z=table_z, robot=robot, top_z=top)
 
 
 def finger_contacts(world: World, body: int) -> tuple[bool, bool]:

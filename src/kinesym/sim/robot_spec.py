@@ -94,6 +94,10 @@ class RobotSpec:
         Links of the left and the right finger that may touch an object (finger, pad or tip).
     tip_gap_closed_m : float
         Distance between the fingertip pads with both finger joints at 0 (m).
+    palm_height_m : float
+        Height of the palm (the lowest part of the gripper that is not a finger) above the
+        grasp point when pointing down (m): a grasp point lower than ``palm_height_m`` below
+        an object's top would push the palm into it.
     max_opening_m : float
         Widest object the grasp planner may choose (m): at most the open tip gap
         :attr:`open_gap_m`, less a clearance for the approach.
@@ -147,6 +151,7 @@ class RobotSpec:
     finger_travel_m: float
     finger_links: tuple[tuple[str, ...], tuple[str, ...]]
     tip_gap_closed_m: float
+    palm_height_m: float
     max_opening_m: float
     finger_force_n: float = 20.0
     finger_friction: float = 1.0
@@ -187,7 +192,7 @@ class RobotSpec:
         if not 0.0 < self.max_opening_m <= self.open_gap_m:
             raise InvalidParameterError(f"RobotSpec.max_opening_m must be in (0, open gap {self.open_gap_m:.4f}] m, "
                                         f"got {self.max_opening_m}")
-        positive = ("finger_force_n", "finger_friction", "planner_friction", "arm_force_n", "position_gain",
+        positive = ("palm_height_m", "finger_force_n", "finger_friction", "planner_friction", "arm_force_n", "position_gain",
                     "velocity_gain", "dt", "solver_iterations", "camera_hfov_deg")
         for name in positive:
             value = getattr(self, name)
@@ -262,6 +267,7 @@ BAXTER = RobotSpec(
     finger_travel_m=0.03,
     finger_links=(("r_gripper_l_finger", "r_gripper_l_finger_tip"), ("r_gripper_r_finger", "r_gripper_r_finger_tip")),
     tip_gap_closed_m=0.0045,
+    palm_height_m=0.100,
     max_opening_m=0.06,
 )
 
@@ -278,14 +284,15 @@ PANDA = RobotSpec(
     finger_travel_m=0.04,
     finger_links=(("panda_leftfinger",), ("panda_rightfinger",)),
     tip_gap_closed_m=0.0,
+    palm_height_m=0.035,
     max_opening_m=0.075,
     finger_force_n=40.0,
     arm_force_n=300.0,
     base_position=(0.10, -0.28, -0.20),
     home_q=(0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785),
     ready_position=(0.35, -0.62, 0.15),
-    ready_yaw=math.pi / 2,
-    grasp_yaw_center_rad=math.pi / 2,
+    ready_yaw=0.5,
+    grasp_yaw_center_rad=0.5,
 )
 
 #: The shipped robot specs by name.

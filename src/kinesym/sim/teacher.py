@@ -14,7 +14,8 @@ draws such a reach with random variation:
   transporting, and keeps it during the approach.
 
 The grasp the teacher reaches for is the one perception reports (the planned contacts'
-direction and width around the perceived object centre, :func:`grasp_pose_from_points`),
+direction and width around the perceived object centre, no deeper than the palm allows:
+:func:`~kinesym.sim.grasp_exec.grasp_target`),
 so the demonstrations tie the perceived state to a grasp the robot can later find again;
 for the human variant the target is the perceived hand marker, approached from above.
 
@@ -35,7 +36,7 @@ import pybullet as p
 
 from kinesym.errors import InvalidParameterError, UnreachableTarget
 from kinesym.sim.camera import ChestCamera
-from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
+from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_target
 from kinesym.sim.robot import Robot, quaternion_from_matrix
 from kinesym.sim.world import TABLE_TOP_Z, ObjectSpec, Placement, World
 from kinesym.types import Demonstration, RGBDFrame
@@ -200,8 +201,7 @@ class Teacher:
         state, frame = self.perceive_state()
         T = frame.T_world_camera
         points = state[3:].reshape(2, 3) @ T[:3, :3].T + T[:3, 3]
-        target, yaw = grasp_pose_from_points(points, centroid=T[:3, :3] @ state[:3] + T[:3, 3], eye=T[:3, 3],
-                                             robot=world.robot.spec)
+        target, yaw = grasp_target(frame, points, T[:3, :3] @ state[:3] + T[:3, 3], robot=world.robot.spec)
         demo = self._reach(state, target, world.robot.top_down(yaw), np.array([0.0, 0.0, -1.0]),
                            meta={"task": "object", "index": index, "seed": self.seed, "object": spec.__dict__,
                                  "placement": placement.to_dict(), "target": target.tolist(), "yaw": yaw})
