@@ -82,6 +82,25 @@ def _execution_glue(directory: Path, meta: dict[str, Any], model: Any = None) ->
     return make_domain(meta["domain"], **dict(meta.get("domain_config") or {})), abstraction(model, names)
 
 
+def check_directory_consistent(directory: Path, problem: Any, meta: dict[str, Any], model: Any) -> None:
+    """``problem.json`` and ``model.npz`` of one directory come from the same model.
+
+    Same domain, same kinesym writer, every predicate's model symbol defined by the model,
+    every operator's option one of the model's options (``ModelFileError`` otherwise).
+    """
+    from kinesym.io import file_writer
+    from kinesym.validate import check_agree, check_subset
+
+    prob_file, model_file = directory / "problem.json", directory / "model.npz"
+    check_agree({str(prob_file): {"domain": meta.get("domain"), "writer": file_writer(prob_file)},
+                 str(model_file): {"domain": model.domain_name, "writer": file_writer(model_file)}},
+                ("domain", "writer"))
+    check_subset(str(prob_file), "meta.symbols", dict(meta.get("symbols") or {}).values(),
+                 str(model_file), (s.name for s in model.symbols))
+    check_subset(str(prob_file), "problem.operators[].option", (op.option for op in problem.operators),
+                 str(model_file), model.options)
+
+
 def run(args: argparse.Namespace) -> int:
     """Handler of ``kinesym plan``."""
     directory: Path = args.dir
@@ -95,6 +114,8 @@ def run(args: argparse.Namespace) -> int:
     problem, meta = load_problem(directory / "problem.json")
     # a model written by another kinesym version is refused up front, not only at execution
     model = _load_model(directory) if (directory / "model.npz").exists() else None
+    if model is not None:
+        check_directory_consistent(directory, problem, meta, model)
     payload: dict[str, Any] = {"planner": args.planner, "domain": meta.get("domain")}
     if args.plan is not None:
         operators = read_plan_file(args.plan, problem)

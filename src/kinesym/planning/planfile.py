@@ -6,10 +6,13 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 
-from kinesym.errors import ModelFileError, PlanningError
+from kinesym.errors import PlanFileError, PlanningError
 from kinesym.io import atomic_write_text
 from kinesym.planning.determinize import COST_SCALE, outcome_cost
 from kinesym.types import Operator, PlanningProblem
+
+#: Largest plan file read (bytes).
+MAX_PLAN_BYTES = 16 << 20
 
 
 def format_plan(actions: Sequence[str], cost: int | None = None) -> str:
@@ -38,26 +41,33 @@ def read_plan_file(path: str | os.PathLike[str], problem: PlanningProblem) -> li
 
     Raises
     ------
-    ModelFileError
-        If the file is missing or unreadable.
-    PlanningError
-        If a line names no operator of ``problem``.
+    PlanFileError
+        (a ``ModelFileError`` and a ``PlanningError``) if the file is missing, unreadable,
+        not UTF-8 text, larger than :data:`MAX_PLAN_BYTES`, or a line is not one
+        parenthesized action of ``problem`` (the message names the file and line).
     """
     p = Path(path)
     try:
+        if p.stat().st_size > MAX_PLAN_BYTES:
+            raise PlanFileError(f"{p}: plan file larger than {MAX_PLAN_BYTES >> 20} MiB")
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
-        raise ModelFileError(f"{p}: cannot read plan file ({type(exc).__name__})") from None
+        raise PlanFileError(f"{p}: cannot read plan file ({type(exc).__name__})") from None
     ops = {op.name.lower(): op for op in problem.operators}
     plan = []
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.split(";", 1)[0].strip()
         if not line:
             continue
-        words = line.strip("()").split()
+        if not (line.startswith("(") and line.endswith(")")) or line.count("(") != 1 or line.count(")") != 1:
+            raise PlanFileError(f"{p}:{number}: expected one action in parentheses, got {line[:60]!r}")
+        words = line[1:-1].split()
         if not words:
-            raise PlanningError(f"{p}:{number}: empty action")
-        op, _ = _split(words[0], ops)
+            raise PlanFileError(f"{p}:{number}: empty action")
+        try:
+            op, _ = _split(words[0], ops)
+        except PlanningError as exc:
+            raise PlanFileError(f"{p}:{number}: {exc}") from None
         plan.append(op)
     return plan
 

@@ -6,13 +6,41 @@ import os
 from pathlib import Path
 from typing import Any
 
-from kinesym.errors import ModelFileError
-from kinesym.io import load_json, save_json
+from kinesym.errors import KinesymError, ModelFileError
+from kinesym.io import save_json
 from kinesym.planning.determinize import validate_problem
 from kinesym.types import Operator, Outcome, PlanningProblem
+from kinesym.validate import Int, JsonSchema, ListOf, MapOf, Opt, Real, Str, Struct
+from kinesym.validate.schema import Context
 
 KIND = "planning-problem"
 VERSION = 1
+#: Outcome probabilities of one operator may exceed 1 by this much (rounding).
+PROBABILITY_SLACK = 1e-6
+
+
+def check_outcomes(op: dict[str, Any], ctx: Context, name: str) -> None:
+    """Outcome probabilities of one operator sum to at most 1 (plus rounding slack)."""
+    total = sum(o["probability"] for o in op["outcomes"])
+    if total > 1.0 + PROBABILITY_SLACK:
+        ctx.fail(f"{name}.outcomes", f"probabilities sum to {total:.9g} > 1")
+
+
+def operator_spec(symbols: str, options: str | None = None) -> Struct:
+    """Spec of one operator whose symbols come from the bound set ``symbols``."""
+    outcome = Struct({
+        "probability": Real(ge=0, le=1),
+        "add": ListOf(Str(member_of=symbols), unique=True),
+        "delete": ListOf(Str(member_of=symbols), unique=True),
+        "reward": Real(),
+    })
+    return Struct({
+        "name": Str(nonempty=True, pattern=r"[^\s()]+"),
+        "option": Str(member_of=options) if options else Str(nonempty=True),
+        "precondition": ListOf(Str(member_of=symbols), unique=True),
+        "partition": Opt(Int(ge=-1)),
+        "outcomes": ListOf(outcome, min_len=1),
+    }, check_fn=check_outcomes)
 
 
 def problem_to_dict(problem: PlanningProblem) -> dict[str, Any]:
@@ -66,7 +94,7 @@ def problem_from_dict(doc: dict[str, Any], where: str = "problem") -> PlanningPr
                     )
                     for o in op["outcomes"]
                 ),
-                partition=int(op.get("partition", -1)),
+                partition=int(-1 if op.get("partition") is None else op["partition"]),
             )
             for op in doc["operators"]
         )
@@ -94,15 +122,44 @@ def save_problem(
     )
 
 
+#: What ``problem.json`` holds: predicates (unique), init and goal among them, operators whose
+#: symbols are predicates, outcome probabilities in [0, 1] summing to at most 1, finite rewards,
+#: and metadata naming the domain and the model symbol of each predicate.
+SCHEMA = JsonSchema(
+    kind=KIND,
+    versions=(VERSION,),
+    doc=Struct({
+        "problem": Struct({
+            "name": Str(nonempty=True),
+            "predicates": ListOf(Str(nonempty=True, pattern=r"[^\s()]+"), min_len=1, unique=True,
+                                 bind_set="predicates"),
+            "init": ListOf(Str(member_of="predicates"), unique=True),
+            "goal": ListOf(Str(member_of="predicates"), min_len=1, unique=True),
+            "operators": ListOf(operator_spec("predicates")),
+        }),
+        "meta": Opt(Struct({
+            "domain": Opt(Str(nonempty=True)),
+            "symbols": Opt(MapOf(Str(nonempty=True), key=Str(member_of="predicates"))),
+            "goal_source": Opt(Str()),
+            "seed": Opt(Int(ge=0)),
+        })),
+    }),
+)
+
+
 def load_problem(path: str | os.PathLike[str]) -> tuple[PlanningProblem, dict[str, Any]]:
-    """Read a file written by :func:`save_problem`.
+    """Read a file written by :func:`save_problem`, checked against :data:`SCHEMA`.
 
     Raises
     ------
     ModelFileError
-        Missing, foreign, other-version or malformed file.
+        Missing, foreign, other-version or malformed file (naming the field).
     """
-    doc = load_json(path, KIND, versions=(VERSION,))
-    if "problem" not in doc:
-        raise ModelFileError(f"{path}: no 'problem' entry")
-    return problem_from_dict(doc["problem"], where=str(path)), dict(doc.get("meta") or {})
+    doc, _ = SCHEMA.load(path)
+    try:
+        problem = problem_from_dict(doc["problem"], where=str(path))
+    except KinesymError as exc:
+        if isinstance(exc, ModelFileError):
+            raise
+        raise ModelFileError(f"{path}: {exc}") from None
+    return problem, dict(doc.get("meta") or {})

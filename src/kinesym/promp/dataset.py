@@ -109,14 +109,14 @@ def _check_demos(arrays: dict[str, np.ndarray], meta: dict[str, Any], ctx: Conte
         ctx.fail("n_demos", f"is {meta['n_demos']} but the arrays hold {n} demonstrations")
     if len(meta["dim_names"]) != 9 + ctx.symbols["J"]:
         ctx.fail("dim_names", f"has {len(meta['dim_names'])} names for 9 + {ctx.symbols['J']} dims")
-    if meta["demo_meta"] is not None and len(meta["demo_meta"]) != n:
+    if meta.get("demo_meta") is not None and len(meta["demo_meta"]) != n:
         ctx.fail("demo_meta", f"has {len(meta['demo_meta'])} entries for {n} demonstrations")
     t = arrays["t"]
     for i in range(n):
         steps = np.diff(t[offsets[i]:offsets[i + 1]])
         if (steps <= 0).any():
             ctx.fail("t", f"demo {i}: time stamps must increase (step {int(np.argmax(steps <= 0)) + 1})")
-    for key in meta["extra_keys"]:
+    for key in meta.get("extra_keys") or []:
         ctx.array(f"extra__{key}", Array("real", shape=("T", f"k_{key}")))
 
 
@@ -153,10 +153,10 @@ def load_demonstrations(path: str | os.PathLike[str]) -> list[Demonstration]:
     arrays, meta, _ = SCHEMA.load(path)
     t, joints, obj = arrays["t"], arrays["joints"], arrays["object_state"]
     offsets, constant = arrays["offsets"], arrays["object_constant"]
-    extra_keys = list(meta["extra_keys"] or [])
+    extra_keys = list(meta.get("extra_keys") or [])
     extras = {key: arrays[f"extra__{key}"] for key in extra_keys}
     n = constant.shape[0]
-    demo_meta = list(meta["demo_meta"] or [{}] * n)
+    demo_meta = list(meta.get("demo_meta") or [{}] * n)
     demos = []
     for i in range(n):
         lo, hi = int(offsets[i]), int(offsets[i + 1])

@@ -102,5 +102,5 @@ def load_model(path: str | os.PathLike[str]) -> ProMP:
     model.duration_std_ = float(durations.std(ddof=1)) if durations.shape[0] > 1 else 0.0
     model.n_demos_, model.n_dims_ = meta["n_demos"], len(meta["dim_names"])
     model.dim_names_ = tuple(meta["dim_names"])
-    model.conditioned_on = list(meta["conditioned_on"] or [])
+    model.conditioned_on = list(meta.get("conditioned_on") or [])
     return model

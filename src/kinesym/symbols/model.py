@@ -23,14 +23,13 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.errors import DomainError, ModelFileError
-from kinesym.io import load_npz, save_npz
+from kinesym.errors import DomainError, KinesymError, ModelFileError
+from kinesym.io import save_npz
 from kinesym.symbols.density import Density
 from kinesym.symbols.learn import InitiationClassifier
+from kinesym.symbols.model_schema import KIND, SCHEMA, VERSION
 from kinesym.types import Operator, Outcome
 
-KIND = "symbolic-model"
-VERSION = 1
 MODEL_FILE = "model.npz"
 
 
@@ -229,11 +228,12 @@ class SymbolicModel:
         Raises
         ------
         ModelFileError
-            Missing, truncated, foreign, pickled, other-version or inconsistent file.
+            Missing, truncated, foreign, pickled, other-version file, or one that breaks
+            :data:`kinesym.symbols.model_schema.SCHEMA` (indices, names, probabilities, shapes).
         """
         p = Path(directory)
         path = p if p.suffix == ".npz" else p / MODEL_FILE
-        arrays, meta = load_npz(path, KIND, versions=(VERSION,))
+        arrays, meta, _ = SCHEMA.load(path)
         try:
             symbols = [
                 Symbol(s["name"], int(s["factor"]), tuple(s["variables"]), tuple(s["constrained"]),
@@ -256,7 +256,7 @@ class SymbolicModel:
             return cls(meta["domain"], tuple(meta["state_names"]), tuple(meta["options"]),
                        [tuple(f) for f in meta["factors"]], symbols, operators, meta["partitions"],
                        classifiers, meta["stats"])
-        except (KeyError, TypeError, ValueError) as exc:
+        except (KeyError, TypeError, ValueError, KinesymError) as exc:
             raise ModelFileError(f"{path}: inconsistent symbolic model ({type(exc).__name__}: {exc})") from None
 
 

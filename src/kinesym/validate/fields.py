@@ -192,7 +192,8 @@ class MapOf:
 
 @dataclass(frozen=True)
 class Struct:
-    """A JSON object with named fields; an :class:`Opt` field may be absent, others must be present.
+    """A JSON object with named fields; an :class:`Opt` field may be absent (and stays absent),
+    others must be present.
 
     ``extra=True`` keeps keys that are not declared (free-form metadata next to known keys).
     ``check`` is an optional whole-object check ``fn(value, ctx, name)``.
@@ -210,7 +211,6 @@ class Struct:
             where = f"{name}.{key}" if name else key
             if key not in value:
                 if isinstance(spec, Opt):
-                    out[key] = None
                     continue
                 ctx.fail(where, "is missing")
             out[key] = spec.check(value[key], ctx, where)

@@ -134,7 +134,7 @@ class Schema:
         -------
         arrays : dict of str to ndarray
         meta : dict
-            Normalized metadata (absent optional fields are None).
+            The checked metadata (absent optional fields stay absent: read them with ``.get``).
         ctx : Context
             Its ``symbols`` hold the bound sizes (``ctx.symbols["N"]`` ...).
         """
