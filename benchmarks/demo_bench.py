@@ -1,99 +1,150 @@
-"""Benchmark of ``kinesym demo``: ProMP reproduction against a nearest-demonstration replay.
+"""Benchmark of ``kinesym demo``: the pure ProMP reach against its peers, on the same placements.
 
-Teaches the default 18 demonstrations, then for the default 24 novel placements (half up
-to 5 cm outside the demonstrated region, both orientations) measures, in the same run and
-on the same placements:
+Three runs, each taught and reproduced as ``kinesym demo`` does it (640×480, seed ``--seed``):
+the default (cylinder, ``paper`` workspace, 18 demos, 24 trials), ``--object box``, and
+``--workspace table`` (36 demos, 30 trials). On each run's trials, in the same run:
 
-* kinesym's pure ProMP reach (conditioned on the perceived 9 object dims),
-* kinesym's ProMP reach with the final IK correction,
-* the peer: replaying the recorded joints of the demonstration whose perceived object state
-  is nearest (Euclidean in the 9 dims) — what a system without a learned correlation does.
+* ``promp`` — kinesym's reach with the motion model ``--model auto`` chose, the conditioned
+  mean alone (reach mode ``"promp"``, no IK anywhere);
+* ``single_promp`` — when ``auto`` chose a mixture, the single ProMP on the same trials
+  (otherwise it *is* ``promp``);
+* ``nearest_demo`` — replaying the recorded joints of the demonstration whose grasp target is
+  nearest to the perceived one: what a system without a learned correlation does.
 
-Prints one JSON line: success rates, median grasp-point errors, seconds, and ratios
-(kinesym / peer). Usage: ``python benchmarks/demo_bench.py [--demos N] [--trials N]``.
+For the table run it also reports leave-one-out over its demonstrations: joint RMSE and ±2σ
+coverage of the single ProMP and (when ``kinesym.promp.ProMPMixture`` exists) the mixture.
+
+Prints ONE JSON line. Usage: ``python benchmarks/demo_bench.py [--seed S] [--runs default,box,table]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
+from collections.abc import Callable
+from typing import Any
 
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # condition calls are small; threads only contend
 
-from kinesym.errors import KinesymError
-from kinesym.pipeline import (
-    DemoConfig,
-    Experiment,
-    execute_reach,
-    perceive_object,
-    trial_placements,
-)
-from kinesym.pipeline.perceive import to_world
-from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
+import numpy as np  # noqa: E402
+
+from kinesym.cli.demo import OBJECTS  # noqa: E402
+from kinesym.errors import KinesymError  # noqa: E402
+from kinesym.pipeline import DemoConfig, Experiment, execute_reach  # noqa: E402
+from kinesym.pipeline.reach import OBJECT_NOISE_VAR  # noqa: E402
+from kinesym.sim.world import ObjectSpec  # noqa: E402
+
+RUNS = {
+    "default": {"spec": ObjectSpec(*OBJECTS["cylinder"])},
+    "box": {"spec": ObjectSpec(*OBJECTS["box"])},
+    "table": {"spec": ObjectSpec(*OBJECTS["cylinder"]), "workspace": "table", "n_trials": 30},
+}
 
 
-def nearest_demo_trial(exp: Experiment, demos: list, placement) -> tuple[bool, float]:
-    """Replay the nearest demonstration's joints for ``placement``; (success, grasp error m)."""
-    body = exp.place(exp.cfg.spec, placement)
-    frame = exp.camera.render(exp.world.client)
+def _stats(successes: list[bool], errors: list[float | None]) -> dict[str, Any]:
+    finite = [e for e in errors if e is not None and np.isfinite(e)]
+    return {"success_rate": float(np.mean(successes)) if successes else None,
+            "median_grasp_error_m": float(np.median(finite)) if finite else None, "n": len(successes)}
+
+
+def nearest_demo_trial(exp: Experiment, demos: list, job: Any) -> tuple[bool, float | None]:
+    """Replay the demonstration with the nearest grasp target; (success, grasp error m)."""
+    task = exp.task
+    scene = task.stage(exp.world, job)
     try:
-        state9, obs = perceive_object(frame, exp.cfg.spec.color)
+        percept = task.perceive(exp.camera.render(exp.world.client))
     except KinesymError:
-        return False, float("nan")
-    points = to_world(frame.T_world_camera, obs.grasp_points)
-    target, _ = grasp_pose_from_points(points, centroid=to_world(frame.T_world_camera, obs.centroid), eye=exp.eye)
-    demo = min(demos, key=lambda d: float(np.linalg.norm(d.object_state - state9)))
+        return False, None
+    demo = min(demos, key=lambda d: float(np.linalg.norm(task.demo_target(d) - percept.target)))
     hand = execute_reach(exp.world, demo.joints, demo.t)
-    return grasp_lift_hold(exp.world, body).success, float(np.linalg.norm(hand - target))
+    result = task.judge(exp.world, scene, hand, percept)
+    return result.success, result.grasp_error_m
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--demos", type=int, default=18)
-    parser.add_argument("--trials", type=int, default=24)
-    parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args()
-    cfg = DemoConfig(n_demos=args.demos, n_trials=args.trials, seed=args.seed)
+def loo(exp: Experiment, demos: list, fit: Callable[[list, list], Any]) -> dict[str, float]:
+    """Leave-one-out joint RMSE (rad) and ±2σ coverage of ``fit(trajectories, demos)`` conditioned on the context."""
+    trajs, n_c = exp.trajectories(demos), len(exp.task.context_names)
+    sq, inside, count = 0.0, 0, 0
+    t0 = time.perf_counter()
+    for i in range(len(demos)):
+        rest = [k for k in range(len(demos)) if k != i]
+        model = fit([trajs[k] for k in rest], [demos[k] for k in rest])
+        post = model.condition_context(trajs[i][0, :n_c], dims=range(n_c), noise=OBJECT_NOISE_VAR)
+        z = np.linspace(0.0, 1.0, trajs[i].shape[0])
+        mean, std = post.mean_trajectory(z)[:, n_c:], post.std_trajectory(z)[:, n_c:]
+        actual = trajs[i][:, n_c:]
+        sq += float(np.sum((mean - actual) ** 2))
+        inside += int(np.sum(np.abs(mean - actual) <= 2 * std))
+        count += actual.size
+    return {"joint_rmse_rad": float(np.sqrt(sq / count)), "coverage_2sigma": inside / count,
+            "seconds": time.perf_counter() - t0}
+
+
+def run(name: str, seed: int) -> dict[str, Any]:
+    cfg = DemoConfig(seed=seed, **RUNS[name])
     exp = Experiment(cfg)
+    out: dict[str, Any] = {"workspace": cfg.workspace, "object": cfg.spec.shape}
     try:
         t0 = time.perf_counter()
         demos = exp.collect()
         exp.fit(demos)
-        t_teach = time.perf_counter() - t0
-        rows, peer, t_ours, t_peer = [], [], 0.0, 0.0
-        for placement, _ in trial_placements(cfg):
-            t1 = time.perf_counter()
-            rows.append(exp.object_trial(placement, ""))
-            t_ours += time.perf_counter() - t1
-            t1 = time.perf_counter()
-            peer.append(nearest_demo_trial(exp, demos, placement))
-            t_peer += time.perf_counter() - t1
+        out.update(n_demos=len(demos), context=exp.task.context_name, model=exp.model_info.to_dict(),
+                   context_loo_median_end_error_m=exp.context_scores, seconds_teach_fit=time.perf_counter() - t0)
+        jobs = exp.task.trial_jobs()
+        t0 = time.perf_counter()
+        rows = [exp.trial(job, region) for job, region in jobs]
+        out["seconds_trials"] = time.perf_counter() - t0
+        out["promp"] = _stats([r.success for r in rows], [r.grasp_error_m for r in rows])
+        out["promp"]["by_orientation"] = {o: float(np.mean([r.success for r in rows if r.orientation == o]))
+                                          for o in sorted({r.orientation for r in rows})}
+        xy = np.array([r.position[:2] for r in rows])
+        out["trial_span_m"] = {"x": float(np.ptp(xy[:, 0])), "y": float(np.ptp(xy[:, 1]))}
+        if exp.model_info.kind == "mixture":
+            mixture, exp.promp = exp.promp, exp.single_promp
+            single = [exp.trial(job, region) for job, region in jobs]
+            exp.promp = mixture
+            out["single_promp"] = _stats([r.success for r in single], [r.grasp_error_m for r in single])
+        else:
+            out["single_promp"] = out["promp"]
+        peer = [nearest_demo_trial(exp, demos, job) for job, _ in jobs]
+        out["nearest_demo"] = _stats([s for s, _ in peer], [e for _, e in peer])
+        if name == "table":
+            from kinesym.promp import ProMP
+
+            out["loo_single_promp"] = loo(exp, demos, lambda tr, ds: ProMP(cfg.n_basis).fit(tr, times=[d.t for d in ds]))
+            try:
+                from kinesym.promp import ProMPMixture
+            except ImportError:
+                out["loo_mixture"] = None
+            else:
+                out["loo_mixture"] = loo(exp, demos, lambda tr, ds: ProMPMixture(n_components="auto", n_basis=cfg.n_basis)
+                                         .fit(tr, durations=[d.duration for d in ds]))
+                out["loo_rmse_mixture_over_single"] = (out["loo_mixture"]["joint_rmse_rad"]
+                                                       / out["loo_single_promp"]["joint_rmse_rad"])
     finally:
         exp.close()
+    p, n = out["promp"], out["nearest_demo"]
+    out["ratios"] = {
+        "promp_success_over_nearest": p["success_rate"] / n["success_rate"] if n["success_rate"] else None,
+        "promp_error_over_nearest": (p["median_grasp_error_m"] / n["median_grasp_error_m"]
+                                     if p["median_grasp_error_m"] and n["median_grasp_error_m"] else None),
+        "promp_success_over_single": (p["success_rate"] / out["single_promp"]["success_rate"]
+                                      if out["single_promp"]["success_rate"] else None),
+    }
+    return out
 
-    def stats(successes: list[bool], errors: list[float]) -> dict[str, float | None]:
-        finite = [e for e in errors if e is not None and np.isfinite(e)]
-        return {"success_rate": float(np.mean(successes)), "median_grasp_error_m": float(np.median(finite)) if finite else None}
 
-    pure = stats([r.get("pure_promp", {}).get("success", False) for r in rows],
-                 [r.get("pure_promp", {}).get("grasp_error_m") for r in rows])
-    corrected = stats([r["success"] for r in rows], [r["grasp_error_m"] for r in rows])
-    nearest = stats([s for s, _ in peer], [e for _, e in peer])
-
-    def ratio(a: float | None, b: float | None) -> float | None:
-        return None if a is None or not b else a / b
-
-    print(json.dumps({
-        "benchmark": "demo", "n_demos": len(demos), "n_trials": len(rows),
-        "kinesym_promp": pure, "kinesym_promp_ik": corrected, "peer_nearest_demo": nearest,
-        "ratios": {
-            "promp_error_over_nearest": ratio(pure["median_grasp_error_m"], nearest["median_grasp_error_m"]),
-            "promp_success_over_nearest": ratio(pure["success_rate"], nearest["success_rate"]),
-            "promp_ik_success_over_nearest": ratio(corrected["success_rate"], nearest["success_rate"]),
-        },
-        "seconds": {"teach_and_fit": t_teach, "kinesym_trials_both_modes": t_ours, "peer_trials": t_peer},
-    }))
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--runs", default="default,box,table", help="comma-separated subset of default,box,table")
+    args = parser.parse_args()
+    t0 = time.perf_counter()
+    results = {name: run(name, args.seed) for name in args.runs.split(",")}
+    print(json.dumps({"benchmark": "demo", "seed": args.seed, "reach_mode": "promp", "runs": results,
+                      "seconds": time.perf_counter() - t0}))
 
 
 if __name__ == "__main__":

@@ -81,6 +81,12 @@ def test_unreachable_placements_raise_and_are_reported(taught):
         plan_reach(exp.world.robot, exp.promp, exp.task.demo_context(demos[0]), np.array([1.4, 0.3, -0.18]),
                    top_down_quaternion(np.pi), correction=True)
     row = exp.object_trial(Placement(1.0, 0.35, 0.0, "vertical"), "outside")
+    assert not row.success and row.failure_reason  # the pure ProMP reach ran (no IK) and missed
+    exp.cfg = exp.task.cfg = replace(CFG, ik_correction=True)
+    try:
+        row = exp.object_trial(Placement(1.0, 0.35, 0.0, "vertical"), "outside")
+    finally:
+        exp.cfg = exp.task.cfg = CFG
     assert not row.success and row.reason.startswith("UnreachableTarget") and not row.modes
 
 
@@ -116,8 +122,8 @@ def test_cli_demo_writes_the_report_and_figures(tmp_path, capsys):
 def test_figures_do_not_depend_on_the_first_trial_succeeding(taught):
     exp, _ = taught
     exp.strip, exp.example = [], None
-    row = exp.object_trial(Placement(1.0, 0.35, 0.0, "vertical"), "outside", record=True)  # out of reach
-    assert not row.success and not exp.strip  # nothing executed: the next trial records the strip
+    row = exp.object_trial(Placement(1.05, 0.40, 0.0, "vertical"), "outside", record=True)  # out of view
+    assert not row.success and not row.modes and not exp.strip  # nothing executed: the next trial records the strip
     exp.example = None
     exp.ensure_example()  # nothing perceived in any trial: the figures use a demonstrated placement
     frame, obs = exp.example

@@ -9,6 +9,7 @@ otherwise (one component, or no mixture implementation available) the single Pro
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -98,3 +99,42 @@ def fit_motion_model(trajectories: list[np.ndarray], times: list[np.ndarray], *,
     if k > 1:
         return mixture, single, MotionModelInfo(kind, "mixture", k, f"held-out likelihood prefers {k} components")
     return single, single, MotionModelInfo(kind, "promp", 1, "held-out likelihood prefers one component")
+
+
+def loo_end_errors(trajectories: list[np.ndarray], times: list[np.ndarray], targets: np.ndarray, n_context: int, *,
+                   n_basis: int, fk: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: np.ndarray,
+                   noise: float) -> np.ndarray:
+    """Leave-one-out kinematic end errors of a single ProMP over ``[context, joints]``.
+
+    For each demonstration i the ProMP is fitted on the others and conditioned on demo i's
+    context (its first ``n_context`` dims); the error is the distance of the forward kinematics
+    of the conditioned final joints (clipped to the limits) from demo i's grasp target.
+
+    Parameters
+    ----------
+    trajectories, times : list, length N
+        As for :func:`fit_motion_model`.
+    targets : array, shape (N, 3)
+        Grasp targets (world, m).
+    n_context : int
+    n_basis : int
+    fk : callable
+        ``fk(q (J,)) -> grasp point (3,)``.
+    lower, upper : array, shape (J,)
+        Joint limits (rad).
+    noise : float
+        Conditioning noise variance.
+
+    Returns
+    -------
+    errors : ndarray, shape (N,)
+        Metres.
+    """
+    errors = np.empty(len(trajectories))
+    for i in range(len(trajectories)):
+        rest = [k for k in range(len(trajectories)) if k != i]
+        model = ProMP(n_basis).fit([trajectories[k] for k in rest], times=[times[k] for k in rest])
+        post = model.condition_context(trajectories[i][0, :n_context], dims=range(n_context), noise=noise)
+        q_end = post.mean_trajectory(np.array([1.0]))[0, n_context:]
+        errors[i] = float(np.linalg.norm(fk(np.clip(q_end, lower, upper)) - targets[i]))
+    return errors
