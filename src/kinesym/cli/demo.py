@@ -53,6 +53,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--robot", choices=ROBOTS, default="baxter",
                         help="the simulated robot: Baxter's right arm, or a Franka Panda mounted beside the table "
                              "(kinesym.sim.ROBOT_SPECS; default baxter)")
+    parser.add_argument("--recognize", action="store_true",
+                        help="find the box by correspondence grouping of its known model: its 6-D pose gives the "
+                             "grasp and the ProMP context (demonstrations and trials; needs --object box). The "
+                             "report compares its orientation error with the colour mask's on the same frames")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line on stdout")
     parser.set_defaults(handler=_run)
 
@@ -61,7 +65,7 @@ def _summary(report: dict[str, Any]) -> dict[str, Any]:
     keys = ("target", "workspace", "reach_mode", "model", "n_demos", "n_trials", "success_rate",
             "success_rate_pure_promp", "success_rate_promp_ik", "median_grasp_error_m",
             "median_grasp_error_m_pure_promp", "median_grasp_error_m_promp_ik", "by_region", "by_orientation",
-            "trial_span_m", "teacher", "seconds", "out")
+            "trial_span_m", "teacher", "recognition", "seconds", "out")
     return {k: report[k] for k in keys if k in report}
 
 
@@ -122,7 +126,7 @@ def _run(args: argparse.Namespace) -> int:
     cfg = DemoConfig(n_demos=args.demos, n_trials=args.trials, seed=args.seed, width=args.width,
                      height=args.height, target=args.target, ik_correction=args.ik_correction,
                      spec=ObjectSpec(*OBJECTS[args.object]), workspace=args.workspace, model=args.model,
-                     robot=args.robot)
+                     robot=args.robot, recognize=args.recognize)
     with progress(disable=args.json and not console.is_terminal) as bar:
         tasks = {"demos": bar.add_task("teaching demonstrations", total=cfg.n_demos),  # resolved by the workspace
                  "trials": bar.add_task("reproducing novel placements", total=cfg.n_trials)}

@@ -97,10 +97,6 @@ class DemoConfig:
         ``"paper"`` or ``"table"`` (:data:`WORKSPACES`).
     model : str
         ``"promp"``, ``"mixture"`` or ``"auto"`` (:data:`MODELS`).
-    context : str
-        What the object reach is conditioned on: ``"auto"`` (chosen by leave-one-out on the
-        demonstrations), ``"state9"`` (the paper's 9 camera-frame dims) or a name of
-        :data:`kinesym.pipeline.context.CONTEXTS`.
     x_range, y_range : (float, float) or None
         Demonstrated region of object centres (m, world frame); None = the workspace's.
     z_range : (float, float)
@@ -119,6 +115,10 @@ class DemoConfig:
         Kinect-like depth noise, σ = depth_noise · z² (m); 0.0015 is ~1.5 mm at 1 m.
     robot : str
         The robot, a key of :data:`kinesym.sim.ROBOT_SPECS` (``"baxter"`` or ``"panda"``).
+    recognize : bool
+        Perceive the box by correspondence grouping of its known model
+        (:mod:`kinesym.pipeline.recognition`): its 6-D pose gives the grasp and the ProMP
+        context, for the demonstrations and the trials. Needs the object target and a box.
     """
 
     n_demos: int | None = None
@@ -131,7 +131,6 @@ class DemoConfig:
     spec: ObjectSpec = field(default_factory=ObjectSpec)
     workspace: str = "paper"
     model: str = "auto"
-    context: str = "auto"
     x_range: tuple[float, float] | None = None
     y_range: tuple[float, float] | None = None
     z_range: tuple[float, float] = (-0.05, 0.15)
@@ -142,6 +141,7 @@ class DemoConfig:
     hand_color: str = "yellow"
     depth_noise: float = 0.0015
     robot: str = "baxter"
+    recognize: bool = False
 
     def __post_init__(self) -> None:
         if self.robot not in ROBOT_SPECS:
@@ -175,6 +175,8 @@ class DemoConfig:
             raise InvalidParameterError(f"target must be 'object' or 'human', got {self.target!r}")
         if self.n_demos < 3:
             raise InvalidParameterError(f"n_demos must be >= 3 to fit a ProMP, got {self.n_demos}")
+        if self.recognize and (self.target != "object" or self.spec.shape != "box"):
+            raise InvalidParameterError("recognize needs the object target with a box (--object box)")
         if self.n_trials < 1:
             raise InvalidParameterError(f"n_trials must be >= 1, got {self.n_trials}")
         if not (16 <= self.width <= 2048 and 16 <= self.height <= 2048):

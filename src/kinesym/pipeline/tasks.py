@@ -22,14 +22,15 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.errors import InvalidParameterError, KinesymError, ObjectNotFound, UnreachableTarget
-from kinesym.pipeline.context import AUTO_CONTEXTS, CONTEXTS, hand_context
+from kinesym.errors import KinesymError, ObjectNotFound, UnreachableTarget
+from kinesym.pipeline.context import CONTEXTS, ContextFeatures, hand_context
 from kinesym.pipeline.job import DemoConfig, demo_placements, hand_positions, trial_placements
 from kinesym.pipeline.perceive import perceive_hand, perceive_object, to_world
-from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points, grasp_target
-from kinesym.sim.robot_spec import get_robot_spec
+from kinesym.pipeline.recognition import perceive_recognized, perception_errors
+from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
+from kinesym.sim.robot import top_down_quaternion
 from kinesym.sim.teacher import Teacher, check_reachable
-from kinesym.sim.world import Placement, World
+from kinesym.sim.world import READY_YAW, Placement, World
 from kinesym.types import Demonstration, ObjectObservation, RGBDFrame
 
 #: Report key of each reach mode's sub-result in ``trials[]`` (kept from the first report format).
@@ -124,6 +125,7 @@ class TrialResult:
     perceived_midpoint: list[float] | None = None
     limit_violation_rad: float | None = None
     promp_end_error_m: float | None = None
+    perception: dict[str, Any] | None = None  #: errors against the true scene (boxes: orientation)
 
     @property
     def executed(self) -> ModeResult | None:
@@ -152,7 +154,7 @@ class TrialResult:
         }
         if self.executed is not None and self.executed.midpoint_error_m is not None:
             out["midpoint_error_m"] = self.executed.midpoint_error_m
-        for name in ("limit_violation_rad", "promp_end_error_m", "target", "perceived_midpoint"):
+        for name in ("limit_violation_rad", "promp_end_error_m", "target", "perceived_midpoint", "perception"):
             if getattr(self, name) is not None:
                 out[name] = getattr(self, name)
         out.update({key: mode.to_dict() for key, mode in self.modes.items()})
@@ -167,20 +169,15 @@ class Task(ABC):
     cfg : DemoConfig
     T_world_camera : array, shape (4, 4)
         The chest camera's pose; perception is mapped to the world with it.
-    shoulder_xy : array, shape (2,)
-        World (x, y) of the arm's first, vertical shoulder axis (origin of polar contexts).
     """
 
     #: ``DemoConfig.target`` value of the task.
     name: str = ""
 
-    def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray, *,
-                 shoulder_xy: np.ndarray | tuple[float, float] = (0.064, -0.259)) -> None:
+    def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray) -> None:
         self.cfg = cfg
-        self.robot = get_robot_spec(cfg.robot)
         self.T_world_camera = np.asarray(T_world_camera, float)
         self.eye = self.T_world_camera[:3, 3]
-        self.shoulder_xy = np.asarray(shoulder_xy, float)
 
     # --- what is learned -----------------------------------------------------------------
     @property
@@ -194,22 +191,7 @@ class Task(ABC):
 
     def demo_context(self, demo: Demonstration) -> np.ndarray:
         """The context of a demonstration (from its perceived object state)."""
-        return self.context(_state9(demo))
-
-    def percept_context(self, percept: Percept) -> np.ndarray:
-        """The context of a trial's percept (default: of its perceived state)."""
-        return self.context(percept.state9)
-
-    def demo_target(self, demo: Demonstration) -> np.ndarray:
-        """Where the demonstration's reach had to end (world, m), as :meth:`perceive` would say."""
-        return np.asarray(demo.meta["target"], float)
-
-    #: Context names to choose from by leave-one-out (one = nothing to choose).
-    context_candidates: tuple[str, ...] = ()
-
-    def use_context(self, name: str) -> None:
-        """Switch to the context ``name`` of :attr:`context_candidates`."""
-        raise NotImplementedError(f"{type(self).__name__} has one context")
+        return self.context(demo.object_state if demo.object_state.ndim == 1 else demo.object_state[0])
 
     # --- a trial -------------------------------------------------------------------------
     @abstractmethod
@@ -230,7 +212,7 @@ class Task(ABC):
 
     def target(self, percept: Percept) -> tuple[np.ndarray, tuple[float, float, float, float]]:
         """Grasp-point position (3,) and gripper quaternion the reach must end at."""
-        return percept.target, self.robot.top_down_quaternion(percept.yaw)
+        return percept.target, top_down_quaternion(percept.yaw)
 
     @abstractmethod
     def judge(self, world: World, scene: Scene, hand: np.ndarray, percept: Percept) -> ModeResult:
@@ -239,6 +221,10 @@ class Task(ABC):
     @abstractmethod
     def demonstrate(self, teacher: Teacher, job: Any, index: int) -> Demonstration:
         """Let the teacher record one demonstration of ``job``."""
+
+    def perception_report(self, world: World, scene: Scene, percept: Percept) -> dict[str, Any] | None:
+        """How far this trial's perception is from the true scene, for the report (default: not measured)."""
+        return None
 
     def explain_failure(self, world: World, job: Any, exc: KinesymError) -> KinesymError:
         """The error to report for a trial that failed before executing (default: ``exc``)."""
@@ -257,65 +243,29 @@ class ObjectGraspTask(Task):
     ----------
     cfg : DemoConfig
     T_world_camera : array, shape (4, 4)
-    context : str, optional
-        ``"auto"`` (the best of :data:`~kinesym.pipeline.context.AUTO_CONTEXTS` by leave-one-out,
-        chosen by the experiment), ``"state9"`` (the paper's 9 camera-frame dims) or a key of
-        :data:`~kinesym.pipeline.context.CONTEXTS`; default ``cfg.context``.
-    shoulder_xy : array, shape (2,)
+    context : str
+        A key of :data:`kinesym.pipeline.context.CONTEXTS` (default ``"grasp"``).
     """
 
     name = "object"
 
-    def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray, *, context: str | None = None,
-                 shoulder_xy: np.ndarray | tuple[float, float] = (0.064, -0.259)) -> None:
-        super().__init__(cfg, T_world_camera, shoulder_xy=shoulder_xy)
-        context = context or cfg.context
-        if context not in (*CONTEXTS, "state9", "auto"):
-            raise InvalidParameterError(f"context must be 'auto', 'state9' or one of {sorted(CONTEXTS)}, got {context!r}")
-        self.context_candidates = AUTO_CONTEXTS if context == "auto" else (context,)
-        self.use_context(self.context_candidates[-1])
-
-    def use_context(self, name: str) -> None:
-        if name not in self.context_candidates:
-            raise InvalidParameterError(f"context {name!r} is not one of {self.context_candidates}")
-        self.context_name = name
+    def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray, *, context: str = "grasp") -> None:
+        super().__init__(cfg, T_world_camera)
+        self.features: ContextFeatures = CONTEXTS[context]
 
     @property
     def context_names(self) -> tuple[str, ...]:
-        if self.context_name == "state9":
-            return tuple(f"obj_{p}_{a}" for p in ("c", "g1", "g2") for a in "xyz")
-        return CONTEXTS[self.context_name].names
+        return self.features.names
 
-    def grasp(self, state9: np.ndarray, frame: RGBDFrame | None = None) -> tuple[np.ndarray, float]:
-        """World grasp target (3,) and yaw of a perceived state, as the teacher computes them (given the
-        ``frame``, the object's perceived top keeps the palm clear: :func:`~kinesym.sim.grasp_exec.grasp_target`)."""
+    def grasp(self, state9: np.ndarray) -> tuple[np.ndarray, float]:
+        """World grasp target (3,) and yaw of a perceived state, as the teacher computes them."""
         T = self.T_world_camera
         points = to_world(T, np.asarray(state9, float)[3:].reshape(2, 3))
-        if frame is not None:
-            return grasp_target(frame, points, to_world(T, state9[:3]), robot=self.robot)
-        return grasp_pose_from_points(points, centroid=to_world(T, state9[:3]), eye=self.eye, robot=self.robot)
-
-    def _grasp_context(self, state9: np.ndarray, target: np.ndarray, yaw: float) -> np.ndarray:
-        if self.context_name == "state9":
-            return np.asarray(state9, float).copy()
-        return CONTEXTS[self.context_name](np.asarray(target, float), float(yaw), self.shoulder_xy)
-
-    def demo_context(self, demo: Demonstration) -> np.ndarray:
-        """The context of the grasp the teacher reached for (``meta["target"]``, ``meta["yaw"]``)."""
-        if "target" not in demo.meta or "yaw" not in demo.meta:
-            return self.context(_state9(demo))
-        return self._grasp_context(_state9(demo), demo.meta["target"], demo.meta["yaw"])
-
-    def percept_context(self, percept: Percept) -> np.ndarray:
-        """The context of the perceived grasp (``percept.target``, ``percept.yaw``)."""
-        return self._grasp_context(percept.state9, percept.target, percept.yaw)
+        return grasp_pose_from_points(points, centroid=to_world(T, state9[:3]), eye=self.eye)
 
     def context(self, state9: np.ndarray) -> np.ndarray:
-        """The ``context_name`` features: ``state9`` itself, or features of the grasp it implies."""
-        if self.context_name == "state9":
-            return np.asarray(state9, float).copy()
         target, yaw = self.grasp(state9)
-        return CONTEXTS[self.context_name](target, yaw, self.shoulder_xy)
+        return self.features(np.asarray(state9, float), target, yaw)
 
     def demo_jobs(self) -> list[Placement]:
         return demo_placements(self.cfg)
@@ -331,8 +281,11 @@ class ObjectGraspTask(Task):
         return Scene(tuple(world.object_pose(body)[0].tolist()), job.orientation, job.yaw, body)
 
     def perceive(self, frame: RGBDFrame) -> Percept:
-        state9, obs = perceive_object(frame, self.cfg.spec.color, robot=self.robot)
-        target, yaw = self.grasp(state9, frame)
+        if self.cfg.recognize:
+            state9, obs = perceive_recognized(frame, self.cfg.spec, robot=self.cfg.robot, seed=self.cfg.seed)
+        else:
+            state9, obs = perceive_object(frame, self.cfg.spec.color)
+        target, yaw = self.grasp(state9)
         midpoint = to_world(frame.T_world_camera, obs.grasp_points).mean(axis=0)
         return Percept(state9, obs, target, yaw, midpoint, frame)
 
@@ -343,6 +296,13 @@ class ObjectGraspTask(Task):
 
     def demonstrate(self, teacher: Teacher, job: Placement, index: int) -> Demonstration:
         return teacher.demonstrate_grasp(self.cfg.spec, job, index=index)
+
+    def perception_report(self, world: World, scene: Scene, percept: Percept) -> dict[str, Any] | None:
+        """Boxes: orientation errors of the colour-mask grasp and (with ``recognize``) of the
+        recognised pose (:func:`~kinesym.pipeline.recognition.perception_errors`)."""
+        position, rotation = world.object_pose(scene.body)
+        return perception_errors(percept.observation, percept.state9, self.cfg.spec, position, rotation,
+                                 robot=self.cfg.robot)
 
     def explain_failure(self, world: World, job: Placement, exc: KinesymError) -> KinesymError:
         if isinstance(exc, ObjectNotFound):  # out of view: say so if it is out of reach, too
@@ -379,7 +339,7 @@ class HandReachTask(Task):
 
     def perceive(self, frame: RGBDFrame) -> Percept:
         state9, obs = perceive_hand(frame, self.cfg.hand_color)
-        return Percept(state9, obs, to_world(frame.T_world_camera, obs.centroid), self.robot.ready_yaw, None, frame)
+        return Percept(state9, obs, to_world(frame.T_world_camera, obs.centroid), READY_YAW, None, frame)
 
     def judge(self, world: World, scene: Scene, hand: np.ndarray, percept: Percept) -> ModeResult:
         err = float(np.linalg.norm(hand - percept.target))
@@ -391,14 +351,10 @@ class HandReachTask(Task):
         return teacher.demonstrate_handover(job, color=self.cfg.hand_color, index=index)
 
 
-def _state9(demo: Demonstration) -> np.ndarray:
-    return demo.object_state if demo.object_state.ndim == 1 else demo.object_state[0]
-
-
 #: ``DemoConfig.target`` → task class.
 TASKS: dict[str, type[Task]] = {ObjectGraspTask.name: ObjectGraspTask, HandReachTask.name: HandReachTask}
 
 
-def make_task(cfg: DemoConfig, T_world_camera: np.ndarray, **kwargs: Any) -> Task:
-    """The task of ``cfg.target`` (keyword arguments go to its constructor)."""
-    return TASKS[cfg.target](cfg, T_world_camera, **kwargs)
+def make_task(cfg: DemoConfig, T_world_camera: np.ndarray) -> Task:
+    """The task of ``cfg.target``."""
+    return TASKS[cfg.target](cfg, T_world_camera)
