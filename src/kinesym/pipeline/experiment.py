@@ -8,10 +8,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pybullet as p
 
 from kinesym.errors import InvalidParameterError, KinesymError, UnreachableTarget
 from kinesym.pipeline.job import DemoConfig, Progress
-from kinesym.pipeline.motion import MotionModelInfo, fit_motion_model
+from kinesym.pipeline.motion import MotionModelInfo, fit_motion_model, loo_end_errors
 from kinesym.pipeline.recognition import recognition_summary
 from kinesym.pipeline.reach import OBJECT_NOISE_VAR, execute_reach, plan_reach
 from kinesym.pipeline.tasks import MODE_KEYS, Task, TrialResult, make_task
@@ -44,7 +45,10 @@ DEFINITIONS = {
                    "pose found by correspondence grouping of the box model (recognized_, also its full rotation "
                    "error up to the box's symmetries and its centre error), all on the same frames",
     "model": "the motion model the reaches were conditioned on (a ProMP or a mixture of ProMPs) and why",
-    "context": "the perceived numbers the motion model is conditioned on",
+    "context": "the perceived numbers the motion model is conditioned on (kinesym.pipeline.context)",
+    "context_loo_median_end_error_m": "per candidate context: median leave-one-out distance of the forward "
+                                      "kinematics of the conditioned final joints from the held-out demonstration's "
+                                      "grasp target; the smallest is used",
 }
 
 
@@ -68,7 +72,10 @@ class Experiment:
         self.world = World(cfg.robot)
         self.camera = ChestCamera.for_robot(cfg.robot, cfg.width, cfg.height, depth_noise=cfg.depth_noise, seed=cfg.seed)
         self.eye = self.camera.T_world_camera[:3, 3]
-        self.task = task or make_task(cfg, self.camera.T_world_camera)
+        robot = self.world.robot
+        shoulder = p.getLinkState(robot.body, robot.arm[0], physicsClientId=self.world.client)[4][:2]
+        self.task = task or make_task(cfg, self.camera.T_world_camera, shoulder_xy=shoulder)
+        self.context_scores: dict[str, float] | None = None
         self.teacher = Teacher(self.world, self.camera, lambda frame: self.task.perceive(frame).state9, seed=cfg.seed)
         self.promp: Any = None  #: the motion model reached with (a ProMP or a ProMP mixture)
         self.single_promp: ProMP | None = None
@@ -103,8 +110,32 @@ class Experiment:
         return [np.hstack([np.broadcast_to(self.task.demo_context(d), (d.t.size, len(self.task.context_names))),
                            d.joints]) for d in demos]
 
+    def choose_context(self, demos: list[Demonstration]) -> dict[str, float] | None:
+        """Pick the task's context among its candidates by leave-one-out on ``demos``.
+
+        The criterion is the median kinematic end error of the held-out demonstrations
+        (:func:`~kinesym.pipeline.motion.loo_end_errors`); returns it per candidate (m), or None
+        when the task has one context.
+        """
+        task, robot = self.task, self.world.robot
+        if len(task.context_candidates) < 2 or len(demos) < 4:
+            return None
+        targets = np.array([task.demo_target(d) for d in demos])
+        scores = {}
+        for name in task.context_candidates:
+            task.use_context(name)
+            errors = loo_end_errors(self.trajectories(demos), [d.t for d in demos], targets,
+                                    len(task.context_names), n_basis=self.cfg.n_basis,
+                                    fk=lambda q: robot.fk(q)[0], lower=robot.lower, upper=robot.upper,
+                                    noise=OBJECT_NOISE_VAR)
+            scores[name] = float(np.median(errors))
+        task.use_context(min(scores, key=scores.get))
+        return scores
+
     def fit(self, demos: list[Demonstration]) -> Any:
-        """Fit the motion model of ``cfg.model`` on the demonstrations' contexts and joints."""
+        """Choose the context (:meth:`choose_context`), then fit the motion model of ``cfg.model``
+        on the demonstrations' contexts and joints."""
+        self.context_scores = self.choose_context(demos)
         names = (*self.task.context_names, *(f"q{j}" for j in range(1, demos[0].joints.shape[1] + 1)))
         self.promp, self.single_promp, self.model_info = fit_motion_model(self.trajectories(demos), [d.t for d in demos],
                                                        kind=self.cfg.model, n_basis=self.cfg.n_basis,
@@ -143,7 +174,7 @@ class Experiment:
         try:
             frame = self.camera.render(world.client)
             percept = task.perceive(frame)
-            context = task.context(percept.state9)
+            context = task.percept_context(percept)
             if record:
                 self.example, self.example_context = (frame, percept.observation), context
             target, orientation = task.target(percept)
@@ -215,7 +246,8 @@ def _span(rows: list[TrialResult]) -> dict[str, float] | None:
 
 
 def summarize(cfg: DemoConfig, demos: list[Demonstration], rows: list[TrialResult], seconds: float, *,
-              model_info: MotionModelInfo | None = None, context_names: tuple[str, ...] = ()) -> dict[str, Any]:
+              model_info: MotionModelInfo | None = None, context_names: tuple[str, ...] = (),
+              context_scores: dict[str, float] | None = None) -> dict[str, Any]:
     """The report: headline figures of the executed reach mode, per-mode figures and breakdowns."""
     pure, corr = MODE_KEYS["promp"], MODE_KEYS["promp+ik"]
 
@@ -244,6 +276,7 @@ def summarize(cfg: DemoConfig, demos: list[Demonstration], rows: list[TrialResul
         "context": list(context_names),
         "recognize": cfg.recognize,
         "recognition": recognition_summary([r.perception for r in rows]),
+        "context_loo_median_end_error_m": context_scores,
         "teacher": {"grasp_success_rate": _rate_of([d.meta["grasp"]["success"] for d in demos if "grasp" in d.meta]),
                     "median_reach_error_m": _median([d.meta.get("reach_error_m") for d in demos])},
         "config": cfg.to_dict(),
@@ -289,7 +322,7 @@ def run_demo(cfg: DemoConfig, out: str | Path, progress: Progress | None = None)
     finally:
         exp.close()
     report = summarize(cfg, demos, rows, time.perf_counter() - start, model_info=exp.model_info,
-                       context_names=exp.task.context_names)
+                       context_names=exp.task.context_names, context_scores=exp.context_scores)
     conditioned = None
     n_context = len(exp.task.context_names)
     if exp.example_context is not None:

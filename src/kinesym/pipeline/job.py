@@ -97,6 +97,10 @@ class DemoConfig:
         ``"paper"`` or ``"table"`` (:data:`WORKSPACES`).
     model : str
         ``"promp"``, ``"mixture"`` or ``"auto"`` (:data:`MODELS`).
+    context : str
+        What the object reach is conditioned on: ``"auto"`` (chosen by leave-one-out on the
+        demonstrations), ``"state9"`` (the paper's 9 camera-frame dims) or a name of
+        :data:`kinesym.pipeline.context.CONTEXTS`.
     x_range, y_range : (float, float) or None
         Demonstrated region of object centres (m, world frame); None = the workspace's.
     z_range : (float, float)
@@ -131,6 +135,7 @@ class DemoConfig:
     spec: ObjectSpec = field(default_factory=ObjectSpec)
     workspace: str = "paper"
     model: str = "auto"
+    context: str = "auto"
     x_range: tuple[float, float] | None = None
     y_range: tuple[float, float] | None = None
     z_range: tuple[float, float] = (-0.05, 0.15)

@@ -22,15 +22,15 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.errors import KinesymError, ObjectNotFound, UnreachableTarget
-from kinesym.pipeline.context import CONTEXTS, ContextFeatures, hand_context
+from kinesym.errors import InvalidParameterError, KinesymError, ObjectNotFound, UnreachableTarget
+from kinesym.pipeline.context import AUTO_CONTEXTS, CONTEXTS, hand_context
 from kinesym.pipeline.job import DemoConfig, demo_placements, hand_positions, trial_placements
 from kinesym.pipeline.perceive import perceive_hand, perceive_object, to_world
 from kinesym.pipeline.recognition import perceive_recognized, perception_errors
-from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points
-from kinesym.sim.robot import top_down_quaternion
+from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points, grasp_target
+from kinesym.sim.robot_spec import get_robot_spec
 from kinesym.sim.teacher import Teacher, check_reachable
-from kinesym.sim.world import READY_YAW, Placement, World
+from kinesym.sim.world import Placement, World
 from kinesym.types import Demonstration, ObjectObservation, RGBDFrame
 
 #: Report key of each reach mode's sub-result in ``trials[]`` (kept from the first report format).
@@ -169,15 +169,20 @@ class Task(ABC):
     cfg : DemoConfig
     T_world_camera : array, shape (4, 4)
         The chest camera's pose; perception is mapped to the world with it.
+    shoulder_xy : array, shape (2,)
+        World (x, y) of the arm's first, vertical shoulder axis (origin of polar contexts).
     """
 
     #: ``DemoConfig.target`` value of the task.
     name: str = ""
 
-    def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray) -> None:
+    def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray, *,
+                 shoulder_xy: np.ndarray | tuple[float, float] = (0.064, -0.259)) -> None:
         self.cfg = cfg
+        self.robot = get_robot_spec(cfg.robot)
         self.T_world_camera = np.asarray(T_world_camera, float)
         self.eye = self.T_world_camera[:3, 3]
+        self.shoulder_xy = np.asarray(shoulder_xy, float)
 
     # --- what is learned -----------------------------------------------------------------
     @property
@@ -191,7 +196,22 @@ class Task(ABC):
 
     def demo_context(self, demo: Demonstration) -> np.ndarray:
         """The context of a demonstration (from its perceived object state)."""
-        return self.context(demo.object_state if demo.object_state.ndim == 1 else demo.object_state[0])
+        return self.context(_state9(demo))
+
+    def percept_context(self, percept: Percept) -> np.ndarray:
+        """The context of a trial's percept (default: of its perceived state)."""
+        return self.context(percept.state9)
+
+    def demo_target(self, demo: Demonstration) -> np.ndarray:
+        """Where the demonstration's reach had to end (world, m), as :meth:`perceive` would say."""
+        return np.asarray(demo.meta["target"], float)
+
+    #: Context names to choose from by leave-one-out (one = nothing to choose).
+    context_candidates: tuple[str, ...] = ()
+
+    def use_context(self, name: str) -> None:
+        """Switch to the context ``name`` of :attr:`context_candidates`."""
+        raise NotImplementedError(f"{type(self).__name__} has one context")
 
     # --- a trial -------------------------------------------------------------------------
     @abstractmethod
@@ -212,7 +232,7 @@ class Task(ABC):
 
     def target(self, percept: Percept) -> tuple[np.ndarray, tuple[float, float, float, float]]:
         """Grasp-point position (3,) and gripper quaternion the reach must end at."""
-        return percept.target, top_down_quaternion(percept.yaw)
+        return percept.target, self.robot.top_down_quaternion(percept.yaw)
 
     @abstractmethod
     def judge(self, world: World, scene: Scene, hand: np.ndarray, percept: Percept) -> ModeResult:
@@ -243,29 +263,65 @@ class ObjectGraspTask(Task):
     ----------
     cfg : DemoConfig
     T_world_camera : array, shape (4, 4)
-    context : str
-        A key of :data:`kinesym.pipeline.context.CONTEXTS` (default ``"grasp"``).
+    context : str, optional
+        ``"auto"`` (the best of :data:`~kinesym.pipeline.context.AUTO_CONTEXTS` by leave-one-out,
+        chosen by the experiment), ``"state9"`` (the paper's 9 camera-frame dims) or a key of
+        :data:`~kinesym.pipeline.context.CONTEXTS`; default ``cfg.context``.
+    shoulder_xy : array, shape (2,)
     """
 
     name = "object"
 
-    def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray, *, context: str = "grasp") -> None:
-        super().__init__(cfg, T_world_camera)
-        self.features: ContextFeatures = CONTEXTS[context]
+    def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray, *, context: str | None = None,
+                 shoulder_xy: np.ndarray | tuple[float, float] = (0.064, -0.259)) -> None:
+        super().__init__(cfg, T_world_camera, shoulder_xy=shoulder_xy)
+        context = context or cfg.context
+        if context not in (*CONTEXTS, "state9", "auto"):
+            raise InvalidParameterError(f"context must be 'auto', 'state9' or one of {sorted(CONTEXTS)}, got {context!r}")
+        self.context_candidates = AUTO_CONTEXTS if context == "auto" else (context,)
+        self.use_context(self.context_candidates[-1])
+
+    def use_context(self, name: str) -> None:
+        if name not in self.context_candidates:
+            raise InvalidParameterError(f"context {name!r} is not one of {self.context_candidates}")
+        self.context_name = name
 
     @property
     def context_names(self) -> tuple[str, ...]:
-        return self.features.names
+        if self.context_name == "state9":
+            return tuple(f"obj_{p}_{a}" for p in ("c", "g1", "g2") for a in "xyz")
+        return CONTEXTS[self.context_name].names
 
-    def grasp(self, state9: np.ndarray) -> tuple[np.ndarray, float]:
-        """World grasp target (3,) and yaw of a perceived state, as the teacher computes them."""
+    def grasp(self, state9: np.ndarray, frame: RGBDFrame | None = None) -> tuple[np.ndarray, float]:
+        """World grasp target (3,) and yaw of a perceived state, as the teacher computes them (given the
+        ``frame``, the object's perceived top keeps the palm clear: :func:`~kinesym.sim.grasp_exec.grasp_target`)."""
         T = self.T_world_camera
         points = to_world(T, np.asarray(state9, float)[3:].reshape(2, 3))
-        return grasp_pose_from_points(points, centroid=to_world(T, state9[:3]), eye=self.eye)
+        if frame is not None:
+            return grasp_target(frame, points, to_world(T, state9[:3]), robot=self.robot)
+        return grasp_pose_from_points(points, centroid=to_world(T, state9[:3]), eye=self.eye, robot=self.robot)
+
+    def _grasp_context(self, state9: np.ndarray, target: np.ndarray, yaw: float) -> np.ndarray:
+        if self.context_name == "state9":
+            return np.asarray(state9, float).copy()
+        return CONTEXTS[self.context_name](np.asarray(target, float), float(yaw), self.shoulder_xy)
+
+    def demo_context(self, demo: Demonstration) -> np.ndarray:
+        """The context of the grasp the teacher reached for (``meta["target"]``, ``meta["yaw"]``)."""
+        if "target" not in demo.meta or "yaw" not in demo.meta:
+            return self.context(_state9(demo))
+        return self._grasp_context(_state9(demo), demo.meta["target"], demo.meta["yaw"])
+
+    def percept_context(self, percept: Percept) -> np.ndarray:
+        """The context of the perceived grasp (``percept.target``, ``percept.yaw``)."""
+        return self._grasp_context(percept.state9, percept.target, percept.yaw)
 
     def context(self, state9: np.ndarray) -> np.ndarray:
+        """The ``context_name`` features: ``state9`` itself, or features of the grasp it implies."""
+        if self.context_name == "state9":
+            return np.asarray(state9, float).copy()
         target, yaw = self.grasp(state9)
-        return self.features(np.asarray(state9, float), target, yaw)
+        return CONTEXTS[self.context_name](target, yaw, self.shoulder_xy)
 
     def demo_jobs(self) -> list[Placement]:
         return demo_placements(self.cfg)
@@ -282,10 +338,10 @@ class ObjectGraspTask(Task):
 
     def perceive(self, frame: RGBDFrame) -> Percept:
         if self.cfg.recognize:
-            state9, obs = perceive_recognized(frame, self.cfg.spec, robot=self.cfg.robot, seed=self.cfg.seed)
+            state9, obs = perceive_recognized(frame, self.cfg.spec, robot=self.robot, seed=self.cfg.seed)
         else:
-            state9, obs = perceive_object(frame, self.cfg.spec.color)
-        target, yaw = self.grasp(state9)
+            state9, obs = perceive_object(frame, self.cfg.spec.color, robot=self.robot)
+        target, yaw = self.grasp(state9, frame)
         midpoint = to_world(frame.T_world_camera, obs.grasp_points).mean(axis=0)
         return Percept(state9, obs, target, yaw, midpoint, frame)
 
@@ -339,7 +395,7 @@ class HandReachTask(Task):
 
     def perceive(self, frame: RGBDFrame) -> Percept:
         state9, obs = perceive_hand(frame, self.cfg.hand_color)
-        return Percept(state9, obs, to_world(frame.T_world_camera, obs.centroid), READY_YAW, None, frame)
+        return Percept(state9, obs, to_world(frame.T_world_camera, obs.centroid), self.robot.ready_yaw, None, frame)
 
     def judge(self, world: World, scene: Scene, hand: np.ndarray, percept: Percept) -> ModeResult:
         err = float(np.linalg.norm(hand - percept.target))
@@ -351,10 +407,14 @@ class HandReachTask(Task):
         return teacher.demonstrate_handover(job, color=self.cfg.hand_color, index=index)
 
 
+def _state9(demo: Demonstration) -> np.ndarray:
+    return demo.object_state if demo.object_state.ndim == 1 else demo.object_state[0]
+
+
 #: ``DemoConfig.target`` → task class.
 TASKS: dict[str, type[Task]] = {ObjectGraspTask.name: ObjectGraspTask, HandReachTask.name: HandReachTask}
 
 
-def make_task(cfg: DemoConfig, T_world_camera: np.ndarray) -> Task:
-    """The task of ``cfg.target``."""
-    return TASKS[cfg.target](cfg, T_world_camera)
+def make_task(cfg: DemoConfig, T_world_camera: np.ndarray, **kwargs: Any) -> Task:
+    """The task of ``cfg.target`` (keyword arguments go to its constructor)."""
+    return TASKS[cfg.target](cfg, T_world_camera, **kwargs)
