@@ -405,8 +405,8 @@ def _check_header(p: Path, header: Any, kind: str, versions: tuple[int, ...]) ->
         raise ModelFileError(f"{p}: field 'writer': must be a string, got {type(writer).__name__}")
 
 
-def file_writer(path: str | os.PathLike[str]) -> str | None:
-    """The ``writer`` recorded in a kinesym ``.npz`` or ``.json`` header (None if absent/unreadable)."""
+def _header_field(path: str | os.PathLike[str], key: str) -> str | None:
+    """A string field of a kinesym ``.npz`` or ``.json`` header (None if absent/unreadable)."""
     p = Path(path)
     try:
         if p.suffix == ".npz":
@@ -416,8 +416,21 @@ def file_writer(path: str | os.PathLike[str]) -> str | None:
             header = json.loads(p.read_text(encoding="utf-8"))
     except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError, UnicodeDecodeError):
         return None
-    writer = header.get("writer") if isinstance(header, dict) else None
-    return writer if isinstance(writer, str) else None
+    value = header.get(key) if isinstance(header, dict) else None
+    return value if isinstance(value, str) else None
+
+
+def file_writer(path: str | os.PathLike[str]) -> str | None:
+    """The ``writer`` recorded in a kinesym ``.npz`` or ``.json`` header (None if absent/unreadable)."""
+    return _header_field(path, "writer")
+
+
+def file_kind(path: str | os.PathLike[str]) -> str | None:
+    """The ``kind`` of a kinesym ``.npz`` or ``.json`` file (None if absent/unreadable), unvalidated.
+
+    For dispatching between loaders; the chosen loader still checks everything.
+    """
+    return _header_field(path, "kind")
 
 
 def save_json(

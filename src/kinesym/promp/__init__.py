@@ -53,6 +53,8 @@ from kinesym.promp.dataset import (
     load_demonstrations,
     save_demonstrations,
 )
+from kinesym.promp.mixture import ProMPMixture
+from kinesym.promp.mixture_store import load_motion_model
 from kinesym.promp.model import DEFAULT_NOISE, ProMP
 from kinesym.promp.phase import estimate_duration, phases_from_times
 from kinesym.promp.phase_estimation import PhaseEstimate, estimate_phase
@@ -73,12 +75,14 @@ __all__ = [
     "OBJECT_ROBOT_DIM_NAMES",
     "PhaseEstimate",
     "ProMP",
+    "ProMPMixture",
     "RBFBasis",
     "default_dim_names",
     "estimate_duration",
     "estimate_phase",
     "fit_demonstrations",
     "load_demonstrations",
+    "load_motion_model",
     "phases_from_times",
     "save_demonstrations",
 ]

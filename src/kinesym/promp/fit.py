@@ -62,6 +62,10 @@ class StandardizedWeights:
     durations: np.ndarray
     dim_names: tuple[str, ...]
 
+    def bookkeeping(self) -> tuple[np.ndarray, np.ndarray, tuple[str, ...], int]:
+        """``(noise_var, durations, dim_names, n_demos)`` for ``ProMP._set_distribution``."""
+        return self.noise_var, self.durations, self.dim_names, int(self.weights.shape[0])
+
     def to_original(self, mean_std: np.ndarray, cov_std: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Weight mean (P,) and covariance (P, P) in original units.
 

@@ -119,7 +119,7 @@ class ProMP:
         """
         data = self._standardized_weights(trajectories, durations, times)
         mean_std, cov_std = _fit.weight_distribution(data.weights, self.prior_strength)
-        self._set_distribution(*data.to_original(mean_std, cov_std), data)
+        self._set_distribution(*data.to_original(mean_std, cov_std), *data.bookkeeping())
         return self
 
     def _standardized_weights(
@@ -136,17 +136,25 @@ class ProMP:
             raise DemonstrationError(f"dim_names has {len(names)} names for {n_dims} dims")
         return _fit.standardized_weights(self._basis, arrays, phases, self.ridge, dur, tuple(names))
 
-    def _set_distribution(self, mean: np.ndarray, cov: np.ndarray, data: _fit.StandardizedWeights) -> None:
-        """Install a fitted weight distribution (original units) and the data's bookkeeping."""
+    def _set_distribution(
+        self,
+        mean: np.ndarray,
+        cov: np.ndarray,
+        noise_var: np.ndarray,
+        durations: np.ndarray,
+        dim_names: Sequence[str],
+        n_demos: int,
+    ) -> None:
+        """Install a weight distribution (original units) and its bookkeeping (a prior: unconditioned)."""
         self.weight_mean = mean
         self.weight_cov = 0.5 * (cov + cov.T)
-        self.noise_var_ = data.noise_var
-        self.durations_ = data.durations
-        self.duration_mean_ = float(data.durations.mean())
-        self.duration_std_ = float(data.durations.std(ddof=1))
-        self.n_demos_ = data.weights.shape[0]
-        self.n_dims_ = data.weights.shape[1]
-        self.dim_names_ = data.dim_names
+        self.noise_var_ = noise_var
+        self.durations_ = durations
+        self.duration_mean_ = float(durations.mean())
+        self.duration_std_ = float(durations.std(ddof=1)) if durations.shape[0] > 1 else 0.0
+        self.n_demos_ = int(n_demos)
+        self.n_dims_ = len(dim_names)
+        self.dim_names_ = tuple(dim_names)
         self.conditioned_on = []
 
     def _require_fitted(self) -> None:

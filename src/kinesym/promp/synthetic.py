@@ -10,6 +10,8 @@ function of the object (sines/products of centroid and yaw) along a minimum-jerk
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from kinesym.errors import InvalidParameterError
@@ -49,6 +51,8 @@ def reach_demos(
     seed: int = 0,
     noise_std: float = 2e-3,
     variability: float = 0.04,
+    region: tuple[tuple[float, float], tuple[float, float]] = ((0.5, 0.8), (-0.3, 0.1)),
+    goal: Callable[[np.ndarray], np.ndarray] = goal_joints,
 ) -> list[Demonstration]:
     """Generate ragged reach-to-grasp demonstrations (module docstring).
 
@@ -62,6 +66,10 @@ def reach_demos(
         Sensor noise std on joints (rad) and object state (m).
     variability : float
         Std of the per-demo, object-independent goal offset (rad): the "human" variability.
+    region : ((x_lo, x_hi), (y_lo, y_hi))
+        Box of the object centroids (m).
+    goal : callable
+        Object state (9,) -> joint goal (7,) (rad); default :func:`goal_joints`.
 
     Returns
     -------
@@ -76,16 +84,16 @@ def reach_demos(
     bump = np.array([0.05, -0.25, 0.05, 0.3, 0.0, -0.15, 0.0])
     demos = []
     for _ in range(n_demos):
-        centroid = np.array([rng.uniform(0.5, 0.8), rng.uniform(-0.3, 0.1), -0.1 + rng.normal(0, 0.005)])
+        centroid = np.array([rng.uniform(*region[0]), rng.uniform(*region[1]), -0.1 + rng.normal(0, 0.005)])
         yaw = float(rng.uniform(0.0, np.pi))
         state = object_state(centroid, yaw)
-        goal = goal_joints(state) + rng.normal(0.0, variability, N_JOINTS)
+        target = goal(state) + rng.normal(0.0, variability, N_JOINTS)
         n = int(rng.integers(steps[0], steps[1] + 1))
         duration = float(rng.uniform(2.0, 4.0))
         z = np.linspace(0.0, 1.0, n)
         s = 10 * z**3 - 15 * z**4 + 6 * z**5
         height = 1.0 + rng.normal(0.0, 0.2)
-        q = start + s[:, None] * (goal - start) + height * (4 * z * (1 - z))[:, None] * bump
+        q = start + s[:, None] * (target - start) + height * (4 * z * (1 - z))[:, None] * bump
         q = q + rng.normal(0.0, noise_std, q.shape)
         observed = state + rng.normal(0.0, noise_std, 9)
         demos.append(

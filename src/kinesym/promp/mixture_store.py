@@ -1,0 +1,165 @@
+"""Mixture model files: ``kinesym.io`` ``.npz`` of kind ``"promp-mixture"``, version 1.
+
+Arrays: ``gating`` (M,), ``weight_means`` (M, D*K), ``weight_covs`` (M, D*K, D*K) (each
+symmetric PSD), ``noise_var`` (D,), ``durations`` (N,). Metadata: ``n_basis``, ``width``,
+``ridge``, ``prior_strength``, ``dim_names``, ``n_demos``, ``n_components`` (M),
+``conditioned_on``, and the fit settings ``requested_components`` (an int or ``"auto"``),
+``context_dims``, ``selection`` (the scores of ``"auto"``). Loading goes through
+:data:`SCHEMA` (:mod:`kinesym.validate`); every defect raises
+:class:`~kinesym.errors.ModelFileError` naming the field. :func:`load_motion_model` reads
+either a ``promp`` or a ``promp-mixture`` file.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from kinesym.errors import KinesymError, ModelFileError
+from kinesym.io import file_kind, save_npz
+from kinesym.validate import (
+    LIMITS,
+    Anything,
+    Array,
+    Int,
+    ListOf,
+    MapOf,
+    Opt,
+    Real,
+    Schema,
+    Str,
+    Struct,
+)
+from kinesym.validate.fields import check_symmetric_psd
+from kinesym.validate.schema import Context
+
+if TYPE_CHECKING:
+    from kinesym.promp.mixture import ProMPMixture
+    from kinesym.promp.model import ProMP
+
+KIND = "promp-mixture"
+VERSION = 1
+
+
+def save_mixture(model: ProMPMixture, path: str | os.PathLike[str]) -> Path:
+    """Write a fitted mixture to ``path`` atomically; returns the path."""
+    arrays = {
+        "gating": model.gating_,
+        "weight_means": np.array([c.weight_mean for c in model.components_]),
+        "weight_covs": np.array([c.weight_cov for c in model.components_]),
+        "noise_var": model.noise_var_,
+        "durations": model.durations_,
+    }
+    meta = {
+        "n_basis": model.n_basis,
+        "width": model.width,
+        "ridge": model.ridge,
+        "prior_strength": model.prior_strength,
+        "dim_names": list(model.dim_names_),
+        "n_demos": model.n_demos_,
+        "n_components": model.n_components_,
+        "requested_components": model.n_components,
+        "context_dims": model.context_dims,
+        "conditioned_on": model.conditioned_on,
+        "selection": getattr(model, "selection_", None),
+    }
+    return save_npz(path, KIND, arrays, meta, version=VERSION)
+
+
+def _consistent(arrays: dict, meta: dict, ctx: Context) -> None:
+    if meta["n_demos"] != ctx.symbols["N"]:
+        ctx.fail("n_demos", f"is {meta['n_demos']} but durations has {ctx.symbols['N']} entries")
+    if meta["n_components"] != ctx.symbols["M"]:
+        ctx.fail("n_components", f"is {meta['n_components']} but gating has {ctx.symbols['M']} entries")
+    if abs(float(arrays["gating"].sum()) - 1.0) > 1e-6:
+        ctx.fail("gating", f"must sum to 1, sums to {float(arrays['gating'].sum()):.6g}")
+    for k, cov in enumerate(arrays["weight_covs"]):
+        check_symmetric_psd(cov, ctx, f"weight_covs[{k}]")
+
+
+#: What a ``promp-mixture`` file holds (module docstring); ``Schema.load`` checks all of it.
+SCHEMA = Schema(
+    kind=KIND,
+    versions=(VERSION,),
+    meta=Struct({
+        "n_basis": Int(ge=1, le=LIMITS.max_basis, bind="K"),
+        "width": Real(gt=0),
+        "ridge": Real(ge=0),
+        "prior_strength": Real(gt=0),
+        "dim_names": ListOf(Str(nonempty=True), min_len=1, unique=True, bind="D"),
+        "n_demos": Int(ge=1),
+        "n_components": Int(ge=1),
+        "requested_components": Opt(Anything()),
+        "context_dims": Opt(ListOf(Anything())),
+        "conditioned_on": Opt(ListOf(MapOf())),
+        "selection": Opt(MapOf()),
+    }),
+    arrays={
+        "gating": Array("real", shape=("M",), ge=0, le=1),
+        "weight_means": Array("real", shape=("M", "D*K")),
+        "weight_covs": Array("real", shape=("M", "D*K", "D*K")),
+        "noise_var": Array("real", shape=("D",), gt=0),
+        "durations": Array("real", shape=("N",), gt=0),
+    },
+    checks=(_consistent,),
+)
+
+
+def load_mixture(path: str | os.PathLike[str]) -> ProMPMixture:
+    """Read a mixture written by :func:`save_mixture`.
+
+    Raises
+    ------
+    ModelFileError
+        Missing, truncated, foreign, pickled, other version, or contents that break :data:`SCHEMA`.
+    """
+    from kinesym.promp.mixture import ProMPMixture
+
+    arrays, meta, _ = SCHEMA.load(path)
+    requested = meta["requested_components"]
+    try:
+        model = ProMPMixture(
+            requested if requested is not None else meta["n_components"],
+            meta["n_basis"],
+            width=float(meta["width"]),
+            ridge=float(meta["ridge"]),
+            prior_strength=float(meta["prior_strength"]),
+            dim_names=meta["dim_names"],
+            context_dims=meta["context_dims"],
+        )
+    except KinesymError as exc:
+        raise ModelFileError(f"{path}: promp-mixture file has invalid parameters ({exc})") from None
+    durations = np.array(arrays["durations"], dtype=float)
+    components = []
+    for mean, cov in zip(arrays["weight_means"], arrays["weight_covs"], strict=True):
+        comp = copy.copy(model._template)
+        comp._set_distribution(np.array(mean, dtype=float), np.array(cov, dtype=float),
+                               np.array(arrays["noise_var"], dtype=float), durations,
+                               meta["dim_names"], meta["n_demos"])
+        components.append(comp)
+    model._install(components, np.array(arrays["gating"], dtype=float), list(meta["conditioned_on"] or []))
+    model.selection_ = meta["selection"]
+    return model
+
+
+def load_motion_model(path: str | os.PathLike[str]) -> ProMP | ProMPMixture:
+    """Load a ``promp`` or a ``promp-mixture`` file, whichever ``path`` holds.
+
+    Raises
+    ------
+    ModelFileError
+        Unreadable, or a kinesym file of another kind.
+    """
+    from kinesym.promp.store import load_model
+
+    kind = file_kind(path)
+    if kind == KIND:
+        return load_mixture(path)
+    if kind in ("promp", None):  # None: let the promp loader say what is wrong with the file
+        return load_model(path)
+    raise ModelFileError(f"{path}: holds a {kind!r}, expected a 'promp' or {KIND!r} motion model")
+
