@@ -1,8 +1,15 @@
-"""``kinesym promp``: fit an Interaction ProMP to demonstrations, condition it on observations.
+"""``kinesym promp``: fit an Interaction ProMP (or a mixture of them), condition it on observations.
 
-    kinesym promp fit DEMOS.npz --out MODEL.npz [--n-basis K] [--plot PNG]
+    kinesym promp fit DEMOS.npz --out MODEL.npz [--n-basis K] [--components N|auto]
+        [--context-dims 0,...,8] [--seed S] [--plot PNG]
     kinesym promp condition MODEL.npz --dims 0,1,2 --values 0.6 -0.1 0.0 [--phases 0]
         [--noise 1e-6] [--context] --out TRAJ.csv [--plot PNG] [--demos DEMOS.npz]
+
+Without ``--components`` ``fit`` writes a single ProMP; with it a :class:`ProMPMixture`
+(``auto``: the number of components by held-out likelihood, scored on predicting the other
+dims from ``--context-dims`` when given). ``condition`` reads either kind of model file; for
+a mixture the CSV holds the conditioned mixture's mean and moment-matched std, and the JSON
+line its component probabilities.
 
 Each prints one JSON line on stdout; bad input is one line on stderr and exit code 2.
 """
@@ -15,9 +22,9 @@ import time
 import numpy as np
 
 from kinesym.cli._common import console, emit_json
-from kinesym.errors import ConditioningError
+from kinesym.errors import ConditioningError, InvalidParameterError
 from kinesym.io import atomic_write_text
-from kinesym.promp import DEFAULT_NOISE, ProMP, load_demonstrations
+from kinesym.promp import DEFAULT_NOISE, ProMP, ProMPMixture, load_demonstrations, load_motion_model
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -32,6 +39,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     fit.add_argument("--width", type=float, default=1.0, help="RBF width in centre spacings (default 1)")
     fit.add_argument("--prior-strength", type=float, default=2.0,
                      help="Normal-inverse-Wishart pseudo-demonstrations (default 2)")
+    fit.add_argument("--components", default=None, metavar="N|auto",
+                     help="fit a mixture of N ProMPs, or choose N by held-out likelihood (default: one ProMP)")
+    fit.add_argument("--context-dims", nargs="+", default=None, metavar="DIM",
+                     help="dims the model will be conditioned on (scores --components auto)")
+    fit.add_argument("--seed", type=int, default=0, help="seed of the mixture's EM initializations (default 0)")
     fit.add_argument("--plot", metavar="PNG", default=None, help="figure of demos and the prior band")
     fit.set_defaults(handler=_fit, output_kinds={"out": "file"})
 
@@ -57,7 +69,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _fit(args: argparse.Namespace) -> int:
     demos = load_demonstrations(args.demos)
     start = time.perf_counter()
-    model = ProMP(args.n_basis, width=args.width, prior_strength=args.prior_strength).fit(demos)
+    if args.components is None:
+        model = ProMP(args.n_basis, width=args.width, prior_strength=args.prior_strength).fit(demos)
+    else:
+        context = _parse_dims(args.context_dims) if args.context_dims else None
+        model = ProMPMixture(_parse_components(args.components), args.n_basis, width=args.width,
+                             prior_strength=args.prior_strength, context_dims=context, seed=args.seed).fit(demos)
     elapsed = time.perf_counter() - start
     model.save(args.out)
     if args.plot:
@@ -69,8 +86,25 @@ def _fit(args: argparse.Namespace) -> int:
     emit_json({"demos": str(args.demos), "out": str(args.out), "n_demos": model.n_demos_,
                "n_dims": model.n_dims_, "n_basis": model.n_basis, "dim_names": list(model.dim_names_),
                "duration_mean_s": model.duration_mean_, "duration_std_s": model.duration_std_,
-               "fit_ms": 1e3 * elapsed, "plot": args.plot})
+               "fit_ms": 1e3 * elapsed, "plot": args.plot, **_mixture_summary(model)})
     return 0
+
+
+def _parse_components(token: str) -> int | str:
+    if token.strip().lower() == "auto":
+        return "auto"
+    try:
+        return int(token)
+    except ValueError:
+        raise InvalidParameterError(f"--components must be an integer >= 1 or 'auto', got {token!r}") from None
+
+
+def _mixture_summary(model: ProMP | ProMPMixture) -> dict[str, object]:
+    """JSON fields telling which kind of model this is (and a mixture's components)."""
+    if not isinstance(model, ProMPMixture):
+        return {"model_kind": "promp"}
+    return {"model_kind": "promp-mixture", "n_components": model.n_components_,
+            "gating": model.gating_.tolist(), "selection": getattr(model, "selection_", None)}
 
 
 def _parse_dims(tokens: list[str]) -> list[int | str]:
@@ -84,7 +118,7 @@ def _parse_dims(tokens: list[str]) -> list[int | str]:
 
 
 def _condition(args: argparse.Namespace) -> int:
-    model = ProMP.load(args.model)
+    model = load_motion_model(args.model)
     dims = _parse_dims(args.dims)
     idx = model.dim_index(dims)
     if args.n_steps < 2:
@@ -119,5 +153,5 @@ def _condition(args: argparse.Namespace) -> int:
                "mode": "context" if args.context else "trajectory", "n_steps": args.n_steps,
                "duration_mean_s": model.duration_mean_, "plot": args.plot,
                "final_mean": dict(zip(names, mean[-1].tolist(), strict=True)),
-               "final_std": dict(zip(names, std[-1].tolist(), strict=True))})
+               "final_std": dict(zip(names, std[-1].tolist(), strict=True)), **_mixture_summary(post)})
     return 0

@@ -37,6 +37,7 @@ from kinesym.promp import mixture_em as _em
 from kinesym.promp.fit import prior_target
 from kinesym.promp.mixture_select import select_components
 from kinesym.promp.model import DEFAULT_NOISE, ProMP
+from kinesym.promp.validate import check_dims
 
 
 class ProMPMixture:
@@ -110,6 +111,8 @@ class ProMPMixture:
             Bad demonstrations, or fewer demos than ``n_components``.
         """
         data = self._template._standardized_weights(trajectories, durations, times)
+        if self.context_dims is not None:
+            check_dims(self.context_dims, data.dim_names)
         n, d, k = data.weights.shape
         flat = data.weights.reshape(n, d * k)
         rng = np.random.default_rng(self.seed)
