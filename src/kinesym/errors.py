@@ -69,6 +69,10 @@ class FrameError(KinesymError, ValueError):
     """An RGB-D frame is malformed: shape mismatch, wrong dtype, non-finite intrinsics, no depth."""
 
 
+class TransformError(FrameError, InvalidParameterError):
+    """A pose matrix is not a rigid transform (scaled, sheared, mirrored or not homogeneous)."""
+
+
 class ObjectNotFound(KinesymError):
     """No pixel of the requested colour (or no valid depth on the object) in the frame."""
 

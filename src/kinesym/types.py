@@ -11,7 +11,9 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.errors import DemonstrationError, FrameError
+from kinesym.errors import DemonstrationError, FrameError, TransformError
+from kinesym.validate.limits import LIMITS
+from kinesym.validate.params import as_real_array, check_rigid_transform
 
 # --- perception ------------------------------------------------------------------------
 
@@ -58,6 +60,9 @@ class RGBDFrame:
             raise FrameError("K must be a finite (3, 3) intrinsics matrix with fx, fy > 0")
         if T.shape != (4, 4) or not np.all(np.isfinite(T)):
             raise FrameError("T_world_camera must be a finite (4, 4) matrix")
+        check_rigid_transform(T, "T_world_camera", error=TransformError)
+        if rgb.shape[0] * rgb.shape[1] > LIMITS.max_pixels:
+            raise FrameError(f"frame of {rgb.shape[1]} x {rgb.shape[0]} pixels exceeds {LIMITS.max_pixels} pixels")
         object.__setattr__(self, "rgb", rgb)
         object.__setattr__(self, "depth", depth.astype(np.float32, copy=False))
         object.__setattr__(self, "K", K)
@@ -206,9 +211,9 @@ class Demonstration:
     meta: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        t = np.asarray(self.t, float)
-        joints = np.asarray(self.joints, float)
-        obj = np.asarray(self.object_state, float)
+        t = as_real_array(self.t, "t", error=DemonstrationError, finite=False)
+        joints = as_real_array(self.joints, "joints", error=DemonstrationError, finite=False)
+        obj = as_real_array(self.object_state, "object_state", error=DemonstrationError, finite=False)
         if t.ndim != 1 or joints.ndim != 2 or joints.shape[0] != t.shape[0]:
             raise DemonstrationError(f"t {t.shape} and joints {joints.shape} disagree on the number of steps")
         if obj.shape not in ((9,), (t.shape[0], 9)):

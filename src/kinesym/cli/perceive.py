@@ -23,6 +23,7 @@ from kinesym.perception.camera_info import load_camera_info, load_transform, und
 from kinesym.perception.locate import locate
 from kinesym.perception.segment import PRESETS
 from kinesym.types import RGBDFrame
+from kinesym.validate.images import check_image_file
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -66,6 +67,7 @@ def _parse_intrinsics(text: str) -> np.ndarray:
 
 def _imread(path: Path, flags: int, what: str) -> np.ndarray:
     """Decode an image file (no OpenCV warning on stderr for a missing or empty file)."""
+    check_image_file(path, FrameError)  # from the header, before decoding
     try:
         data = np.fromfile(path, dtype=np.uint8)
     except OSError as exc:

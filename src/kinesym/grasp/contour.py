@@ -8,8 +8,9 @@ metres. Degenerate input raises :class:`~kinesym.errors.ContourError` naming wha
 Files: :func:`load_contour` reads a CSV of ``x, y`` rows or a mask image, whose largest
 outer contour is traced with OpenCV (:func:`contour_from_mask`).
 
-Self-intersection is checked on a *sampled closed polyline* with :func:`self_crossings`;
-the planner runs it on the EFD model it actually uses (see :mod:`kinesym.grasp.planner`).
+Self-intersection is checked with :func:`self_crossings` on the raw polygon (a crossing is
+refused by :func:`as_contour`) and on the sampled EFD model the planner actually uses (see
+:mod:`kinesym.grasp.planner`).
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from kinesym.errors import ContourError, ContourFileError
+from kinesym.validate import LIMITS
+from kinesym.validate.images import check_image_file
 
 #: Fewest distinct points a contour may have.
 MIN_POINTS = 5
@@ -31,6 +34,10 @@ MAX_EXTENT = 1e6
 MIN_EXTENT = 1e-6
 #: Relative tolerance for "collinear" (singular-value ratio) and "zero area" (area / extent²).
 DEGENERACY_RTOL = 1e-9
+#: A crossing is refused when the smaller loop it cuts off holds more than this share of the
+#: contour's area (a bow-tie, a pentagram, a folded outline); the tiny loops of sensor noise
+#: (a zig-zag of a few pixels) stay, since the EFD model smooths them out.
+LOOP_RTOL = 0.01
 
 
 def as_contour(contour: object, *, name: str = "contour") -> np.ndarray:
@@ -54,9 +61,11 @@ def as_contour(contour: object, *, name: str = "contour") -> np.ndarray:
     Raises
     ------
     ContourError
-        Wrong shape or dtype, NaN/inf, fewer than 5 distinct points, absurd size,
-        collinear points or zero enclosed area.
+        Wrong shape or dtype (complex included), NaN/inf, fewer than 5 distinct points, absurd
+        size, collinear points, zero enclosed area, or two edges that cross.
     """
+    if np.iscomplexobj(contour):
+        raise ContourError(f"{name} holds complex numbers; points must be real (x, y)")
     try:
         pts = np.asarray(contour, dtype=float)
     except (TypeError, ValueError):
@@ -92,7 +101,39 @@ def as_contour(contour: object, *, name: str = "contour") -> np.ndarray:
         raise ContourError(
             f"{name} encloses zero net area ({area:.3g}): degenerate or a self-intersecting figure-eight"
         )
+    for a, b in self_crossings(pts):
+        i, j = int(a), int(b)
+        if _crosses_robustly(pts, i, j, DEGENERACY_RTOL * extent**2) and _loop_share(pts, i, j, area) > LOOP_RTOL:
+            raise ContourError(f"{name} is self-intersecting: edges {i} and {j} cross")
     return pts
+
+
+def _loop_share(points: np.ndarray, i: int, j: int, area: float) -> float:
+    """Area of the smaller loop that crossing edges i < j cut off, as a share of ``|area|``.
+
+    The loops are the polygons from the crossing point X along the contour to X again:
+    ``X, p[i+1] .. p[j]`` and ``X, p[j+1] .. p[i]``.
+    """
+    n = points.shape[0]
+    a, b, c, d = points[i], points[(i + 1) % n], points[j], points[(j + 1) % n]
+    r, s = b - a, d - c
+    t = ((c[0] - a[0]) * s[1] - (c[1] - a[1]) * s[0]) / (r[0] * s[1] - r[1] * s[0])
+    x = (a + t * r)[None, :]
+    inner = abs(signed_area(np.vstack([x, points[i + 1:j + 1]])))
+    outer = abs(signed_area(np.vstack([x, points[j + 1:], points[:i + 1]])))
+    return min(inner, outer) / abs(area)
+
+
+def _crosses_robustly(points: np.ndarray, i: int, j: int, tol: float) -> bool:
+    """Edges i and j cross with every orientation value beyond ``tol`` (not a touch blurred by round-off)."""
+    n = points.shape[0]
+    a, b, c, d = points[i], points[(i + 1) % n], points[j], points[(j + 1) % n]
+
+    def cross(o: np.ndarray, p: np.ndarray, q: np.ndarray) -> float:
+        return float((p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0]))
+
+    sides = (cross(a, b, c), cross(a, b, d), cross(c, d, a), cross(c, d, b))
+    return sides[0] * sides[1] < 0 and sides[2] * sides[3] < 0 and min(map(abs, sides)) > tol
 
 
 def signed_area(points: np.ndarray) -> float:
@@ -205,6 +246,10 @@ def contour_from_mask(mask: np.ndarray) -> np.ndarray:
     m = np.asarray(mask)
     if m.ndim != 2:
         raise ContourError(f"mask must be 2-D (H, W), got shape {m.shape}")
+    if m.size > LIMITS.max_pixels:
+        raise ContourError(f"mask has {m.size} pixels, more than the {LIMITS.max_pixels} accepted")
+    if m.size and np.all(m != 0):
+        raise ContourError("mask fills the whole image: the object's outline is not in view")
     contours, _ = cv2.findContours((m != 0).astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     if not contours:
         raise ContourError("mask has no foreground pixels")
@@ -236,6 +281,7 @@ def load_contour(path: str | os.PathLike[str]) -> tuple[np.ndarray, bool]:
     if p.suffix.lower() in MASK_SUFFIXES:
         import cv2
 
+        check_image_file(p, ContourFileError)
         image = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
         if image is None:
             raise ContourFileError(f"{p}: not a readable image")

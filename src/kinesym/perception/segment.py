@@ -16,6 +16,7 @@ import cv2
 import numpy as np
 
 from kinesym.errors import InvalidParameterError, ObjectNotFound
+from kinesym.validate.limits import LIMITS, check_count
 
 
 @dataclass(frozen=True)
@@ -188,6 +189,8 @@ def segment(rgb: np.ndarray, color: str | HSVRange, *, kernel_px: int = 3, min_a
         If no blob of at least ``min_area_px`` pixels has the colour.
     """
     rng = resolve_color(color)
+    kernel_px = check_count("kernel_px", kernel_px, lo=0, hi=LIMITS.max_kernel)
+    min_area_px = check_count("min_area_px", min_area_px, lo=0)
     raw = color_mask(rgb, rng)
     # clean-up and components only inside the padded bounding box of the in-range pixels
     x, y, w, h = cv2.boundingRect(raw)

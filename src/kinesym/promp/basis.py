@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from kinesym.errors import InvalidParameterError
+from kinesym.validate.limits import LIMITS
 
 
 class RBFBasis:
@@ -37,6 +38,8 @@ class RBFBasis:
     def __init__(self, n_basis: int, width: float = 1.0) -> None:
         if isinstance(n_basis, bool) or not isinstance(n_basis, int | np.integer) or n_basis < 1:
             raise InvalidParameterError(f"n_basis must be an integer >= 1, got {n_basis!r}")
+        if n_basis > LIMITS.max_basis:
+            raise InvalidParameterError(f"n_basis must be <= {LIMITS.max_basis}, got {n_basis}")
         try:
             width = float(width)
         except (TypeError, ValueError):

@@ -37,6 +37,7 @@ import scipy.linalg as sla
 
 from kinesym.errors import DemonstrationError
 from kinesym.promp.basis import RBFBasis
+from kinesym.validate.limits import check_allocation
 
 
 @dataclass(frozen=True)
@@ -152,6 +153,11 @@ def demo_weights(
     k = basis.n_basis
     n = len(phases)
     d = standardized[0].shape[1]
+    longest = max(p.shape[0] for p in phases)
+    if k > longest:
+        raise DemonstrationError(f"{k} basis functions are more than the {longest} samples of the longest "
+                                 "demonstration: the weights would be undetermined (lower n_basis)")
+    check_allocation("the ProMP weight covariance", (d * k, d * k), error=DemonstrationError)
     weights = np.empty((n, d, k))
     sq = np.zeros(d)
     n_samples = 0

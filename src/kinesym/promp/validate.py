@@ -46,6 +46,8 @@ def check_trajectories(trajectories: Any) -> tuple[list[np.ndarray], list[np.nda
         if isinstance(item, Demonstration):
             times.append(item.t)
             item = item.as_array()
+        if np.iscomplexobj(item):
+            raise DemonstrationError(f"demo {i} holds complex numbers; demonstrations must be real-valued")
         try:
             arr = np.array(item, dtype=float)
         except (TypeError, ValueError):
