@@ -182,3 +182,27 @@ def test_mp4_over_budget_is_left_out_with_a_note(tmp_path: Path) -> None:
     video.write_bytes(io.BytesIO(b"\0" * 1_600_000).getvalue())
     text = write_html_report(tmp_path, title="t", headline=HEADLINE, figures=[], trials=[], video=video).read_text()
     assert "left out: 1.6 MB" in text and "<video" not in text
+
+
+def test_headline_from_reads_dotted_keys_and_definitions() -> None:
+    from kinesym.report import headline_from
+
+    report = {"success_rate": 0.5, "recognition": {"median_yaw": 1.5}, "model": None,
+              "definitions": {"success": "lifted and held"}}
+    rows = headline_from(report, [("success_rate", "success"), ("recognition.median_yaw", "yaw error"),
+                                  ("model.kind", "x"), ("missing", "y")])
+    assert rows == [("success_rate", 0.5, "lifted and held"), ("recognition.median_yaw", 1.5, "yaw error")]
+
+
+def test_frames_to_gif_round_trip_and_bad_frames(tmp_path: Path) -> None:
+    from kinesym.report import frames_to_gif
+
+    rng = np.random.default_rng(3)
+    frames = [rng.integers(0, 255, (120, 640, 3), dtype=np.uint8) for _ in range(5)]
+    path = frames_to_gif(frames, tmp_path / "run.gif", fps=5)
+    with Image.open(path) as img:
+        assert img.n_frames == 5 and img.size == (480, 90) and img.info["duration"] == 200
+    with pytest.raises(InvalidParameterError, match="no frames"):
+        frames_to_gif([], tmp_path / "x.gif")
+    with pytest.raises(InvalidParameterError, match="frame 1"):
+        frames_to_gif([frames[0], frames[1][:, :10]], tmp_path / "x.gif")

@@ -230,7 +230,18 @@ def headline_from(report: Mapping[str, Any], items: Sequence[tuple[str, str]]) -
     """Headline rows ``(key, report[key], definition)`` of a run's ``report.json`` payload.
 
     ``items`` pairs each report key with its definition: a key of ``report["definitions"]`` if it
-    is one, else the text itself. Keys missing from ``report`` are skipped.
+    is one, else the text itself. A dotted key (``"recognition.median_mask_yaw_error_deg"``)
+    reads nested dicts. Keys missing from ``report`` (or under a None) are skipped.
     """
     definitions = report.get("definitions", {})
-    return [(key, report[key], str(definitions.get(text, text))) for key, text in items if key in report]
+    rows = []
+    for key, text in items:
+        node: Any = report
+        for part in key.split("."):
+            node = node.get(part, _MISSING) if isinstance(node, Mapping) else _MISSING
+        if node is not _MISSING:
+            rows.append((key, node, str(definitions.get(text, text))))
+    return rows
+
+
+_MISSING = object()
