@@ -343,10 +343,15 @@ def run_demo(cfg: DemoConfig, out: str | Path, progress: Progress | None = None)
     from kinesym.report import headline_from, write_html_report
 
     mode = report.get("reach_mode") or ("corrected" if report["correction"] else "pure_promp")
+    from kinesym.report import frames_to_gif
+
+    video = frames_to_gif([rgb for _, rgb in exp.strip], out / "trial.gif", fps=2) if exp.strip else None
     write_html_report(out, title=f"kinesym demo: {cfg.target} target, reach mode {mode}", headline=headline_from(report, [
         ("success_rate", "success_rate" if "success_rate" in DEFINITIONS else "success"),
         ("success_rate_pure_promp", "pure_promp"), ("median_grasp_error_m", "grasp_error_m"),
-        ("n_trials", "novel placements reproduced"), ("n_demos", "demonstrations the ProMP was fitted on")]),
+        ("n_trials", "novel placements reproduced"), ("n_demos", "demonstrations the ProMP was fitted on"),
+        *((f"recognition.median_{k}", "recognition") for k in ("mask_yaw_error_deg", "recognized_yaw_error_deg",
+                                                                "recognized_rotation_error_deg"))]),
         figures=[out / f for f in ("trials.png", "demos.png", "grasp.png", "frames.png") if (out / f).exists()],
-        trials=report["trials"], extra={"config": report["config"]})
+        trials=report["trials"], video=video, extra={"config": report["config"]})
     return report
