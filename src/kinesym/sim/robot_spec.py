@@ -16,8 +16,8 @@ Shipped specs (:data:`ROBOT_SPECS`):
 * ``"baxter"`` — Rethink Baxter's right arm and electric parallel gripper (example-robot-data).
   Measured facts in ``SIM-NOTES.md``: fingers 0..0.0208 m each in the URDF, widened at run
   time to 0.03 m so objects up to ~6 cm fit; tip gap 4.5 mm closed.
-* ``"panda"`` — Franka Emika Panda with its hand (see :data:`PANDA` for the mount and the
-  measured reachable area).
+* ``"panda"`` — Franka Emika Panda with its hand (pybullet_data), on a stand beside the table
+  (see :data:`PANDA` for the mount and the measured reachable area).
 """
 
 from __future__ import annotations
@@ -271,7 +271,28 @@ BAXTER = RobotSpec(
     max_opening_m=0.06,
 )
 
-#: Franka Emika Panda with its hand, mounted beside the table (tuned in :mod:`kinesym.sim`).
+#: Franka Emika Panda with its hand: PyBullet's own ``franka_panda/panda.urdf`` (example-robot-data's
+#: ``panda_description`` loads too; this one ships with PyBullet and has a ``panda_grasptarget`` link
+#: midway between the fingertips). Measured on this URDF:
+#:
+#: * fingers ``panda_finger_joint1/2``, 0..0.04 m each, both opening towards positive values; tip gap 0
+#:   closed, 8 cm open; the planner may use 7.5 cm. The palm (hand collision hull) is 3.5 cm above the
+#:   grasp point and the fingertips reach 1.1 cm below it, so standing 10 cm objects are grasped
+#:   near their top (:func:`~kinesym.sim.grasp_exec.grasp_target`).
+#: * Mount: base on a stand level with the table top, 34 cm behind its near edge (x = 0.44) and
+#:   centred on the demonstrated region's y: base (0.10, −0.28, −0.20) in Baxter's world frame.
+#: * Reachable table area (this spec's ``Robot.ik``, top-down, grasp point 3 cm above the top, both
+#:   yaw 0 and 90° within 1 mm, 5 cm grid): x 0.45–0.65 m for y −0.85..+0.40 (the table's whole width
+#:   but its last 5 cm); x 0.70: y −0.80..+0.25; 0.75: −0.70..+0.15; 0.80: −0.65..+0.10;
+#:   0.85: −0.55..0.00; 0.90: −0.30..−0.25; nothing from x = 0.95. This holds the demonstrated region
+#:   (x 0.56..0.72, y −0.38..−0.18) and all of Baxter's reachable area (x 0.45..0.75, y −0.65..0.10).
+#: * Wrist: with the gripper pointing down over that area, ``panda_joint7`` ≈ 0.5 − 1.1 ψ rad, so grasp
+#:   yaws are wrapped around ψ = 0 (the same lines of closing as Baxter's window around π); the ready
+#:   pose (grasp point at (0.35, −0.62, 0.15), yaw 0) keeps the arm at the right edge of the camera view.
+#: * Physics as Baxter's (dt 1/240 s, 50 iterations, finger friction 1.0); fingers 40 N (the real hand
+#:   holds 70 N continuously); arm position control with 300 N·m stands in for gravity compensation.
+#:   Scripted top-down grasp-lift-hold of the default cylinder and the 4×4×10 cm box, standing and
+#:   lying, random yaw over the demonstrated region: 16/16.
 PANDA = RobotSpec(
     name="panda",
     urdf_source="pybullet_data",
@@ -291,8 +312,8 @@ PANDA = RobotSpec(
     base_position=(0.10, -0.28, -0.20),
     home_q=(0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785),
     ready_position=(0.35, -0.62, 0.15),
-    ready_yaw=0.5,
-    grasp_yaw_center_rad=0.5,
+    ready_yaw=0.0,
+    grasp_yaw_center_rad=0.0,
 )
 
 #: The shipped robot specs by name.

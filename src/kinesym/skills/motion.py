@@ -137,9 +137,11 @@ def track(scene, t: np.ndarray, q: np.ndarray, grip: np.ndarray, *, gate: Callab
     ``gate()`` is true (checked every 4 steps) or ``max_wait_s`` passes (then ``aborted``).
     """
     t, q, grip = np.asarray(t, float), np.asarray(q, float), np.asarray(grip, float)
-    if t.ndim != 1 or q.shape != (t.size, 7) or grip.shape != t.shape or t.size < 2 or np.any(np.diff(t) <= 0):
-        raise InvalidParameterError(f"track: need increasing t (n,), q (n, 7), grip (n,); got {t.shape}, {q.shape}, {grip.shape}")
     world, robot = scene.world, scene.world.robot
+    n_joints = robot.n_joints
+    if t.ndim != 1 or q.shape != (t.size, n_joints) or grip.shape != t.shape or t.size < 2 or np.any(np.diff(t) <= 0):
+        raise InvalidParameterError(f"track: need increasing t (n,), q (n, {n_joints}), grip (n,); "
+                                    f"got {t.shape}, {q.shape}, {grip.shape}")
     dt, half = world.dt, 0.5 * robot.finger_limit_m
     start_time = world.time_s
     q_now = robot.joint_positions()
@@ -152,8 +154,8 @@ def track(scene, t: np.ndarray, q: np.ndarray, grip: np.ndarray, *, gate: Callab
         grip = np.concatenate([np.full(n_e, grip[0]), grip])
     grid = np.arange(t[0], t[-1] + 0.5 * dt, dt)
     qd = np.gradient(q, t, axis=0)
-    ref = np.stack([np.interp(grid, t, q[:, i]) for i in range(7)], axis=1)
-    vel = np.stack([np.interp(grid, t, qd[:, i]) for i in range(7)], axis=1)
+    ref = np.stack([np.interp(grid, t, q[:, i]) for i in range(n_joints)], axis=1)
+    vel = np.stack([np.interp(grid, t, qd[:, i]) for i in range(n_joints)], axis=1)
     vel[-1] = 0.0
     opens = np.interp(grid, t, grip) > half
     times, joints, grips = [], [], []
