@@ -30,11 +30,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.special import logsumexp
 
 from kinesym.errors import DemonstrationError, InvalidParameterError, ModelNotFittedError
 from kinesym.promp import mixture_em as _em
 from kinesym.promp.fit import prior_target
+from kinesym.promp.mixture_em import log_sum_exp
 from kinesym.promp.mixture_select import select_components
 from kinesym.promp.model import DEFAULT_NOISE, ProMP
 from kinesym.promp.validate import check_dims
@@ -74,7 +74,7 @@ class ProMPMixture:
         prior_strength: float = 2.0,
         dim_names: Sequence[str] | None = None,
         context_dims: Any = None,
-        max_components: int = 5,
+        max_components: int = 4,
         n_init: int = 5,
         max_iter: int = 300,
         seed: int = 0,
@@ -117,7 +117,7 @@ class ProMPMixture:
         flat = data.weights.reshape(n, d * k)
         rng = np.random.default_rng(self.seed)
         if self.n_components == "auto":
-            m, self.selection_ = select_components(
+            m, fit, sub, self.selection_ = select_components(
                 data.weights, data.dim_names, self._template._basis, data.noise_var / data.scale**2,
                 context_dims=self.context_dims, prior_strength=self.prior_strength,
                 max_components=self.max_components, n_init=self.n_init, max_iter=self.max_iter, rng=rng)
@@ -126,9 +126,9 @@ class ProMPMixture:
             if m > n:
                 raise DemonstrationError(f"{m} components need at least {m} demonstrations, got {n}")
             self.selection_ = None
-        sub = _em.make_subspace(flat, prior_target(data.weights), k)
-        fit = _em.fit_mixture(sub.coordinates(flat), sub, m, self.prior_strength, rng=rng,
-                              n_init=self.n_init, max_iter=self.max_iter)
+            sub = _em.make_subspace(flat, prior_target(data.weights), k)
+            fit = _em.fit_mixture(sub.coordinates(flat), sub, m, self.prior_strength, rng=rng,
+                                  n_init=self.n_init, max_iter=self.max_iter)
         means, covs = fit.full(sub)
         components = []
         for j in range(m):
@@ -183,7 +183,7 @@ class ProMPMixture:
 
     def _gate(self, results: list[tuple[ProMP, float]], record: dict[str, Any]) -> ProMPMixture:
         log_post = np.log(np.maximum(self.gating_, 1e-300)) + np.array([ev for _, ev in results])
-        gating = np.exp(log_post - logsumexp(log_post))
+        gating = np.exp(log_post - log_sum_exp(log_post))
         return self._copy_with([p for p, _ in results], gating, {**record, "gating": gating.tolist()})
 
     def responsibilities(self, dims: Any, values: Any, phases: Any = 0.0, noise: Any = DEFAULT_NOISE) -> np.ndarray:
@@ -232,7 +232,7 @@ class ProMPMixture:
         self._require_fitted()
         terms = [np.log(max(g, 1e-300)) + c.log_likelihood(values, phases, dims)
                  for g, c in zip(self.gating_, self.components_, strict=True)]
-        return float(logsumexp(terms))
+        return float(log_sum_exp(terms))
 
     def basis(self, phases: np.ndarray | float) -> np.ndarray:
         """Basis activations at ``phases``, shape (n, K) (shared by the components)."""

@@ -40,9 +40,17 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
-from scipy.special import logsumexp
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
+
+
+def log_sum_exp(a: np.ndarray | list, axis: int | None = None) -> np.ndarray:
+    """``log sum exp(a)`` along ``axis``, shifted by the maximum (no overflow, -inf safe)."""
+    a = np.asarray(a, dtype=float)
+    top = np.max(a, axis=axis, keepdims=True)
+    top = np.where(np.isfinite(top), top, 0.0)
+    out = np.log(np.sum(np.exp(a - top), axis=axis, keepdims=True)) + top
+    return out.reshape(()) if axis is None else np.squeeze(out, axis=axis)
 
 
 @dataclass(frozen=True)
@@ -187,7 +195,7 @@ def mixture_log_density(fit: MixtureFit, sub: Subspace, w: np.ndarray, cols: np.
         terms[:, k] = np.log(max(fit.gating[k], 1e-300)) - 0.5 * (
             p * _LOG_2PI + 2.0 * np.sum(np.log(np.diag(chol))) + np.sum(z * z, axis=0)
         )
-    return logsumexp(terms, axis=1)
+    return log_sum_exp(terms, axis=1)
 
 
 def kmeans_pp_labels(c: np.ndarray, n_components: int, rng: np.random.Generator, n_lloyd: int = 10) -> np.ndarray:
@@ -232,7 +240,7 @@ def fit_mixture(
         for iteration in range(1, max_iter + 1):  # noqa: B007 (reported below)
             fit = _m_step(c, resp, sub, prior_strength)
             log_joint = span_log_densities(fit, c)
-            log_norm = logsumexp(log_joint, axis=1)
+            log_norm = log_sum_exp(log_joint, axis=1)
             resp = np.exp(log_joint - log_norm[:, None])
             loglik = float(log_norm.sum())
             if abs(loglik - previous) < tol * n:

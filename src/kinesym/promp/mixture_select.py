@@ -23,12 +23,12 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from scipy.special import logsumexp
 
 from kinesym.promp import condition as _cond
 from kinesym.promp import mixture_em as _em
 from kinesym.promp.basis import RBFBasis
 from kinesym.promp.fit import prior_target
+from kinesym.promp.mixture_em import log_sum_exp
 from kinesym.promp.validate import check_dims
 
 MIN_DEMOS_PER_COMPONENT = 4  #: "auto" tries M <= N / this
@@ -48,8 +48,8 @@ def select_components(
     n_init: int,
     max_iter: int,
     rng: np.random.Generator,
-) -> tuple[int, dict[str, Any]]:
-    """Best M and a JSON-ready record of the scores (module docstring).
+) -> tuple[int, _em.MixtureFit, _em.Subspace, dict[str, Any]]:
+    """Best M, its fit on all demos (and their subspace), and a JSON-ready record of the scores.
 
     Parameters
     ----------
@@ -79,10 +79,11 @@ def select_components(
                 heldout[m] += predictive_log_likelihood(fit, sub, weights[test], ctx, basis, noise_var)
     sub = _em.make_subspace(flat, prior_target(weights), k)
     c = sub.coordinates(flat)
-    bic = {m: _em.bic(_em.fit_mixture(c, sub, m, prior_strength, rng=rng, n_init=n_init, max_iter=max_iter), n)
-           for m in candidates}
+    full = {m: _em.fit_mixture(c, sub, m, prior_strength, rng=rng, n_init=n_init, max_iter=max_iter)
+            for m in candidates}
+    bic = {m: _em.bic(fit, n) for m, fit in full.items()}
     best = max(candidates, key=lambda m: heldout[m])
-    return best, {
+    return best, full[best], sub, {
         "method": "heldout_loglik" if ctx is None else "heldout_predictive_loglik",
         "context_dims": None if ctx is None else ctx.tolist(),
         "folds": len(folds),
@@ -120,6 +121,6 @@ def predictive_log_likelihood(
             m = phi @ mean.reshape(d, k)[rest].T
             terms.append(-0.5 * (np.log(2.0 * np.pi * var) + (target - m) ** 2 / var))
             log_gate.append(log_gate0[j] + evidence)
-        gate = np.array(log_gate) - logsumexp(log_gate)
-        total += float(logsumexp(gate[:, None, None] + np.array(terms), axis=0).sum())
+        gate = np.array(log_gate) - log_sum_exp(log_gate)
+        total += float(log_sum_exp(gate[:, None, None] + np.array(terms), axis=0).sum())
     return total
