@@ -411,7 +411,7 @@ class CollabScene:
         robot, touching = self.world.robot, set()
         for cp in p.getContactPoints(bodyA=robot.body, bodyB=self.body(color), physicsClientId=self.world.client):
             touching.add(cp[3])
-        left, right = {robot.fingers[0], robot.fingers[0] + 1}, {robot.fingers[1], robot.fingers[1] + 1}
+        left, right = robot.finger_link_sets
         return bool(touching & left), bool(touching & right)
 
     def robot_squeezes(self, color: str) -> bool:
