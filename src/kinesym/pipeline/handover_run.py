@@ -1,0 +1,201 @@
+"""The ``kinesym handover`` experiment: teach, fit the Interaction ProMP, run trials and baselines.
+
+Per direction (``give``, ``take``): the teacher demonstrates ``n_demos`` handovers to seeded
+hand motions (speed factors 0.7–1.4, handover points in
+:data:`~kinesym.sim.handover_sim.HANDOVER_BOX`); one ProMP is fitted on the rows ``[glove xyz,
+q1..q7]``. Then ``n_trials`` *unseen* motions (other seeds: new start and handover points,
+curvatures, pauses, speeds 0.6–1.6) are each run three times from the same start: with the
+Interaction ProMP and phase estimation (the reported mode), and with the two baselines
+``no_phase_estimation`` and ``wait_then_reach``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from kinesym.errors import InvalidParameterError, UnreachableTarget
+from kinesym.pipeline.handover import InteractionController, WaitThenReach, glove_perceiver
+from kinesym.promp import ProMP
+from kinesym.sim.hand_motion import HandMotion, sample_hand_motion
+from kinesym.sim.handover_judge import EpisodeLog
+from kinesym.sim.handover_sim import (
+    DIRECTIONS,
+    HAND_START,
+    HANDOVER_BOX,
+    EpisodeConfig,
+    HandoverScene,
+)
+from kinesym.sim.handover_teacher import demonstrate
+
+MODES = ("interaction_promp", "no_phase_estimation", "wait_then_reach")
+#: Observed fraction from which the phase error is reported.
+PHASE_FROM = 0.3
+
+Progress = Callable[[str, int, int], None]
+
+
+@dataclass(frozen=True)
+class HandoverConfig:
+    """Settings of ``kinesym handover``."""
+
+    seed: int = 0
+    n_demos: int = 18
+    n_trials: int = 24
+    directions: tuple[str, ...] = DIRECTIONS
+    width: int = 160
+    height: int = 120
+    frame_hz: float = 15.0
+    n_basis: int = 8
+    demo_speeds: tuple[float, float] = (0.7, 1.4)
+    trial_speeds: tuple[float, float] = (0.6, 1.6)
+    baselines: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("seed", "n_demos", "n_trials", "width", "height", "n_basis"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | np.integer):
+                raise InvalidParameterError(f"{name} must be an integer, got {v!r}")
+        if self.seed < 0:
+            raise InvalidParameterError(f"seed must be >= 0, got {self.seed}")
+        if self.n_demos < 4:
+            raise InvalidParameterError(f"n_demos must be >= 4 to fit the Interaction ProMP, got {self.n_demos}")
+        if self.n_trials < 1:
+            raise InvalidParameterError(f"n_trials must be >= 1, got {self.n_trials}")
+        if not self.directions or any(d not in DIRECTIONS for d in self.directions):
+            raise InvalidParameterError(f"directions must be a subset of {DIRECTIONS}, got {self.directions}")
+        if not 15.0 <= self.frame_hz <= 60.0:
+            raise InvalidParameterError(f"frame_hz must be in [15, 60] (camera frames per simulated second), "
+                                        f"got {self.frame_hz}")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def motions(cfg: HandoverConfig, direction: str, n: int, *, unseen: bool) -> list[HandMotion]:
+    """Seeded hand motions: demonstrations, or unseen trial motions (disjoint seeds, wider speeds)."""
+    base = np.random.SeedSequence([cfg.seed, DIRECTIONS.index(direction), 1 if unseen else 0])
+    speeds = cfg.trial_speeds if unseen else cfg.demo_speeds
+    return [sample_hand_motion(np.random.default_rng(s), start=HAND_START, target_box=HANDOVER_BOX,
+                               speed_range=speeds) for s in base.spawn(n)]
+
+
+@dataclass
+class HandoverModel:
+    """The Interaction ProMP of one direction and the facts learned with it."""
+
+    direction: str
+    promp: ProMP
+    goal_offset: np.ndarray
+    n_demos: int
+    demo_logs: list[EpisodeLog] = field(default_factory=list, repr=False)
+
+
+def teach(scene: HandoverScene, cfg: HandoverConfig, direction: str, progress: Progress | None = None) -> HandoverModel:
+    """Demonstrate ``cfg.n_demos`` handovers and fit the ProMP over ``[glove xyz, q1..q7]``.
+
+    Raises
+    ------
+    UnreachableTarget
+        Fewer than 4 demonstrations succeeded.
+    """
+    ecfg = EpisodeConfig(frame_hz=cfg.frame_hz)
+    demos = demonstrate(scene, direction, motions(cfg, direction, cfg.n_demos, unseen=False), glove_perceiver(),
+                        config=ecfg, progress=(lambda i, n: progress(f"demos {direction}", i, n)) if progress else None)
+    if len(demos) < 4:
+        raise UnreachableTarget(f"only {len(demos)} of {cfg.n_demos} {direction} demonstrations succeeded; need >= 4")
+    times = [t for t, _, _ in demos]
+    rows = [r for _, r, _ in demos]
+    promp = ProMP(cfg.n_basis).fit(rows, times=times)
+    offsets = [scene.robot.fk(r[-1, 3:])[0] - r[-1, :3] for r in rows]
+    return HandoverModel(direction, promp, np.mean(offsets, axis=0), len(demos), [log for _, _, log in demos])
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """One trial of one mode (the report's trial row plus what the figures need)."""
+
+    direction: str
+    mode: str
+    speed_factor: float
+    success: bool
+    reason: str
+    phase_error: float | None
+    handover_s: float | None
+    human_idle_s: float | None
+    robot_idle_s: float | None
+    min_human_distance_m: float
+    update_ms: float | None
+    locate_ms: float | None
+    phase_track: tuple[tuple[float, float], ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        """The report's keys for a trial."""
+        return {"direction": self.direction, "speed_factor": self.speed_factor, "success": self.success,
+                "reason": self.reason, "phase_error": self.phase_error, "handover_s": self.handover_s,
+                "human_idle_s": self.human_idle_s, "robot_idle_s": self.robot_idle_s,
+                "min_human_distance_m": self.min_human_distance_m}
+
+
+def phase_track(ctrl: Any, motion: HandMotion) -> list[tuple[float, float]]:
+    """(true phase, estimated phase) per frame after the detected onset; the true phase runs
+    from the detected onset to the hand's arrival, as the demonstrations were cut."""
+    onset = getattr(getattr(ctrl, "detector", None), "onset_s", None)
+    if onset is None:
+        return []
+    span = max(motion.arrival_s - onset, 1e-6)
+    return [(float(np.clip((r.t - onset) / span, 0.0, 1.0)), float(r.phase)) for r in ctrl.records
+            if r.phase is not None]
+
+
+def phase_error(track: list[tuple[float, float]]) -> float | None:
+    """Median |estimated − true phase| over frames with >= :data:`PHASE_FROM` of the motion observed."""
+    errs = [abs(e - z) for z, e in track if PHASE_FROM <= z < 1.0]
+    return float(np.median(errs)) if errs else None
+
+
+def controller_for(mode: str, model: HandoverModel) -> Any:
+    if mode == "interaction_promp":
+        return InteractionController(model.promp, model.goal_offset, phase_estimation=True)
+    if mode == "no_phase_estimation":
+        return InteractionController(model.promp, model.goal_offset, phase_estimation=False)
+    if mode == "wait_then_reach":
+        return WaitThenReach(model.goal_offset, float(model.promp.duration_mean_))
+    raise InvalidParameterError(f"mode must be one of {MODES}, got {mode!r}")
+
+
+def run_trial(scene: HandoverScene, cfg: HandoverConfig, model: HandoverModel, motion: HandMotion, mode: str, *,
+              record: bool = False) -> tuple[TrialResult, EpisodeLog]:
+    """Run one motion with one mode; returns the result and the episode log."""
+    ctrl = controller_for(mode, model)
+    locate_ms: list[float] = []
+    log = scene.run(model.direction, motion, ctrl, glove_perceiver(locate_ms),
+                    config=EpisodeConfig(frame_hz=cfg.frame_hz), record=record)
+    track = phase_track(ctrl, motion)
+    updates = [r.update_ms for r in ctrl.records if r.update_ms is not None]
+    return TrialResult(
+        direction=model.direction, mode=mode, speed_factor=motion.speed_factor, success=log.success,
+        reason=log.reason, phase_error=phase_error(track) if mode != "wait_then_reach" else None,
+        handover_s=log.handover_s, human_idle_s=log.human_idle_s, robot_idle_s=log.robot_idle_s,
+        min_human_distance_m=log.min_human_distance_m,
+        update_ms=float(np.median(updates)) if updates else None,
+        locate_ms=float(np.median(locate_ms)) if locate_ms else None, phase_track=tuple(track),
+    ), log
+
+
+def _mean(values: list[float | None]) -> float | None:
+    vals = [v for v in values if v is not None and np.isfinite(v)]
+    return float(np.mean(vals)) if vals else None
+
+
+def summarize_mode(results: list[TrialResult]) -> dict[str, Any]:
+    """``success_rate``, mean ``human_idle_s`` and mean ``handover_s`` of one mode (failed trials' times
+    are those of their exchange, when one happened)."""
+    return {"success_rate": float(np.mean([r.success for r in results])) if results else None,
+            "human_idle_s": _mean([r.human_idle_s for r in results]),
+            "handover_s": _mean([r.handover_s for r in results]),
+            "robot_idle_s": _mean([r.robot_idle_s for r in results]),
+            "n_trials": len(results)}

@@ -1,0 +1,360 @@
+"""One physical handover between Baxter's right arm and the simulated human, judged by physics.
+
+:class:`HandoverScene` holds the world, the human (:class:`~kinesym.sim.human.Human`), the
+chest camera and the object. :meth:`HandoverScene.run` plays one episode:
+
+1. set-up — robot at :data:`ROBOT_START`; ``give``: the object (an upright cylinder) is
+   closed in the gripper; ``take``: it rests on the human's glove, held;
+2. the human's hand follows a :class:`~kinesym.sim.hand_motion.HandMotion` (joint path by IK
+   at :data:`HUMAN_IK_HZ`, interpolated every physics step);
+3. every camera frame (``frame_hz``) the chest camera renders, ``perceive(frame)`` locates the
+   glove and the :class:`Controller` updates the arm's reference, which the position
+   controllers track at every physics step;
+4. the exchange — ``give``: once the hand closed on the object (a constraint made only on
+   touch) the robot feels it and opens; ``take``: when the controller says it is in place the
+   gripper closes and, once both fingers touch the object, the human lets go;
+5. both retract and the scene holds for ``hold_s``; :func:`~kinesym.sim.handover_judge.judge`
+   decides from contacts, constraints and the object's history.
+
+Perception and the controllers are injected, so nothing here imports perception or the ProMP.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+import pybullet as p
+
+from kinesym.errors import InvalidParameterError, ObjectNotFound
+from kinesym.sim.camera import ChestCamera
+from kinesym.sim.grasp_exec import finger_contacts
+from kinesym.sim.hand_motion import HandMotion, min_jerk
+from kinesym.sim.handover_judge import EpisodeLog, judge
+from kinesym.sim.human import Human
+from kinesym.sim.robot import top_down_quaternion
+from kinesym.sim.world import READY_YAW, ObjectSpec, Placement, World
+from kinesym.types import RGBDFrame
+
+DIRECTIONS = ("give", "take")
+#: Grasp-point position of the arm before a handover (world, m), gripper down at READY_YAW.
+ROBOT_START = (0.50, -0.42, 0.12)
+#: The object handed over: an upright green cylinder.
+HANDOVER_OBJECT = ObjectSpec("cylinder", (0.02, 0.12), "green", 0.1)
+#: The gripper holds the object this far below its top (m).
+GRIP_BELOW_TOP_M = 0.03
+#: Rate of the human's IK samples along the hand path (Hz).
+HUMAN_IK_HZ = 30.0
+#: Palm rest position relative to the default stance's shoulder is taken from the model; the
+#: handover points are sampled in this box (world, m): above the table, reachable by both.
+HANDOVER_BOX = (np.array([0.74, -0.36, -0.02]), np.array([0.83, -0.14, 0.08]))
+#: Where the palm starts (world, m): low, in front of the human's hip.
+HAND_START = np.array([1.06, -0.12, -0.10])
+
+#: Physics steps between samples of contacts, distance and the object's state.
+SAMPLE_EVERY = 2
+
+#: ``perceive(frame) -> glove position (3,) world`` or raises ObjectNotFound.
+Perceive = Callable[[RGBDFrame], np.ndarray]
+
+
+class Controller(Protocol):
+    """What drives the arm during an episode (teacher, Interaction ProMP, baselines)."""
+
+    def start(self, scene: HandoverScene, direction: str, q0: np.ndarray) -> None: ...
+
+    def on_frame(self, t: float, glove: np.ndarray | None) -> None: ...
+
+    def command(self, t: float) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def wants_frames(self, t: float) -> bool: ...
+
+    def in_place(self, t: float) -> bool: ...
+
+
+@dataclass
+class EpisodeConfig:
+    """Timing of one episode.
+
+    Attributes
+    ----------
+    dt : float
+        Physics step (s) — the world's.
+    frame_hz : float
+        Camera rate (simulated Hz), >= 15.
+    time_limit_s : float
+        The exchange must happen within this time after the hand stops (s).
+    hold_s : float
+        Time after the retreat before judging (s).
+    retract_s : float
+        Duration of the retreat of both partners (s).
+    """
+
+    frame_hz: float = 15.0
+    time_limit_s: float = 3.0
+    hold_s: float = 0.6
+    retract_s: float = 0.8
+    frames: list = field(default_factory=list)  # filled with RGB images when recording
+
+
+def cull_unseen_links(world: World, camera: ChestCamera, *, keep_prefixes: tuple[str, ...],
+                      hide: list[int]) -> list[int]:
+    """Stop rendering robot links the chest camera can never see (TinyRenderer draws every triangle).
+
+    A link is culled if it does not move with the arm (its name has none of ``keep_prefixes``)
+    and no pixel of it shows in a segmentation render with the arm and the ``hide`` bodies made
+    invisible, i.e. it is outside the view or behind static things. Made invisible (alpha 0)
+    only if a full render is pixel-identical afterwards; returns the culled link indices.
+    """
+    c, robot = world.client, world.robot.body
+    shapes = p.getVisualShapeData(robot, physicsClientId=c)
+    names = {j: p.getJointInfo(robot, j, physicsClientId=c)[12].decode() for j in range(p.getNumJoints(robot, physicsClientId=c))}
+    moving = {j for j, n in names.items() if n.startswith(keep_prefixes)}
+    hidden_bodies = [(b, v[1], v[7]) for b in hide for v in p.getVisualShapeData(b, physicsClientId=c)]
+    hidden_bodies += [(robot, v[1], v[7]) for v in shapes if v[1] in moving]
+
+    def set_alpha(items: list, alpha: float | None) -> None:
+        for body, link, rgba in items:
+            p.changeVisualShape(body, link, rgbaColor=[*rgba[:3], rgba[3] if alpha is None else alpha],
+                                physicsClientId=c)
+
+    before = camera.render(c).rgb
+    set_alpha(hidden_bodies, 0.0)
+    _, _, _, _, seg = p.getCameraImage(camera.width, camera.height, viewMatrix=camera._view,
+                                       projectionMatrix=camera._proj, renderer=p.ER_TINY_RENDERER,
+                                       flags=p.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX, physicsClientId=c)
+    set_alpha(hidden_bodies, None)
+    seg = np.asarray(seg, dtype=np.int64).reshape(camera.height, camera.width)
+    seen = set(((seg[(seg >= 0) & ((seg & 0xFFFFFF) == robot)] >> 24) - 1).tolist())
+    cull = [(robot, v[1], v[7]) for v in shapes if v[1] not in moving and v[1] not in seen and v[1] >= 0]
+    set_alpha(cull, 0.0)
+    if not np.array_equal(camera.render(c).rgb, before):
+        set_alpha(cull, None)
+        return []
+    return sorted({link for _, link, _ in cull})
+
+
+class HandoverScene:
+    """World + human + camera + object for handover episodes (Baxter loads once).
+
+    Parameters
+    ----------
+    world : World
+    human : Human
+    camera : ChestCamera
+    """
+
+    def __init__(self, world: World, human: Human, camera: ChestCamera) -> None:
+        self.world, self.human, self.camera = world, human, camera
+        self.robot = world.robot
+        self.orientation = top_down_quaternion(READY_YAW)
+        self.q_start = self.robot.ik(np.array(ROBOT_START), self.orientation, seed=world.ready_q)
+        self.body: int | None = None
+        self.culled = cull_unseen_links(world, camera, keep_prefixes=("right_", "r_"), hide=[human.body])
+
+    @classmethod
+    def create(cls, *, width: int = 160, height: int = 120, seed: int = 0, dt: float = 1.0 / 120.0) -> HandoverScene:
+        """A new world (physics step ``dt``; 1/120 s holds objects as well as 1/240 s) with the
+        human across the table and a ``width`` x ``height`` chest camera."""
+        world = World(dt=dt)
+        return cls(world, Human(world), ChestCamera(width, height, seed=seed))
+
+    def close(self) -> None:
+        self.world.close()
+
+    # --- set-up ------------------------------------------------------------------------
+
+    def reset(self, direction: str, motion: HandMotion) -> None:
+        """Arm at the start, human hand at ``motion.start``, object in the giver's hand."""
+        if direction not in DIRECTIONS:
+            raise InvalidParameterError(f"direction must be one of {DIRECTIONS}, got {direction!r}")
+        world, robot, human = self.world, self.robot, self.human
+        human.reset_pose()
+        world.clear()
+        robot.reset_arm(self.q_start)
+        human.set_hand(motion.start)
+        self.body = world.add_object(HANDOVER_OBJECT, Placement(0.6, -0.3))
+        half = HANDOVER_OBJECT.length / 2
+        if direction == "give":
+            grip, _ = robot.grasp_pose()
+            centre = grip - np.array([0.0, 0.0, half - GRIP_BELOW_TOP_M])
+            p.resetBasePositionAndOrientation(self.body, centre.tolist(), [0, 0, 0, 1], physicsClientId=world.client)
+            robot.reset_gripper(HANDOVER_OBJECT.size[0] + 0.002)
+            robot.command_gripper(0.0)
+        else:
+            robot.reset_gripper()
+            p.resetBasePositionAndOrientation(self.body, (motion.start + [0, 0, 0.1]).tolist(), [0, 0, 0, 1],
+                                              physicsClientId=world.client)
+            human.attach(self.body)
+        world.settle(0.25)
+
+    def object_position(self) -> np.ndarray:
+        return np.array(p.getBasePositionAndOrientation(self.body, physicsClientId=self.world.client)[0])
+
+    def robot_target(self, direction: str, hand_target: np.ndarray) -> np.ndarray:
+        """Grasp-point goal of the robot for a hand stopping at ``hand_target`` (ground truth, the teacher's).
+
+        ``give``: the object's centre just touching the glove's robot-facing side (found by
+        bisection on the glove–object distance with the hand posed at the target);
+        ``take``: the grasp height on the object resting on the glove.
+        """
+        human, c = self.human, self.world.client
+        saved = human.q.copy()
+        human._reset(human.ik(hand_target))
+        half = HANDOVER_OBJECT.length / 2
+        probe = self.world.add_object(HANDOVER_OBJECT, Placement(0.6, -0.3))
+        try:
+            if direction == "give":
+                lo, hi = 0.0, 0.25
+                for _ in range(18):
+                    mid = 0.5 * (lo + hi)
+                    pos = hand_target + np.array([-mid, 0.0, 0.0])
+                    p.resetBasePositionAndOrientation(probe, pos.tolist(), [0, 0, 0, 1], physicsClientId=c)
+                    lo, hi = (mid, hi) if human.distance_to(probe) < 0.002 else (lo, mid)
+                centre = hand_target + np.array([-hi, 0.0, 0.0])
+            else:
+                lo, hi = 0.0, 0.25
+                for _ in range(18):
+                    mid = 0.5 * (lo + hi)
+                    p.resetBasePositionAndOrientation(probe, (hand_target + [0, 0, mid]).tolist(), [0, 0, 0, 1],
+                                                      physicsClientId=c)
+                    lo, hi = (mid, hi) if human.distance_to(probe) < 0.002 else (lo, mid)
+                centre = hand_target + np.array([0.0, 0.0, hi])
+        finally:
+            self.world.remove(probe)
+            human._reset(saved)
+        return centre + np.array([0.0, 0.0, half - GRIP_BELOW_TOP_M])
+
+    # --- the episode -------------------------------------------------------------------
+
+    def human_path(self, motion: HandMotion, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+        """The human's joint path for ``motion`` up to ``t_end``: times (n,), joints (n, n_joints)."""
+        t = np.arange(0.0, t_end + 1e-9, 1.0 / HUMAN_IK_HZ)
+        t = t[(t <= motion.onset_s) | (t >= motion.onset_s)]
+        qs = []
+        for tk in t:
+            q = self.human.ik(motion.position(tk))
+            self.human._reset(q)
+            qs.append(q)
+        return t, np.array(qs)
+
+    def run(self, direction: str, motion: HandMotion, controller: Controller, perceive: Perceive, *,
+            config: EpisodeConfig | None = None, record: bool = False) -> EpisodeLog:
+        """Play one handover; returns the log with the judgement (see module docstring)."""
+        cfg = config or EpisodeConfig()
+        if not 15.0 <= cfg.frame_hz <= 60.0:
+            raise InvalidParameterError(f"frame_hz must be in [15, 60], got {cfg.frame_hz}")
+        world, robot, human = self.world, self.robot, self.human
+        self.reset(direction, motion)
+        q_h0 = human.q.copy()
+        th, qh = self.human_path(motion, motion.arrival_s)
+        human._reset(q_h0)
+        log = EpisodeLog(direction=direction, motion=motion)
+        controller.start(self, direction, robot.joint_positions())
+        dt, every = world.dt, max(1, int(round(1.0 / (cfg.frame_hz * world.dt))))
+        t_limit = motion.arrival_s + cfg.time_limit_s
+        step, t = 0, 0.0
+        exchange_t, close_t, retreat = None, None, None
+        while True:
+            t = step * dt
+            # --- the human's hand
+            if t <= motion.arrival_s + 1e-9:
+                human._reset(np.array([np.interp(t, th, qh[:, j]) for j in range(qh.shape[1])]))
+                human.hold()
+                human._drag()
+            elif retreat is not None:
+                if step % 2 == 0:
+                    human.set_hand(retreat["hand"](t))
+            elif direction == "give" and human.holding is None and step % 2 == 0:
+                self._reach_in(motion, t)
+            # --- the camera and the controller
+            if step % every == 0 and retreat is None and controller.wants_frames(t):
+                frame = self.camera.render(world.client)
+                try:
+                    glove = np.asarray(perceive(frame), dtype=float)
+                except ObjectNotFound:
+                    glove = None
+                log.frames.append((t, glove, robot.joint_positions()))
+                if record:
+                    log.images.append((t, frame.rgb))
+                controller.on_frame(t, glove)
+            elif record and step % every == 0 and t < (retreat or {}).get("t0", np.inf) + cfg.retract_s:
+                log.images.append((t, self.camera.render(world.client).rgb))
+            # --- the arm
+            if retreat is None:
+                q_cmd, qd_cmd = controller.command(t)
+            else:
+                q_cmd, qd_cmd = retreat["robot"](t)
+            robot.command_arm(q_cmd, qd_cmd)
+            log.robot_speed.append((t, float(np.max(np.abs(qd_cmd)))))
+            # --- the exchange
+            if exchange_t is None:
+                if direction == "give":
+                    if human.holding is None and human.grasp(self.body):
+                        log.hand_closed_s = t
+                    if human.holding is not None:
+                        robot.command_gripper(robot.finger_limit_m)
+                        exchange_t = t
+                else:
+                    if close_t is None and controller.in_place(t):
+                        robot.command_gripper(0.0)
+                        close_t = log.close_s = t
+                    if close_t is not None and t - close_t > 0.15 and all(finger_contacts(world, self.body)):
+                        human.release()
+                        exchange_t = t
+                if exchange_t is not None:
+                    log.exchange_s = exchange_t
+            elif retreat is None and t >= exchange_t + 0.25:
+                retreat = self._retreat(direction, t, cfg.retract_s)
+            # --- physics and the log
+            world.step()
+            step += 1
+            if step % SAMPLE_EVERY == 0:
+                log.sample(world, robot, human, self.body, t + dt)
+            if retreat is not None and t >= retreat["t0"] + cfg.retract_s + cfg.hold_s:
+                break
+            if exchange_t is None and t > t_limit:
+                break
+        log.end_s = t
+        return judge(log, world, robot, human, self.body)
+
+    def _reach_in(self, motion: HandMotion, t: float) -> None:
+        """After arriving without touching the object, the person moves the hand towards it (≤ 0.2 m/s)."""
+        hand = self.human.hand_position()
+        obj = self.object_position()
+        d = obj - hand
+        d[2] = 0.0
+        dist = float(np.linalg.norm(d))
+        if dist < 1e-6 or np.linalg.norm(hand - motion.target) > 0.12:
+            return
+        step = min(0.2 * 2 * self.world.dt, dist)
+        try:
+            self.human.set_hand(hand + step * d / dist)
+        except Exception:  # noqa: BLE001 - an unreachable nudge: keep the hand where it is
+            pass
+
+    def _retreat(self, direction: str, t0: float, seconds: float) -> dict:
+        """Retreat trajectories: the robot up and back 10 cm, the hand 12 cm back towards the human."""
+        robot, human = self.robot, self.human
+        grip, _ = robot.grasp_pose()
+        q0 = robot.joint_positions()
+        goal = grip + np.array([-0.10, 0.0, 0.10])
+        try:
+            q1 = robot.ik(goal, self.orientation, seed=q0, tol_m=5e-3)
+        except Exception:  # noqa: BLE001 - fall back to the start pose
+            q1 = self.q_start
+        h0 = human.hand_position()
+        h1 = h0 + np.array([0.12, 0.0, 0.03])
+
+        def robot_ref(t: float) -> tuple[np.ndarray, np.ndarray]:
+            s = float(min_jerk((t - t0) / seconds))
+            tau = np.clip((t - t0) / seconds, 0.0, 1.0)
+            sd = 30 * tau**2 * (1 - tau) ** 2 / seconds
+            return q0 + s * (q1 - q0), sd * (q1 - q0)
+
+        def hand_ref(t: float) -> np.ndarray:
+            return h0 + float(min_jerk((t - t0) / seconds)) * (h1 - h0)
+
+        return {"t0": t0, "robot": robot_ref, "hand": hand_ref}
