@@ -77,3 +77,26 @@ def test_robot_overrides_replace_spec_fields():
         w.robot.reset_gripper()
         w.step(10)
         assert w.robot.finger_positions()[0] == pytest.approx(0.025, abs=1e-3)
+
+
+def test_the_camera_mount_and_the_demo_config_come_from_the_spec():
+    from kinesym.pipeline import DemoConfig
+    from kinesym.sim.camera import ChestCamera
+
+    cam = ChestCamera.for_robot("panda", 64, 48)
+    assert np.allclose(cam.T_world_camera[:3, 3], PANDA.camera_eye)
+    axis = np.array(PANDA.camera_target) - np.array(PANDA.camera_eye)
+    assert np.allclose(cam.T_world_camera[:3, 2], axis / np.linalg.norm(axis))  # optical z looks at the target
+    assert DemoConfig(robot="panda").robot == "panda"
+    with pytest.raises(InvalidParameterError, match="robot"):
+        DemoConfig(robot="ur5")
+
+
+def test_cli_demo_rejects_an_unknown_robot_in_one_line():
+    import subprocess
+    import sys
+
+    res = subprocess.run([sys.executable, "-m", "kinesym", "demo", "--robot", "ur5"], capture_output=True, text=True,
+                         timeout=60)
+    assert res.returncode == 2
+    assert "--robot" in res.stderr and "ur5" in res.stderr and len(res.stderr.strip().splitlines()) == 1
