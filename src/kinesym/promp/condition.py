@@ -24,12 +24,14 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import lapack
 
+from kinesym.blas import small_blas
 from kinesym.errors import ConditioningError
 
 _potrf = lapack.dpotrf
 _trtrs = lapack.dtrtrs
 
 
+@small_blas
 def gaussian_update(
     mean: np.ndarray,
     cov: np.ndarray,
@@ -108,6 +110,7 @@ def gaussian_update(
     return (*post, -0.5 * (m * np.log(2.0 * np.pi) + log_det + float(white @ white)))
 
 
+@small_blas
 def compress_observations(phi: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Information-form compression of observations at many phases (module docstring).
 

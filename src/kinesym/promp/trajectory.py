@@ -14,7 +14,10 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
+from kinesym.blas import small_blas
 
+
+@small_blas
 def mean(phi: np.ndarray, weight_mean: np.ndarray, n_dims: int) -> np.ndarray:
     """Mean trajectory, shape (n, D), from basis (n, K) and weights (D*K,)."""
     return phi @ weight_mean.reshape(n_dims, phi.shape[1]).T
@@ -25,17 +28,20 @@ def _blocks(weight_cov: np.ndarray, n_dims: int) -> np.ndarray:
     return weight_cov.reshape(n_dims, k, n_dims, k)
 
 
+@small_blas
 def variance(phi: np.ndarray, weight_cov: np.ndarray, n_dims: int) -> np.ndarray:
     """Per-DOF variance from the weights alone, shape (n, D) (clipped at 0)."""
     diag_blocks = np.einsum("dkdl->dkl", _blocks(weight_cov, n_dims))
     return np.maximum(np.einsum("nk,dkl,nl->nd", phi, diag_blocks, phi), 0.0)
 
 
+@small_blas
 def covariance(phi: np.ndarray, weight_cov: np.ndarray, n_dims: int) -> np.ndarray:
     """Cross-DOF covariance at each phase from the weights alone, shape (n, D, D)."""
     return np.einsum("nk,dkel,nl->nde", phi, _blocks(weight_cov, n_dims), phi)
 
 
+@small_blas
 def psd_root(cov: np.ndarray) -> np.ndarray:
     """A factor F with ``F F^T = cov`` for a symmetric PSD matrix, shape (p, r).
 
@@ -47,6 +53,7 @@ def psd_root(cov: np.ndarray) -> np.ndarray:
     return v[:, keep] * np.sqrt(e[keep])
 
 
+@small_blas
 def log_likelihood(
     phi: np.ndarray,
     values: np.ndarray,
