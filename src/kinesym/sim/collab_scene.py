@@ -48,6 +48,8 @@ GLOVE_HALF_EXTENTS = (0.02, 0.035, 0.045)
 HAND_GRASP_RADIUS_M = 0.05
 #: ... while it moves slower than this (m/s).
 HAND_STILL_M_S = 0.05
+#: The hand lets go after the robot squeezed the object for this many hand updates (4 steps each).
+SQUEEZE_UPDATES = 6
 #: The robot's table workspace for top-down grasps (SIM-NOTES, measured with Baxter.ik).
 REACH_X, REACH_Y = (0.45, 0.80), (-0.65, 0.10)
 
@@ -222,7 +224,8 @@ class StaticHand:
         self.accepting = True
         self._constraint: int | None = None
         self._let_go: str | None = None
-        self._squeezed = False
+        self._from_robot = False
+        self._squeeze = 0
 
     def grasp(self, color: str) -> None:
         """Close the hand on the ``color`` object where it is now."""
@@ -233,7 +236,8 @@ class StaticHand:
                                               childFrameOrientation=orn, physicsClientId=self.scene.world.client)
         p.changeConstraint(self._constraint, maxForce=60.0, physicsClientId=self.scene.world.client)
         self.holding = color
-        self._squeezed = self.scene.robot_squeezes(color)
+        self._from_robot = any(self.scene.finger_contacts(color))
+        self._squeeze = 0
 
     def release(self) -> None:
         """Open the hand (whatever it holds falls or stays in the robot's gripper)."""
@@ -252,8 +256,9 @@ class StaticHand:
         """Close on an object held still at the point; let go when the robot starts squeezing it.
 
         The hand does not close again on an object it let go of until that object has left
-        the grasp radius, and it lets go only on a squeeze that began after it closed (in a
-        handover to the partner the robot still squeezes when the hand closes).
+        the grasp radius. It lets go when the robot's fingers have squeezed the object for
+        :data:`SQUEEZE_UPDATES` checks in a row — but not while the robot still touches an
+        object it has just handed over (the squeeze has to start after the robot let go).
         """
         scene = self.scene
         c = scene.world.client
@@ -268,12 +273,13 @@ class StaticHand:
                 if near and still and color != self._let_go:
                     self.grasp(color)
                     return
+        elif self._from_robot:
+            self._from_robot = any(scene.finger_contacts(self.holding))
         else:
-            squeeze = scene.robot_squeezes(self.holding)
-            if squeeze and not self._squeezed:
+            self._squeeze = self._squeeze + 1 if scene.robot_squeezes(self.holding) else 0
+            if self._squeeze >= SQUEEZE_UPDATES:
                 self._let_go = self.holding
                 self.release()
-            self._squeezed = squeeze
 
 
 @dataclass

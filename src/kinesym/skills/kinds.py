@@ -19,6 +19,7 @@ Judges read the physics only (contacts, positions, the hand's constraint), never
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,10 +27,19 @@ import numpy as np
 
 from kinesym.errors import InvalidParameterError, KinesymError
 from kinesym.sim.collab_scene import (
+    FAR_X,
+    FAR_Y,
+    HAND_X,
+    HAND_Y,
+    HAND_Z,
+    NEAR_X,
+    NEAR_Y,
     OBJECT_HEIGHT_M,
+    OBJECT_SHAPES,
     Carry,
     CollabScene,
     Layout,
+    ObjectLayout,
     in_reach,
 )
 from kinesym.sim.robot import top_down_quaternion
@@ -51,6 +61,12 @@ HAND_DIMS = ("hand_x", "hand_y", "hand_z")
 RELEASE_DROP_M = 0.012
 #: Lift and rise after acting (m), and the duration of each script part at speed 1 (s).
 LIFT_M = 0.12
+#: The teacher's variation between demonstrations: final approach length and rise of the path's
+#: first control point (ranges, m), half-width of the via-point jitter (m). A careful teacher:
+#: variation the context does not explain blurs what a few demonstrations teach.
+TEACHER_APPROACH_M = (0.075, 0.09)
+TEACHER_LIFT_M = (0.03, 0.06)
+TEACHER_VIA_M = 0.01
 DURATIONS = {"reach": 2.6, "close": 0.6, "open": 0.4, "wait": 0.5, "lift": 0.7, "home": 1.4}
 
 
@@ -80,6 +96,56 @@ class NotStarted(KinesymError):
     """A skill cannot start in this state (nothing held, target out of reach, not seen)."""
 
 
+def design_point(index: int, lo: Sequence[float], hi: Sequence[float]) -> np.ndarray:
+    """The ``index``-th point of a space-filling teaching design over the box ``[lo, hi]``.
+
+    First the box's corners (a linear-Gaussian ProMP interpolates well and extrapolates
+    badly, so the demonstrations should span the region), then its centre, then a Halton
+    sequence (bases 2, 3, 5).
+    """
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    d = lo.size
+    corners = [np.array([(k >> j) & 1 for j in range(d)], float) for k in range(2**d)]
+    # Opposite corners alternate so a few demonstrations already span the box.
+    order = sorted(range(2**d), key=lambda k: (bin(k).count("1") % 2, k))
+    seq = [corners[k] for k in order] + [np.full(d, 0.5)]
+    if index < len(seq):
+        u = seq[index]
+    else:
+        u = np.array([_halton(index - len(seq) + 1, b) for b in (2, 3, 5)[:d]])
+    return lo + u * (hi - lo)
+
+
+def _halton(i: int, base: int) -> float:
+    f, r = 1.0, 0.0
+    while i > 0:
+        f /= base
+        r += f * (i % base)
+        i //= base
+    return r
+
+
+def demo_layout(seed: int, index: int, *, target_xy: np.ndarray | None = None, hand: np.ndarray | None = None,
+                shape: str | None = None) -> tuple[Layout, str]:
+    """A teaching layout: the demonstrated object (of ``shape``) at ``target_xy``, the others far away.
+
+    Returns the layout and the demonstrated object's colour.
+    """
+    base = Layout.random(seed, n_far=0)
+    objs = list(base.objects)
+    k = next((i for i, o in enumerate(objs) if o.shape == shape), index % len(objs))
+    rng = np.random.default_rng([seed, 7])
+    for i, o in enumerate(objs):
+        if i == k:
+            if target_xy is not None:
+                objs[i] = ObjectLayout(o.color, o.shape, float(target_xy[0]), float(target_xy[1]), o.yaw)
+        else:
+            far_y = FAR_Y[0] + (FAR_Y[1] - FAR_Y[0]) * (0.15 + 0.7 * (i > k))
+            objs[i] = ObjectLayout(o.color, o.shape, float(rng.uniform(*FAR_X)), far_y, o.yaw)
+    layout = Layout(tuple(objs), hand=base.hand if hand is None else tuple(hand), seed=seed)
+    return layout, objs[k].color
+
+
 def _hand_start(scene: CollabScene) -> np.ndarray:
     return scene.world.robot.grasp_pose()[0]
 
@@ -98,8 +164,10 @@ def home_move(start: np.ndarray, speed: float, rng: np.random.Generator | None) 
 
 def approach_move(start: np.ndarray, target: np.ndarray, yaw: float, speed: float, rng: np.random.Generator) -> Move:
     """The teacher's reach: a jittered Bézier to above the target, then straight down onto it."""
-    pts, _, pre = reach_path(start, target, np.array([0.0, 0.0, -1.0]), approach_m=float(rng.uniform(0.07, 0.10)),
-                             lift_m=float(rng.uniform(0.02, 0.08)), via_offset=rng.uniform(-0.03, 0.03, size=3), n=200)
+    lo, hi = TEACHER_APPROACH_M
+    pts, _, pre = reach_path(start, target, np.array([0.0, 0.0, -1.0]), approach_m=float(rng.uniform(lo, hi)),
+                             lift_m=float(rng.uniform(*TEACHER_LIFT_M)),
+                             via_offset=rng.uniform(-TEACHER_VIA_M, TEACHER_VIA_M, size=3), n=200)
     return Move(pts, top_down_quaternion(yaw), DURATIONS["reach"] * speed, turn=pre)
 
 
@@ -186,12 +254,10 @@ class Pick(SkillKind):
                 home_move(lifted, speed, rng)]
 
     def setup_demo(self, scene, seed, index, teach_pick):
-        from kinesym.sim.collab_scene import OBJECT_SHAPES
-
-        layout = Layout.random(seed, n_far=0)
-        shape = OBJECT_SHAPES[index % len(OBJECT_SHAPES)]
+        xy = design_point(index, (NEAR_X[0] - 0.01, NEAR_Y[0] - 0.01), (NEAR_X[1] + 0.01, NEAR_Y[1] + 0.01))
+        layout, color = demo_layout(seed, index, target_xy=xy, shape=OBJECT_SHAPES[index % len(OBJECT_SHAPES)])
         scene.reset(layout)
-        return {"color": next(o.color for o in layout.objects if o.shape == shape)}
+        return {"color": color}
 
     def judge(self, scene, target, aborted):
         return _held_ok(scene, target.info["color"], target.info["rest_z"] + 0.05)
@@ -209,16 +275,21 @@ class Place(SkillKind):
     start_open = False
 
     def check_args(self, args):
-        if set(args) != {"region"}:
-            raise InvalidParameterError(f"place takes region=..., got {sorted(args)}")
+        if "region" not in args or set(args) - {"region", "spot"}:
+            raise InvalidParameterError(f"place takes region=... and an optional spot=(x, y), got {sorted(args)}")
         return dict(args)
 
     def target(self, scene, frame, args):
         region = scene.region(args["region"])
         if scene.carry is None:
             raise NotStarted("nothing held")
-        others = perceived_centroids(frame, tuple(c for c in scene.colors if c != scene.carry.color))
-        spot = free_spot(region, [c for c in others.values() if c[2] < TABLE_TOP_Z + OBJECT_HEIGHT_M + 0.03])
+        if args.get("spot") is not None:
+            spot = np.asarray(args["spot"], float)
+            if spot.shape != (2,) or not region.contains(spot):
+                raise InvalidParameterError(f"spot {args['spot']!r} is not an (x, y) inside {region.name}")
+        else:
+            others = perceived_centroids(frame, tuple(c for c in scene.colors if c != scene.carry.color))
+            spot = free_spot(region, [c for c in others.values() if c[2] < TABLE_TOP_Z + OBJECT_HEIGHT_M + 0.03])
         pos = np.array([spot[0], spot[1], TABLE_TOP_Z + scene.carry.grasp_height_m + RELEASE_DROP_M])
         hand = _hand_start(scene)
         return Target(np.concatenate([pos, hand]), pos, READY_YAW, {"color": scene.carry.color, "region": region.name})
@@ -230,8 +301,11 @@ class Place(SkillKind):
                 vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed), home_move(up, speed, rng)]
 
     def setup_demo(self, scene, seed, index, teach_pick):
-        teach_pick(seed)
-        return {"region": scene.region_names[index % len(scene.region_names)]}
+        teach_pick(seed, None)
+        name = scene.region_names[index % len(scene.region_names)]
+        centre = np.asarray(scene.region(name).centre)
+        spot = centre + design_point(index // len(scene.region_names), (-0.045, -0.045), (0.045, 0.045))
+        return {"region": name, "spot": tuple(spot)}
 
     def judge(self, scene, target, aborted):
         color = target.info["color"]
@@ -268,7 +342,7 @@ class Give(SkillKind):
                 vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed), home_move(up, speed, rng)]
 
     def setup_demo(self, scene, seed, index, teach_pick):
-        teach_pick(seed)
+        teach_pick(seed, design_point(index, (HAND_X[0], HAND_Y[0], HAND_Z[0]), (HAND_X[1], HAND_Y[1], HAND_Z[1])))
         return {}
 
     def gate(self, scene, target):
@@ -329,9 +403,9 @@ class Take(SkillKind):
                 vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed), home_move(up, speed, rng)]
 
     def setup_demo(self, scene, seed, index, teach_pick):
-        layout = Layout.random(seed, n_far=0)
+        hand = design_point(index, (HAND_X[0], HAND_Y[0], HAND_Z[0]), (HAND_X[1], HAND_Y[1], HAND_Z[1]))
+        layout, color = demo_layout(seed, index, hand=hand, shape=OBJECT_SHAPES[index % len(OBJECT_SHAPES)])
         scene.reset(layout)
-        color = layout.objects[index % len(layout.objects)].color
         scene.hand.hold_at_point(color)
         scene.step(24)
         return {"color": color}

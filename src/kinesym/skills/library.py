@@ -24,11 +24,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pybullet as p
 
 from kinesym import io as kio
 from kinesym.errors import DemonstrationError, InvalidParameterError, KinesymError, ModelFileError
 from kinesym.promp import ProMP
-from kinesym.skills.kinds import KINDS, NotStarted
+from kinesym.sim.collab_scene import OBJECT_HEIGHT_M, Carry
+from kinesym.sim.robot import top_down_quaternion
+from kinesym.sim.world import READY_POSITION, READY_YAW
+from kinesym.skills.kinds import KINDS, NotStarted, demo_layout
 from kinesym.skills.motion import script_to_joints, track
 from kinesym.skills.skill import Skill, SkillOutcome
 
@@ -150,7 +154,7 @@ class SkillLibrary:
         while len(demos) < want and attempt < 3 * want:
             rng = np.random.default_rng([seed, SKILL_NAMES.index(name), attempt])
             try:
-                args = kind.setup_demo(scene, base + attempt, attempt, lambda s: _teacher_pick(scene, s))
+                args = kind.setup_demo(scene, base + attempt, attempt, lambda s, hand: _teacher_pick(scene, s, hand))
                 target = kind.target(scene, scene.render(), kind.check_args(args))
                 demo = _teacher_run(scene, kind, target, rng)
                 if demo is not None:
@@ -240,10 +244,27 @@ def _teacher_run(scene, kind, target, rng: np.random.Generator) -> tuple[np.ndar
     return y, tracked.t
 
 
-def _teacher_pick(scene, seed: int) -> None:
-    """The teacher picks an object up (not recorded) so a place or give can be demonstrated."""
-    pick = KINDS["pick"]
-    args = pick.setup_demo(scene, seed, seed, None)
-    target = pick.target(scene, scene.render(), args)
-    if _teacher_run(scene, pick, target, np.random.default_rng([seed, 99])) is None:
-        raise NotStarted("the teacher's pick failed")
+def _teacher_pick(scene, seed: int, hand: np.ndarray | None) -> None:
+    """The teacher puts an object into the robot's closed gripper at the ready pose (not recorded),
+    so a place or a give can be demonstrated; the layout puts the partner's hand at ``hand``.
+
+    The arm starts within ±3 cm of the ready pose (the hand-start context varies). The object stands with its base ``grasp_height_m`` (drawn like what pick produces,
+    5.5–7.5 cm) below the grasp point, faces along the fingers; the fingers close on it.
+    """
+    rng = np.random.default_rng([seed, 99])
+    layout, color = demo_layout(seed, seed, hand=hand)
+    scene.reset(layout)
+    robot, c = scene.world.robot, scene.world.client
+    start = np.asarray(READY_POSITION) + rng.uniform(-0.03, 0.03, size=3)
+    robot.reset_arm(robot.ik(start, top_down_quaternion(READY_YAW), seed=scene.world.ready_q))
+    grasp, R = robot.grasp_pose()
+    height = float(rng.uniform(0.055, 0.075))
+    yaw = float(np.arctan2(R[1, 0], R[0, 0]))
+    centre = grasp - np.array([0.0, 0.0, height - OBJECT_HEIGHT_M / 2])
+    p.resetBasePositionAndOrientation(scene.body(color), centre.tolist(), p.getQuaternionFromEuler([0, 0, yaw]),
+                                      physicsClientId=c)
+    scene.command_gripper(0.0)
+    scene.step(int(0.4 / scene.world.dt))
+    if not all(scene.finger_contacts(color)):
+        raise NotStarted("the teacher could not put the object into the gripper")
+    scene.carry = Carry(color, height)

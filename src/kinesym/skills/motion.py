@@ -58,7 +58,7 @@ def _arc(points: np.ndarray) -> np.ndarray:
 
 
 def script_to_joints(robot: Baxter, q0: np.ndarray, grip0: float, segments: Sequence[Move | Grip], *,
-                     ik_hz: float = 40.0, max_joint_step_rad: float = 0.35) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                     ik_hz: float = 20.0, max_joint_step_rad: float = 0.35) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Joint waypoints of a Cartesian script by IK seeded with the previous solution.
 
     Returns
