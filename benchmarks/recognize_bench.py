@@ -9,7 +9,8 @@ simulator's true box pose (``report.json["recognition"]``); the ``--recognize`` 
 the mask's and the recognised orientation on the same frames.
 
 Prints one JSON line; ratios are recognize / default. Usage:
-``python benchmarks/recognize_bench.py [--demos N] [--trials N] [--seed S] [--robot baxter|panda]``.
+``python benchmarks/recognize_bench.py [--demos N] [--trials N] [--seed S] [--robot baxter|panda]
+[--workspace paper|table]``.
 """
 
 from __future__ import annotations
@@ -31,12 +32,14 @@ def main() -> None:
     parser.add_argument("--trials", type=int, default=24)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--robot", default="baxter")
+    parser.add_argument("--workspace", default="paper", choices=("paper", "table"))
     args = parser.parse_args()
-    out: dict[str, object] = {"bench": "recognize", "object": "box 4x4x10 cm", "seed": args.seed, "robot": args.robot}
+    out: dict[str, object] = {"bench": "recognize", "object": "box 4x4x10 cm", "seed": args.seed, "robot": args.robot,
+                              "workspace": args.workspace}
     with tempfile.TemporaryDirectory() as tmp:
         for name, recognize in (("default", False), ("recognize", True)):
             cfg = DemoConfig(n_demos=args.demos, n_trials=args.trials, seed=args.seed, spec=BOX, robot=args.robot,
-                             recognize=recognize)
+                             workspace=args.workspace, recognize=recognize)
             report = run_demo(cfg, Path(tmp) / name)
             out[name] = {"reach_mode": report["reach_mode"], "n_demos": report["n_demos"],
                          "n_trials": report["n_trials"], "success_rate": report["success_rate"],
