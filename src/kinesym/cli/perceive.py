@@ -31,7 +31,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "perceive",
         help="find a coloured object in an RGB-D frame: 3D centroid and grasp points",
         description="Segment the object by colour, lift its pixel centroid to 3D and plan a two-finger grasp "
-        "on its contour (camera optical frame: x right, y down, z forward, metres).",
+        "on its contour (camera optical frame: x right, y down, z forward, metres; the world frame with "
+        "--T-world-camera). With --model, also the object's 6-D pose by correspondence grouping.",
     )
     parser.add_argument("rgb", type=Path, help="colour image (PNG/JPEG)")
     parser.add_argument("depth", type=Path, help="depth: .npy (float metres or integer units) or 16-bit .png")
