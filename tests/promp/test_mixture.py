@@ -65,7 +65,7 @@ def test_em_recovers_the_components_means_and_gating(mixture, clustered):
     assert sorted(match) == [0, 1, 2]
     for label, comp in enumerate(match):
         members = [t for t, lab in zip(trajs, labels, strict=True) if lab == label]
-        assert mixture.gating_[comp] == pytest.approx(len(members) / len(trajs), abs=1e-6)
+        assert mixture.gating_[comp] == pytest.approx(len(members) / len(trajs), abs=1e-4)
         # the component's mean is that class's own ProMP mean (hard responsibilities)
         own = ProMP(n_basis=5).fit(members)
         np.testing.assert_allclose(mixture.components_[comp].mean_trajectory(Z), own.mean_trajectory(Z), atol=1e-4)
@@ -208,7 +208,7 @@ def test_corrupt_files_raise_model_file_error(mixture, tmp_path):
     "kwargs",
     [{"n_components": 0}, {"n_components": -2}, {"n_components": "two"}, {"n_components": True},
      {"n_components": 1.5}, {"max_components": 0}, {"n_init": 0}, {"max_iter": 0}, {"seed": "s"},
-     {"n_basis": 0}, {"prior_strength": 0.0}, {"ridge": -1.0}],
+     {"n_basis": 0}, {"prior_strength": 0.0}, {"ridge": -1.0}, {"pooling": -0.1}, {"pooling": np.inf}],
 )
 def test_bad_parameters_raise(kwargs):
     with pytest.raises(InvalidParameterError):

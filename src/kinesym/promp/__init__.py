@@ -41,6 +41,27 @@ al., IJRR 2017). Each camera frame::
 ``est.speed`` is the speed factor (searched in 0.6–1.6x of ``model.duration_mean_``),
 ``est.phase_now`` the phase at the last time stamp, ``est.phases`` one per row.
 ``kinesym.promp.online.update`` does the first two lines in one call.
+
+**Mixture of ProMPs for a large workspace** (Ewerton et al. 2015; Maeda et al. 2017: a
+Gaussian mixture over the weights, each component conditioned and gated by its
+responsibility for the observed dims). Same shape of API as :class:`ProMP`::
+
+    from kinesym.promp import ProMPMixture, load_motion_model
+
+    mix = ProMPMixture("auto", n_basis=10, context_dims=range(9), seed=0).fit(demos)  # or an int M
+    mix.n_components_, mix.gating_, mix.selection_   # chosen M, mixing weights, the scores behind "auto"
+    post = mix.condition(range(9), state9, phases=0.0, noise=1e-6)   # a ProMPMixture again
+    joints = post.mean_trajectory(z)[:, 9:]          # mixture mean
+    band = post.std_trajectory(z)[:, 9:]             # moment-matched std (Sigma_y included)
+    best = post.most_probable()                      # ProMP: the best component's posterior
+    p_k = mix.responsibilities(range(9), state9)     # (M,) = post.gating_
+    mix.save("mix.npz"); model = load_motion_model("mix.npz")   # ProMP or ProMPMixture, by file kind
+
+``"auto"`` picks M by 5-fold held-out likelihood, not BIC (BIC always chose M = 1 with 36
+demos; see :mod:`kinesym.promp.mixture_select`); pass ``context_dims`` = the dims you will
+condition on so the held-out score is the *prediction* of the other dims. A one-component
+mixture is the ProMP (equal to 1e-8). ``condition_context``, ``cov_trajectory``,
+``mean_velocity`` and ``log_likelihood`` work as on :class:`ProMP`.
 """
 
 from collections.abc import Sequence

@@ -54,6 +54,9 @@ class ProMPMixture:
         The dims the model will be conditioned on (e.g. ``range(9)``, the object). Then
         ``"auto"`` scores held-out demos by ``log p(w_rest | w_context)`` (the prediction the
         model is for) instead of ``log p(w)``.
+    pooling : float
+        Pseudo-demonstrations of the all-demo ProMP covariance a component borrows per demo it
+        does not own (>= 0; see :mod:`.mixture_em`). 0 = independent components.
     max_components : int
         Largest M tried by ``"auto"``.
     n_init : int
@@ -74,6 +77,7 @@ class ProMPMixture:
         prior_strength: float = 2.0,
         dim_names: Sequence[str] | None = None,
         context_dims: Any = None,
+        pooling: float = 0.2,
         max_components: int = 4,
         n_init: int = 5,
         max_iter: int = 300,
@@ -84,6 +88,8 @@ class ProMPMixture:
         for name, value in (("max_components", max_components), ("n_init", n_init), ("max_iter", max_iter)):
             if not _is_count(value):
                 raise InvalidParameterError(f"{name} must be an integer >= 1, got {value!r}")
+        if isinstance(pooling, bool) or not isinstance(pooling, int | float | np.number) or not 0 <= pooling < np.inf:
+            raise InvalidParameterError(f"pooling must be a finite number >= 0, got {pooling!r}")
         if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
             raise InvalidParameterError(f"seed must be an integer, got {seed!r}")
         self._template = ProMP(n_basis, width=width, ridge=ridge, prior_strength=prior_strength, dim_names=dim_names)
@@ -92,6 +98,7 @@ class ProMPMixture:
         self.ridge, self.prior_strength = self._template.ridge, self._template.prior_strength
         self.context_dims = None if context_dims is None else (
             list(context_dims) if not isinstance(context_dims, str | int) else [context_dims])
+        self.pooling = float(pooling)
         self.max_components, self.n_init, self.max_iter, self.seed = int(max_components), int(n_init), int(max_iter), int(seed)
         self.conditioned_on: list[dict[str, Any]] = []
 
@@ -119,7 +126,7 @@ class ProMPMixture:
         if self.n_components == "auto":
             m, fit, sub, self.selection_ = select_components(
                 data.weights, data.dim_names, self._template._basis, data.noise_var / data.scale**2,
-                context_dims=self.context_dims, prior_strength=self.prior_strength,
+                context_dims=self.context_dims, prior_strength=self.prior_strength, pooling=self.pooling,
                 max_components=self.max_components, n_init=self.n_init, max_iter=self.max_iter, rng=rng)
         else:
             m = self.n_components
@@ -127,8 +134,8 @@ class ProMPMixture:
                 raise DemonstrationError(f"{m} components need at least {m} demonstrations, got {n}")
             self.selection_ = None
             sub = _em.make_subspace(flat, prior_target(data.weights), k)
-            fit = _em.fit_mixture(sub.coordinates(flat), sub, m, self.prior_strength, rng=rng,
-                                  n_init=self.n_init, max_iter=self.max_iter)
+            fit = _em.fit_mixture(sub.coordinates(flat), sub, m, self.prior_strength, pooling=self.pooling,
+                                  rng=rng, n_init=self.n_init, max_iter=self.max_iter)
         means, covs = fit.full(sub)
         components = []
         for j in range(m):

@@ -44,6 +44,7 @@ def select_components(
     *,
     context_dims: Any,
     prior_strength: float,
+    pooling: float,
     max_components: int,
     n_init: int,
     max_iter: int,
@@ -72,15 +73,16 @@ def select_components(
         sub = _em.make_subspace(flat[train], prior_target(weights[train]), k)
         c = sub.coordinates(flat[train])
         for m in candidates:
-            fit = _em.fit_mixture(c, sub, m, prior_strength, rng=rng, n_init=n_init, max_iter=max_iter)
+            fit = _em.fit_mixture(c, sub, m, prior_strength, pooling=pooling, rng=rng, n_init=n_init,
+                                  max_iter=max_iter)
             if ctx is None:
                 heldout[m] += float(_em.mixture_log_density(fit, sub, flat[test]).sum())
             else:
                 heldout[m] += predictive_log_likelihood(fit, sub, weights[test], ctx, basis, noise_var)
     sub = _em.make_subspace(flat, prior_target(weights), k)
     c = sub.coordinates(flat)
-    full = {m: _em.fit_mixture(c, sub, m, prior_strength, rng=rng, n_init=n_init, max_iter=max_iter)
-            for m in candidates}
+    full = {m: _em.fit_mixture(c, sub, m, prior_strength, pooling=pooling, rng=rng, n_init=n_init,
+                               max_iter=max_iter) for m in candidates}
     bic = {m: _em.bic(fit, n) for m, fit in full.items()}
     best = max(candidates, key=lambda m: heldout[m])
     return best, full[best], sub, {

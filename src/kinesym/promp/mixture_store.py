@@ -4,7 +4,7 @@ Arrays: ``gating`` (M,), ``weight_means`` (M, D*K), ``weight_covs`` (M, D*K, D*K
 symmetric PSD), ``noise_var`` (D,), ``durations`` (N,). Metadata: ``n_basis``, ``width``,
 ``ridge``, ``prior_strength``, ``dim_names``, ``n_demos``, ``n_components`` (M),
 ``conditioned_on``, and the fit settings ``requested_components`` (an int or ``"auto"``),
-``context_dims``, ``selection`` (the scores of ``"auto"``). Loading goes through
+``context_dims``, ``pooling``, ``selection`` (the scores of ``"auto"``). Loading goes through
 :data:`SCHEMA` (:mod:`kinesym.validate`); every defect raises
 :class:`~kinesym.errors.ModelFileError` naming the field. :func:`load_motion_model` reads
 either a ``promp`` or a ``promp-mixture`` file.
@@ -64,6 +64,7 @@ def save_mixture(model: ProMPMixture, path: str | os.PathLike[str]) -> Path:
         "n_components": model.n_components_,
         "requested_components": model.n_components,
         "context_dims": model.context_dims,
+        "pooling": model.pooling,
         "conditioned_on": model.conditioned_on,
         "selection": getattr(model, "selection_", None),
     }
@@ -95,6 +96,7 @@ SCHEMA = Schema(
         "n_components": Int(ge=1),
         "requested_components": Opt(Anything()),
         "context_dims": Opt(ListOf(Anything())),
+        "pooling": Opt(Real(ge=0)),
         "conditioned_on": Opt(ListOf(MapOf())),
         "selection": Opt(MapOf()),
     }),
@@ -130,6 +132,7 @@ def load_mixture(path: str | os.PathLike[str]) -> ProMPMixture:
             prior_strength=float(meta["prior_strength"]),
             dim_names=meta["dim_names"],
             context_dims=meta["context_dims"],
+            pooling=float(meta["pooling"] or 0.0),
         )
     except KinesymError as exc:
         raise ModelFileError(f"{path}: promp-mixture file has invalid parameters ({exc})") from None
