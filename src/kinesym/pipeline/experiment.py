@@ -13,8 +13,8 @@ import pybullet as p
 from kinesym.errors import InvalidParameterError, KinesymError, UnreachableTarget
 from kinesym.pipeline.job import DemoConfig, Progress
 from kinesym.pipeline.motion import MotionModelInfo, fit_motion_model, loo_end_errors
-from kinesym.pipeline.recognition import recognition_summary
 from kinesym.pipeline.reach import OBJECT_NOISE_VAR, execute_reach, plan_reach
+from kinesym.pipeline.recognition import recognition_summary
 from kinesym.pipeline.tasks import MODE_KEYS, Task, TrialResult, make_task
 from kinesym.promp import ProMP, save_demonstrations
 from kinesym.sim.camera import ChestCamera
@@ -126,6 +126,7 @@ class Experiment:
             task.use_context(name)
             errors = loo_end_errors(self.trajectories(demos), [d.t for d in demos], targets,
                                     len(task.context_names), n_basis=self.cfg.n_basis,
+                                    prior_strength=self.cfg.prior_strength,
                                     fk=lambda q: robot.fk(q)[0], lower=robot.lower, upper=robot.upper,
                                     noise=OBJECT_NOISE_VAR)
             scores[name] = float(np.median(errors))
@@ -139,7 +140,9 @@ class Experiment:
         names = (*self.task.context_names, *(f"q{j}" for j in range(1, demos[0].joints.shape[1] + 1)))
         self.promp, self.single_promp, self.model_info = fit_motion_model(self.trajectories(demos), [d.t for d in demos],
                                                        kind=self.cfg.model, n_basis=self.cfg.n_basis,
-                                                       dim_names=names)
+                                                       dim_names=names, n_context=len(self.task.context_names),
+                                                       prior_strength=self.cfg.prior_strength,
+                                                       seed=self.cfg.seed)
         return self.promp
 
     # --- reproduction --------------------------------------------------------------------

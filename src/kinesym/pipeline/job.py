@@ -30,6 +30,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from kinesym.errors import InvalidParameterError
+from kinesym.pipeline.context import CONTEXTS
 from kinesym.sim.robot_spec import ROBOT_SPECS
 from kinesym.sim.world import TABLE_X, TABLE_Y, ObjectSpec, Placement
 
@@ -111,7 +112,16 @@ class DemoConfig:
     margin_m : float
         Trials reach this far outside the demonstrated region.
     n_basis : int
-        ProMP basis functions per DOF.
+        ProMP basis functions per DOF. 16: the kinematic end error of held-out demonstrations
+        (fit on 36 table demos of seed 0, 40 demos of seed 1, context ``polar2``, prior 0.03) was
+        6.5 / 4.4 / 3.6 / 3.8 mm median for 8 / 12 / 16 / 20; on the paper workspace 12–20 were
+        within 0.4 mm of each other (~2 mm).
+    prior_strength : float
+        ``nu_0`` of the ProMP's covariance prior (:class:`~kinesym.promp.ProMP`). The reach uses
+        the conditioned *mean*, which a strong prior biases towards the average reach: held-out
+        end error (median / 90th percentile, mm; same data, K = 12) for 2 / 0.5 / 0.1 / 0.03:
+        table ``polar2`` 6.5/16.6, 5.5/12.7, 4.5/9.2, 4.4/8.5; paper cylinder ``polar_q``
+        2.7/5.9, 2.5/5.3, 2.0/5.1, 1.8/5.1.
     hand_tolerance_m : float
         Success radius of the human reach.
     hand_color : str
@@ -141,7 +151,8 @@ class DemoConfig:
     z_range: tuple[float, float] = (-0.05, 0.15)
     yaw_deg: float | None = None
     margin_m: float = 0.05
-    n_basis: int = 12
+    n_basis: int = 16
+    prior_strength: float = 0.03
     hand_tolerance_m: float = 0.02
     hand_color: str = "yellow"
     depth_noise: float = 0.0015
@@ -155,6 +166,9 @@ class DemoConfig:
             raise InvalidParameterError(f"workspace must be one of {sorted(WORKSPACES)}, got {self.workspace!r}")
         if self.model not in MODELS:
             raise InvalidParameterError(f"model must be one of {MODELS}, got {self.model!r}")
+        if self.context not in ("auto", "state9", *CONTEXTS):
+            raise InvalidParameterError(f"context must be 'auto', 'state9' or one of {sorted(CONTEXTS)}, "
+                                        f"got {self.context!r}")
         ws = WORKSPACES[self.workspace]
         for name in ("n_demos", "yaw_deg"):
             if getattr(self, name) is None:
@@ -186,6 +200,8 @@ class DemoConfig:
             raise InvalidParameterError(f"n_trials must be >= 1, got {self.n_trials}")
         if not (16 <= self.width <= 2048 and 16 <= self.height <= 2048):
             raise InvalidParameterError(f"frame size must be within 16..2048 pixels, got {self.width}x{self.height}")
+        if not (isinstance(self.prior_strength, int | float) and 0.0 < self.prior_strength < 1e6):
+            raise InvalidParameterError(f"prior_strength must be a positive number, got {self.prior_strength!r}")
         if not 0.0 <= self.margin_m <= 0.1:
             raise InvalidParameterError(f"margin_m must be in [0, 0.1], got {self.margin_m}")
 
@@ -204,11 +220,19 @@ def _stratified(n: int, lo: float, hi: float, rng: np.random.Generator) -> np.nd
 
 
 def demo_placements(cfg: DemoConfig) -> list[Placement]:
-    """Demonstrated placements: stratified over the region, alternating orientation."""
+    """Demonstrated placements: stratified over the region, alternating orientation.
+
+    In the ``table`` workspace the first four are the region's corners, so that the
+    demonstrations span all of it (measured, 36 demos, seed 0, 30 trials: without them the
+    two far corners (x = 0.75 m) failed, 28/30).
+    """
     rng = np.random.default_rng(cfg.seed)
     xs = _stratified(cfg.n_demos, *cfg.x_range, rng)
     ys = _stratified(cfg.n_demos, *cfg.y_range, rng)
     yaws = np.radians(rng.uniform(-cfg.yaw_deg, cfg.yaw_deg, cfg.n_demos))
+    if cfg.workspace == "table":
+        corners = [(x, y) for x in cfg.x_range for y in cfg.y_range][: cfg.n_demos]
+        xs[: len(corners)], ys[: len(corners)] = zip(*corners, strict=True)
     return [Placement(float(x), float(y), float(a), ("vertical", "horizontal")[i % 2])
             for i, (x, y, a) in enumerate(zip(xs, ys, yaws, strict=True))]
 

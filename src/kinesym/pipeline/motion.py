@@ -44,7 +44,7 @@ class MotionModelInfo:
 
 def _mixture_class() -> Any:
     try:
-        from kinesym.promp import ProMPMixture
+        from kinesym.promp.mixture import ProMPMixture
     except ImportError:
         return None
     return ProMPMixture
@@ -60,7 +60,7 @@ def _n_components(mixture: Any) -> int:
 
 
 def fit_motion_model(trajectories: list[np.ndarray], times: list[np.ndarray], *, kind: str, n_basis: int,
-                     dim_names: tuple[str, ...]) -> tuple[Any, ProMP, MotionModelInfo]:
+                     dim_names: tuple[str, ...], n_context: int, prior_strength: float = 2.0, seed: int = 0) -> tuple[Any, ProMP, MotionModelInfo]:
     """Fit the motion model of ``kind`` to ``[context, joints]`` trajectories.
 
     Parameters
@@ -72,6 +72,13 @@ def fit_motion_model(trajectories: list[np.ndarray], times: list[np.ndarray], *,
         ``"promp"``, ``"mixture"`` or ``"auto"``.
     n_basis : int
     dim_names : tuple of str
+    prior_strength : float
+        ``nu_0`` of the covariance prior (of each component, for a mixture).
+    n_context : int
+        The first ``n_context`` dims are the context the model will be conditioned on (the
+        mixture scores its held-out demos by the joints' likelihood given them).
+    seed : int
+        Seed of the mixture's initializations and cross-validation folds.
 
     Returns
     -------
@@ -83,7 +90,7 @@ def fit_motion_model(trajectories: list[np.ndarray], times: list[np.ndarray], *,
     """
     if kind not in ("promp", "mixture", "auto"):
         raise InvalidParameterError(f"model must be 'promp', 'mixture' or 'auto', got {kind!r}")
-    single = ProMP(n_basis, dim_names=dim_names).fit(trajectories, times=times)
+    single = ProMP(n_basis, prior_strength=prior_strength, dim_names=dim_names).fit(trajectories, times=times)
     if kind == "promp":
         return single, single, MotionModelInfo(kind, "promp", 1, "requested")
     Mixture = _mixture_class()
@@ -91,8 +98,8 @@ def fit_motion_model(trajectories: list[np.ndarray], times: list[np.ndarray], *,
         if kind == "mixture":
             raise InvalidParameterError("model 'mixture' needs kinesym.promp.ProMPMixture, which is not available")
         return single, single, MotionModelInfo(kind, "promp", 1, "no mixture implementation available")
-    durations = [float(t[-1] - t[0]) for t in times]
-    mixture = Mixture(n_components="auto", n_basis=n_basis).fit(trajectories, durations=durations)
+    mixture = Mixture(n_components="auto", n_basis=n_basis, prior_strength=prior_strength, dim_names=dim_names,
+                      context_dims=list(range(n_context)), seed=seed).fit(trajectories, times=times)
     k = _n_components(mixture)
     if kind == "mixture":
         return mixture, single, MotionModelInfo(kind, "mixture", k, "requested; components by held-out likelihood")
@@ -103,7 +110,7 @@ def fit_motion_model(trajectories: list[np.ndarray], times: list[np.ndarray], *,
 
 def loo_end_errors(trajectories: list[np.ndarray], times: list[np.ndarray], targets: np.ndarray, n_context: int, *,
                    n_basis: int, fk: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: np.ndarray,
-                   noise: float) -> np.ndarray:
+                   noise: float, prior_strength: float = 2.0) -> np.ndarray:
     """Leave-one-out kinematic end errors of a single ProMP over ``[context, joints]``.
 
     For each demonstration i the ProMP is fitted on the others and conditioned on demo i's
@@ -124,6 +131,7 @@ def loo_end_errors(trajectories: list[np.ndarray], times: list[np.ndarray], targ
         Joint limits (rad).
     noise : float
         Conditioning noise variance.
+    prior_strength : float
 
     Returns
     -------
@@ -133,7 +141,7 @@ def loo_end_errors(trajectories: list[np.ndarray], times: list[np.ndarray], targ
     errors = np.empty(len(trajectories))
     for i in range(len(trajectories)):
         rest = [k for k in range(len(trajectories)) if k != i]
-        model = ProMP(n_basis).fit([trajectories[k] for k in rest], times=[times[k] for k in rest])
+        model = ProMP(n_basis, prior_strength=prior_strength).fit([trajectories[k] for k in rest], times=[times[k] for k in rest])
         post = model.condition_context(trajectories[i][0, :n_context], dims=range(n_context), noise=noise)
         q_end = post.mean_trajectory(np.array([1.0]))[0, n_context:]
         errors[i] = float(np.linalg.norm(fk(np.clip(q_end, lower, upper)) - targets[i]))
