@@ -23,6 +23,7 @@ behaviour, measured first on Baxter (``SIM-NOTES.md``):
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -92,8 +93,6 @@ class Robot:
         position_gain: float | None = None,
         velocity_gain: float | None = None,
     ) -> None:
-        from dataclasses import replace
-
         spec = get_robot_spec(spec)
         overrides = {k: float(v) for k, v in (("arm_force_n", arm_force_n), ("finger_force_n", finger_force_n),
                                               ("finger_travel_m", finger_limit_m), ("position_gain", position_gain),

@@ -88,7 +88,7 @@ class RobotSpec:
     finger_urdf_travel_m : float
         Travel of each finger from closed to fully open in the URDF (m).
     finger_travel_m : float
-        Travel of each finger after the run-time widening (m; ``>= finger_urdf_travel_m``).
+        Travel of each finger at run time (m): Baxter's is widened beyond the URDF's.
         The finger limits are set to ``[0, travel]`` (times the sign) when the robot is loaded.
     finger_links : tuple of (tuple of str, tuple of str)
         Links of the left and the right finger that may touch an object (finger, pad or tip).
@@ -186,8 +186,8 @@ class RobotSpec:
         if len(self.finger_joints) != 2 or len(self.finger_links) != 2 or set(self.finger_signs) - {1.0, -1.0}:
             raise InvalidParameterError("RobotSpec: a parallel gripper has two finger joints, two link sets and "
                                         f"signs ±1, got {self.finger_joints}, {self.finger_links}, {self.finger_signs}")
-        if not 0.0 < self.finger_urdf_travel_m <= self.finger_travel_m <= 0.1:
-            raise InvalidParameterError("RobotSpec: need 0 < finger_urdf_travel_m <= finger_travel_m <= 0.1 m, got "
+        if not (0.0 < self.finger_urdf_travel_m <= 0.1 and 0.0 < self.finger_travel_m <= 0.1):
+            raise InvalidParameterError("RobotSpec: finger_urdf_travel_m and finger_travel_m must be in (0, 0.1] m, got "
                                         f"{self.finger_urdf_travel_m}, {self.finger_travel_m}")
         if not 0.0 < self.max_opening_m <= self.open_gap_m:
             raise InvalidParameterError(f"RobotSpec.max_opening_m must be in (0, open gap {self.open_gap_m:.4f}] m, "
