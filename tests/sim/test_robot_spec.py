@@ -100,3 +100,19 @@ def test_cli_demo_rejects_an_unknown_robot_in_one_line():
                          timeout=60)
     assert res.returncode == 2
     assert "--robot" in res.stderr and "ur5" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_the_palm_height_bounds_how_deep_a_standing_object_is_grasped():
+    from kinesym.sim.grasp_exec import PALM_CLEARANCE_M, grasp_pose_from_points
+    from kinesym.sim.world import TABLE_TOP_Z
+
+    points = np.array([[0.64, -0.26, TABLE_TOP_Z + 0.05], [0.64, -0.30, TABLE_TOP_Z + 0.05]])
+    top = TABLE_TOP_Z + 0.10  # a standing 10 cm object
+    free, yaw = grasp_pose_from_points(points, robot="panda")
+    assert free[2] == pytest.approx(TABLE_TOP_Z + 0.05)
+    for spec in (BAXTER, PANDA):
+        pos, yaw_top = grasp_pose_from_points(points, robot=spec, top_z=top)
+        assert pos[2] == pytest.approx(max(free[2], top - spec.palm_height_m + PALM_CLEARANCE_M))
+        assert yaw_top == pytest.approx(spec.wrap_grasp_yaw(yaw))
+    assert grasp_pose_from_points(points, robot="baxter", top_z=top)[0][2] == pytest.approx(free[2])  # long fingers
+    assert grasp_pose_from_points(points, robot="panda", top_z=top)[0][2] > free[2] + 0.02  # short fingers
