@@ -11,8 +11,10 @@ Interaction ProMP and phase estimation (the reported mode), and with the two bas
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -199,3 +201,130 @@ def summarize_mode(results: list[TrialResult]) -> dict[str, Any]:
             "handover_s": _mean([r.handover_s for r in results]),
             "robot_idle_s": _mean([r.robot_idle_s for r in results]),
             "n_trials": len(results)}
+
+
+DEFINITIONS = {
+    "success": "physics judge: exchange within the time limit; object ends held by the receiver (give: the human's "
+               "grasp constraint and glove contact, no finger contact; take: both fingers on it within their limits, "
+               "no human constraint or glove contact) and released by the giver; never below the table top or held "
+               "by nobody for > 0.1 s; no robot-human contact",
+    "phase_error": "median |estimated - true phase| over the trial's frames with >= 30 % of the hand's motion "
+                   "observed (true phase from the detected onset to the hand's arrival)",
+    "handover_s": "from the hand's onset to the exchange (give: the hand closed and the robot opens; take: the human "
+                  "lets go)",
+    "human_idle_s": "time the hand waits at the handover point before the exchange (Hoffman 2019)",
+    "robot_idle_s": "time the arm is still (< 0.02 rad/s) between the hand's onset and the start of the exchange "
+                    "action (Hoffman 2019)",
+    "min_human_distance_m": "smallest distance between the robot's and the human's collision shapes over the "
+                            "trial (the object is a separate body; capped at 0.3 m)",
+    "baselines": "the same unseen trials with wait_then_reach (wait until the hand stops, then an IK reach in the "
+                 "demonstrations' mean duration) and no_phase_estimation (the Interaction ProMP conditioned at the "
+                 "nominal speed's phases)",
+}
+
+
+def run_handover(cfg: HandoverConfig, out: str | Path, progress: Progress | None = None) -> dict[str, Any]:
+    """Teach, run all trials and baselines, write ``report.json``, the model, figures and ``index.html``."""
+    from threadpoolctl import threadpool_limits
+
+    from kinesym.io import atomic_directory, atomic_write_text, save_json, to_json
+    from kinesym.plots import handover as plots
+    from kinesym.validate import check_output
+
+    out = Path(out)
+    check_output(out, option="--out", kind="dir")
+    out.mkdir(parents=True, exist_ok=True)
+    tic = time.perf_counter()
+    modes = MODES if cfg.baselines else MODES[:1]
+    results: list[TrialResult] = []
+    models: dict[str, HandoverModel] = {}
+    examples, gif = [], None
+    with threadpool_limits(1):  # tiny matrices: BLAS threads only contend on a shared machine
+        scene = HandoverScene.create(width=cfg.width, height=cfg.height, seed=cfg.seed)
+        try:
+            for direction in cfg.directions:
+                model = models[direction] = teach(scene, cfg, direction, progress)
+                trial_motions = motions(cfg, direction, cfg.n_trials, unseen=True)
+                for i, motion in enumerate(trial_motions):
+                    for mode in modes:
+                        record = i == 0 and mode == "interaction_promp" and gif is None
+                        res, log = run_trial(scene, cfg, model, motion, mode, record=record)
+                        results.append(res)
+                        if i == 0 and mode == "interaction_promp":
+                            examples.append((direction, log, lambda q: scene.robot.fk(q)[0]))
+                            if record and log.images:
+                                gif = plots.write_gif(log.images, out / "handover.gif", fps=cfg.frame_hz)
+                    if progress:
+                        progress(f"trials {direction}", i + 1, cfg.n_trials)
+            figures = [plots.plot_phase(results, out / "phase.png", phase_from=PHASE_FROM),
+                       plots.plot_trajectories(examples, out / "trajectories.png")]
+        finally:
+            scene.close()
+    with atomic_directory(out / "model") as tmp:
+        for direction, model in models.items():
+            model.promp.save(tmp / f"{direction}.npz")
+        save_json(tmp / "handover.json", "handover-model",
+                  {"directions": {d: {"goal_offset": m.goal_offset.tolist(), "n_demos": m.n_demos}
+                                  for d, m in models.items()}, "config": cfg.to_dict()})
+    report = summarize(cfg, models, results, time.perf_counter() - tic)
+    figures.append(plots.plot_fluency(report["by_direction"], out / "fluency.png"))
+    atomic_write_text(out / "report.json", to_json(report) + "\n")
+    _html(out, report, figures, gif)
+    return report
+
+
+def summarize(cfg: HandoverConfig, models: dict[str, HandoverModel], results: list[TrialResult],
+              seconds: float) -> dict[str, Any]:
+    """``report.json``: the contract keys (``n_demos``, ``success_rate``, ``trials``, ``baselines``) and breakdowns."""
+    ours = [r for r in results if r.mode == "interaction_promp"]
+    by_dir = {d: {m: summarize_mode([r for r in results if r.direction == d and r.mode == m])
+                  for m in MODES if any(r.mode == m for r in results)} for d in cfg.directions}
+    for d in cfg.directions:
+        for m in ("interaction_promp", "no_phase_estimation"):
+            if m in by_dir[d]:
+                errs = [r.phase_error for r in results if r.direction == d and r.mode == m and r.phase_error is not None]
+                by_dir[d][m]["median_phase_error"] = float(np.median(errs)) if errs else None
+    updates = [r.update_ms for r in ours if r.update_ms is not None]
+    locates = [r.locate_ms for r in ours if r.locate_ms is not None]
+    errs = [r.phase_error for r in ours if r.phase_error is not None]
+    return {
+        "mode": "interaction_promp",
+        "n_demos": int(sum(m.n_demos for m in models.values())),
+        "n_demos_by_direction": {d: m.n_demos for d, m in models.items()},
+        "success_rate": summarize_mode(ours)["success_rate"],
+        "success_rate_by_direction": {d: by_dir[d]["interaction_promp"]["success_rate"] for d in cfg.directions},
+        "median_phase_error": float(np.median(errs)) if errs else None,
+        "human_idle_s": summarize_mode(ours)["human_idle_s"],
+        "handover_s": summarize_mode(ours)["handover_s"],
+        "min_human_distance_m": float(min(r.min_human_distance_m for r in ours)) if ours else None,
+        "median_update_ms": float(np.median(updates)) if updates else None,
+        "median_locate_ms": float(np.median(locates)) if locates else None,
+        "trials": [r.to_dict() for r in ours],
+        "baselines": {m: summarize_mode([r for r in results if r.mode == m]) for m in MODES[1:]
+                      if any(r.mode == m for r in results)},
+        "by_direction": by_dir,
+        "seconds": seconds,
+        "config": cfg.to_dict(),
+        "definitions": DEFINITIONS,
+    }
+
+
+def _html(out: Path, report: dict[str, Any], figures: list[Path], gif: Path | None) -> None:
+    """``index.html`` through :func:`kinesym.report.write_html_report`."""
+    from kinesym.report import write_html_report
+
+    def pct(v: float | None) -> str:
+        return "-" if v is None else f"{100 * v:.0f} %"
+
+    base = report["baselines"]
+    headline = [("success (Interaction ProMP)", pct(report["success_rate"]), DEFINITIONS["success"]),
+                *[(f"success {d}", pct(v), "") for d, v in report["success_rate_by_direction"].items()],
+                ("median phase error", report["median_phase_error"], DEFINITIONS["phase_error"]),
+                ("mean human idle (s)", report["human_idle_s"], DEFINITIONS["human_idle_s"]),
+                ("mean handover (s)", report["handover_s"], DEFINITIONS["handover_s"]),
+                ("min robot-human distance (m)", report["min_human_distance_m"], DEFINITIONS["min_human_distance_m"])]
+    for name, b in base.items():
+        headline.append((f"{name}: success / human idle / handover", f"{pct(b['success_rate'])} / "
+                         f"{b['human_idle_s']} / {b['handover_s']}", DEFINITIONS["baselines"]))
+    write_html_report(out, title="kinesym handover", headline=headline, figures=figures, trials=report["trials"],
+                      video=gif, extra={"config": report["config"], "seconds": report["seconds"]})

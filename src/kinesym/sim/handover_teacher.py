@@ -33,14 +33,16 @@ APPROACH_M = 0.05
 class OnsetDetector:
     """Detects the start of the hand's motion from perceived glove positions.
 
-    The reference is the median of the first :attr:`n_ref` observations; the onset is the
-    first frame farther than ``threshold_m`` from it.
+    The reference is the median of the first :attr:`n_ref` observations; the onset is where
+    the glove's distance from it crosses ``threshold_m``, interpolated linearly between the
+    last frame below and the first frame above (so it is not quantized to the frame period).
     """
 
     def __init__(self, threshold_m: float = ONSET_M, n_ref: int = 2) -> None:
         self.threshold_m, self.n_ref = float(threshold_m), int(n_ref)
         self.ref: list[np.ndarray] = []
         self.onset_s: float | None = None
+        self._last: tuple[float, float] | None = None
 
     def update(self, t: float, glove: np.ndarray | None) -> bool:
         """Feed one frame; True once the onset has been detected."""
@@ -51,9 +53,14 @@ class OnsetDetector:
         if len(self.ref) < self.n_ref:
             self.ref.append(np.asarray(glove, float))
             return False
-        if np.linalg.norm(glove - np.median(self.ref, axis=0)) > self.threshold_m:
-            self.onset_s = float(t)
+        d = float(np.linalg.norm(glove - np.median(self.ref, axis=0)))
+        if d > self.threshold_m:
+            # sub-frame: interpolate the crossing between this frame and the previous one
+            t_prev, d_prev = self._last if self._last is not None else (t, 0.0)
+            w = (self.threshold_m - d_prev) / max(d - d_prev, 1e-9)
+            self.onset_s = float(t_prev + np.clip(w, 0.0, 1.0) * (t - t_prev))
             return True
+        self._last = (float(t), d)
         return False
 
 
@@ -130,8 +137,9 @@ class TeacherController:
 def demo_arrays(log: EpisodeLog, onset_s: float) -> tuple[np.ndarray, np.ndarray]:
     """A demonstration from an episode log: times (T,) from the onset and rows (T, 3 + J).
 
-    Frames from the detected onset to the first frame at or after the hand's arrival (that
-    one is stamped at the arrival, where the hand has stopped); frames without a perceived
+    A first row at the (sub-frame) onset — the glove interpolated between the frames around it,
+    the arm still at its start — then the frames up to the first one at or after the hand's
+    arrival (stamped at the arrival, where the hand has stopped); frames without a perceived
     glove are dropped.
 
     Raises
@@ -141,9 +149,16 @@ def demo_arrays(log: EpisodeLog, onset_s: float) -> tuple[np.ndarray, np.ndarray
     """
     arrival = log.motion.arrival_s
     times, rows = [], []
+    prev = None
     for t, glove, q in log.frames:
         if t < onset_s - 1e-9:
+            prev = (t, glove, q) if glove is not None else prev
             continue
+        if not times and prev is not None and glove is not None:
+            # the onset row: the glove interpolated to the onset, the arm still where it started
+            w = (onset_s - prev[0]) / max(t - prev[0], 1e-9)
+            times.append(onset_s)
+            rows.append(np.concatenate([prev[1] + w * (glove - prev[1]), prev[2]]))
         last = t >= arrival - 1e-9
         if glove is not None:
             times.append(arrival if last else t)

@@ -49,6 +49,8 @@ GLOVE_RGBA = (1.0, 0.45, 0.0, 1.0)
 BODY_RGBA = (0.62, 0.60, 0.58, 1.0)
 #: Distance at which the glove counts as touching an object (m).
 TOUCH_M = 0.004
+#: How far a closing hand pulls the object into the glove's surface (m), so they stay in contact.
+GRIP_SQUEEZE_M = 0.002
 #: Palm point in the ``right_hand`` link frame (m): the centre of the hand mesh's bounding box.
 PALM_OFFSET = (0.0095, -0.0705, 0.0)
 #: Joints the arm IK drives (spine a little, then clavicle, shoulder, elbow, wrist).
@@ -314,13 +316,18 @@ class Human:
         """Close the hand on ``body`` if the glove touches it; returns whether it is now held."""
         if self.holding is not None:
             return self.holding == body
-        if not self.touching(body):
+        pts = p.getClosestPoints(self.body, body, 0.05, linkIndexA=self.hand_link, physicsClientId=self.client)
+        if not pts or min(c[8] for c in pts) > TOUCH_M:
             return False
+        closest = min(pts, key=lambda c: c[8])
         pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
-        self._grip_offset = np.array(pos) - self.hand_position()
+        # the fingers close: pull the object GRIP_SQUEEZE_M into the glove along the contact normal
+        squeeze = np.array(closest[7]) * (closest[8] + GRIP_SQUEEZE_M)
+        self._grip_offset = np.array(pos) + squeeze - self.hand_position()
         self._grip_orn = orn
-        self._constraint = p.createConstraint(body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], list(pos),
-                                              childFrameOrientation=orn, physicsClientId=self.client)
+        self._constraint = p.createConstraint(body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
+                                              (np.array(pos) + squeeze).tolist(), childFrameOrientation=orn,
+                                              physicsClientId=self.client)
         p.changeConstraint(self._constraint, maxForce=60.0, physicsClientId=self.client)
         self.holding = body
         return True

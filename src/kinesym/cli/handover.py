@@ -1,0 +1,79 @@
+"""``kinesym handover``: fluent robot–human handovers with an Interaction ProMP and phase estimation.
+
+Teaches ``--demos`` kinesthetic handovers per direction with the simulated human partner,
+fits one Interaction ProMP per direction over ``[glove xyz, q1..q7]``, then runs ``--trials``
+unseen hand motions per direction with the ProMP (phase estimated every camera frame) and,
+on the same motions, the ``wait_then_reach`` and ``no_phase_estimation`` baselines. Writes
+``report.json``, ``model/``, ``phase.png``, ``trajectories.png``, ``fluency.png``,
+``handover.gif`` and ``index.html`` to ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from typing import Any
+
+from rich.table import Table
+
+from kinesym.cli._common import add_seed, console, emit_json, progress
+from kinesym.errors import InvalidParameterError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("handover", help="robot-human handovers with phase estimation, vs baselines")
+    parser.add_argument("--out", default="kinesym-handover", help="output directory (default ./kinesym-handover)")
+    add_seed(parser)
+    parser.add_argument("--direction", choices=("give", "take", "both"), default="both",
+                        help="give (robot to human), take (human to robot) or both (default both)")
+    parser.add_argument("--demos", type=int, default=18, help="kinesthetic demonstrations per direction (default 18)")
+    parser.add_argument("--trials", type=int, default=24, help="unseen hand motions per direction (default 24)")
+    parser.add_argument("--width", type=int, default=160, help="chest-camera width in pixels (default 160)")
+    parser.add_argument("--height", type=int, default=120, help="chest-camera height in pixels (default 120)")
+    parser.add_argument("--no-baselines", action="store_true", help="skip the two baselines (faster)")
+    parser.add_argument("--json", action="store_true", help="print the summary as one JSON line on stdout")
+    parser.set_defaults(handler=_run)
+
+
+def _table(report: dict[str, Any]) -> Table:
+    table = Table(title="kinesym handover: mean over trials", pad_edge=False)
+    for col in ("direction", "mode", "success", "human idle s", "robot idle s", "handover s", "phase err"):
+        table.add_column(col, justify="left" if col in ("direction", "mode") else "right", no_wrap=True)
+
+    def num(v: float | None, fmt: str = "{:.2f}") -> str:
+        return "-" if v is None else fmt.format(v)
+
+    for direction, modes in report["by_direction"].items():
+        for mode, s in modes.items():
+            table.add_row(direction, mode, num(s["success_rate"], "{:.0%}"), num(s["human_idle_s"]),
+                          num(s["robot_idle_s"]), num(s["handover_s"]), num(s.get("median_phase_error"), "{:.3f}"))
+    return table
+
+
+def _run(args: argparse.Namespace) -> int:
+    from kinesym.pipeline.handover_run import HandoverConfig, run_handover
+    from kinesym.sim.handover_sim import DIRECTIONS
+
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise InvalidParameterError(f"--out {args.out!r} exists and is not a directory")
+    directions = DIRECTIONS if args.direction == "both" else (args.direction,)
+    cfg = HandoverConfig(seed=args.seed, n_demos=args.demos, n_trials=args.trials, directions=directions,
+                         width=args.width, height=args.height, baselines=not args.no_baselines)
+    with progress(disable=args.json and not console.is_terminal) as bar:
+        tasks: dict[str, Any] = {}
+
+        def update(stage: str, done: int, total: int) -> None:
+            if stage not in tasks:
+                tasks[stage] = bar.add_task(stage, total=total)
+            bar.update(tasks[stage], completed=done, total=total)
+
+        report = run_handover(cfg, args.out, update)
+    console.print(_table(report))
+    console.print(f"[bold]interaction_promp: success {100 * report['success_rate']:.0f} %[/] of "
+                  f"{len(report['trials'])} trials, median phase error {report['median_phase_error']}, "
+                  f"{report['seconds']:.0f} s -> {args.out}")
+    if args.json:
+        emit_json({k: report[k] for k in ("mode", "n_demos", "success_rate", "success_rate_by_direction",
+                                          "median_phase_error", "human_idle_s", "handover_s", "baselines",
+                                          "seconds")})
+    return 0
