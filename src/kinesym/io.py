@@ -32,6 +32,7 @@ import signal
 import tempfile
 import threading
 import zipfile
+import zlib
 from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
@@ -378,8 +379,8 @@ def load_npz(
         if "pickle" in str(exc).lower():
             raise ModelFileError(f"{p}: holds pickled objects, which kinesym never loads") from None
         raise ModelFileError(f"{p}: unreadable ({exc})") from None
-    except (OSError, EOFError, zipfile.BadZipFile, zipfile.LargeZipFile, json.JSONDecodeError,
-            KeyError, NotImplementedError, RuntimeError, UnicodeDecodeError) as exc:
+    except (OSError, EOFError, zipfile.BadZipFile, zipfile.LargeZipFile, zlib.error, json.JSONDecodeError,
+            KeyError, NotImplementedError, RuntimeError, UnicodeDecodeError, OverflowError) as exc:
         raise ModelFileError(f"{p}: truncated or not an .npz file ({type(exc).__name__})") from None
     meta = header.get("meta")
     if meta is None:

@@ -17,14 +17,15 @@ console = Console(stderr=True)
 
 
 def progress(*, disable: bool = False) -> Progress:
-    """A rich progress bar on stderr (hidden when ``disable`` or stderr is not a terminal)."""
+    """A rich progress bar on stderr (hidden when ``disable`` or stderr is not a terminal, so a
+    log or a pipe gets no half-drawn bar when the run is interrupted)."""
     return Progress(
         TextColumn("[bold]{task.description}"),
         BarColumn(),
         MofNCompleteColumn(),
         TimeElapsedColumn(),
         console=console,
-        disable=disable,
+        disable=disable or not console.is_terminal,
         transient=False,
     )
 

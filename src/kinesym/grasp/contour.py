@@ -282,7 +282,12 @@ def load_contour(path: str | os.PathLike[str]) -> tuple[np.ndarray, bool]:
         import cv2
 
         check_image_file(p, ContourFileError)
-        image = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
+        level = cv2.utils.logging.getLogLevel()
+        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)  # we report it ourselves
+        try:
+            image = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
+        finally:
+            cv2.utils.logging.setLogLevel(level)
         if image is None:
             raise ContourFileError(f"{p}: not a readable image")
         # object = brighter than half the maximum: 0/1 and 0/255 masks alike, and JPEG ringing

@@ -39,7 +39,7 @@ and write with ``kinesym.io.save_npz(path, "skill", arrays, meta)``. For JSON do
 absent), ``Opt``, ``Anything``, and ``Array`` (dtype real/float/integer/bool/flag, shape
 expressions ``"N"``, ``"D*K"``, ``"N+1"``, bounds, ``index_of``, ``unique``,
 ``non_decreasing``, ``increasing``, ``symmetric_psd``). To add a hostile-file test for a
-new loader, register it in ``tests/hardening/loaders.py``.
+new loader, register it in ``tests/hardening/hardening_loaders.py``.
 
 Other checks
 ------------

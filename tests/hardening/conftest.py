@@ -1,0 +1,27 @@
+"""Shared valid files for the hostile-input suite, and the count of hostile cases it ran."""
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from hardening_mutations import TALLY  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def valid_files(tmp_path_factory):
+    from hardening_loaders import build_valid_files, loaders
+
+    root = tmp_path_factory.mktemp("valid")
+    made = build_valid_files(root)
+    return root, made, loaders(root, made)
+
+
+def pytest_terminal_summary(terminalreporter):
+    if TALLY:
+        passed = sum(ok for _, _, ok in TALLY)
+        files = len({name for name, _, _ in TALLY})
+        terminalreporter.write_line(
+            f"hardening: {len(TALLY)} hostile file cases ({files} file kinds x their mutations), {passed} passed")
