@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from kinesym.blas import small_blas
 from kinesym.errors import DemonstrationError, InvalidParameterError, ModelNotFittedError
 from kinesym.promp import mixture_em as _em
 from kinesym.promp.fit import prior_target
@@ -103,6 +104,7 @@ class ProMPMixture:
         self.conditioned_on: list[dict[str, Any]] = []
 
     # ------------------------------------------------------------------ fitting
+    @small_blas  # hundreds of small factorizations: BLAS threads only contend on a busy machine
     def fit(
         self,
         trajectories: Sequence[Any],

@@ -44,6 +44,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from kinesym.blas import small_blas
 from kinesym.errors import ConditioningError, PhaseEstimationError
 from kinesym.promp import trajectory as _traj
 from kinesym.promp.validate import check_dims, check_noise
@@ -98,6 +99,7 @@ class PhaseEstimate:
                 "log_likelihood": self.log_likelihood, "n_used": int(self.used.sum())}
 
 
+@small_blas  # per-frame call on small matrices: one BLAS thread (see kinesym.blas)
 def estimate_phase(
     promp: ProMP,
     dims: Any,
