@@ -49,7 +49,7 @@ NOISE = 1e-6
 N_OBJ = 9
 N_INIT = 5
 REG_GRID = (1e-6, 1e-4, 1e-3, 1e-2, 1e-1, 1.0)
-NU_GRID = (0.05, 0.2, 0.5, 1.0, 2.0, 4.0)  # our prior_strength (default 2.0)
+NU_GRID = (0.01, 0.02, 0.05, 0.2, 0.5, 1.0, 2.0, 4.0)  # our prior_strength (default 2.0)
 
 
 def best_time(fn: Callable[[], object], repeats: int, number: int = 1) -> float:
