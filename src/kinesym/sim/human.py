@@ -58,6 +58,8 @@ ARM_JOINTS = ("middle_lumbar_Z", "middle_lumbar_X", "middle_thoracic_Z", "middle
               "right_clavicle_joint_X", "right_shoulder_Z", "right_shoulder_X", "right_shoulder_Y",
               "right_elbow_Z", "right_elbow_Y", "right_wrist_Z", "right_wrist_X")
 HAND_LINK = "right_hand"
+#: The spine joints bend at most this far (rad) when reaching: a person leans, but not over the table.
+SPINE_LIMIT_RAD = 0.25
 #: Height of the pelvis above the floor with the feet on it (m), measured on the model.
 PELVIS_HEIGHT_M = 0.98
 #: The base must stand this far outside the table's edge, and not farther than
@@ -197,7 +199,10 @@ class Human:
         info = [p.getJointInfo(self.body, j, physicsClientId=self.client) for j in range(self.n_joints)]
         self.lower = np.array([i[8] for i in info])
         self.upper = np.array([i[9] for i in info])
-        self._damping = [0.5 if i[1].decode().startswith("middle") else 0.05 for i in info]
+        spine = np.array([i[1].decode().startswith("middle") for i in info])
+        self.lower[spine] = np.maximum(self.lower[spine], -SPINE_LIMIT_RAD)
+        self.upper[spine] = np.minimum(self.upper[spine], SPINE_LIMIT_RAD)
+        self._damping = [0.5 if s else 0.05 for s in spine]
         self.q = np.zeros(self.n_joints)
         self.holding: int | None = None
         self._constraint: int | None = None

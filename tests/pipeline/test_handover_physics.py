@@ -1,0 +1,82 @@
+"""Short physical handovers in each direction, the online loop's contracts, and bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from kinesym.cli import main
+from kinesym.errors import InvalidParameterError, KinesymError, ObjectNotFound
+from kinesym.pipeline.handover import InteractionController, locate_glove
+from kinesym.pipeline.handover_run import HandoverConfig, motions, run_trial, teach
+from kinesym.sim.handover_sim import EpisodeConfig, HandoverScene
+from kinesym.sim.handover_teacher import TeacherController
+
+
+@pytest.fixture(scope="module")
+def scene():
+    sc = HandoverScene.create(width=160, height=120)
+    yield sc
+    sc.close()
+
+
+@pytest.fixture(scope="module")
+def take_model(scene):
+    """A take model from 4 demonstrations (the smallest the run accepts)."""
+    return teach(scene, HandoverConfig(n_demos=4, n_trials=1, directions=("take",)), "take")
+
+
+@pytest.mark.parametrize("direction", ["give", "take"])
+def test_taught_handover_succeeds_by_physics(scene, direction):
+    motion = motions(HandoverConfig(seed=5), direction, 1, unseen=True)[0]
+    log = scene.run(direction, motion, TeacherController(motion), locate_glove)
+    assert log.success, log.reason
+    assert log.exchange_s is not None and log.min_human_distance_m > 0.0
+    holder = [row[3] for row in log.samples] if direction == "give" else [row[2] for row in log.samples]
+    assert holder[-1] and not holder[0]  # the receiver holds it at the end, not at the start
+    assert min(row[1] for row in log.samples) > -0.2  # never below the table top
+
+
+def test_interaction_promp_take_meets_the_hand(scene, take_model):
+    motion = motions(HandoverConfig(seed=11), "take", 1, unseen=True)[0]
+    result, log = run_trial(scene, HandoverConfig(n_demos=4), take_model, motion, "interaction_promp")
+    assert result.success, result.reason
+    assert result.phase_error is not None and result.phase_error < 0.15
+    assert result.min_human_distance_m > 0.0
+    assert len(log.frames) >= 10 and all(b - a < 1 / 15 + 1e-6 for a, b in zip(
+        [f[0] for f in log.frames], [f[0] for f in log.frames[1:]], strict=False))  # >= 15 Hz while watching
+
+
+def test_blended_command_has_no_jumps(scene, take_model):
+    ctrl = InteractionController(take_model.promp, take_model.goal_offset)
+    motion = motions(HandoverConfig(seed=12), "take", 1, unseen=True)[0]
+    scene.run("take", motion, ctrl, locate_glove, config=EpisodeConfig())
+    t = np.arange(0.0, ctrl.ref.t[-1], 1 / 240)
+    q = np.array([ctrl.command(tk)[0] for tk in t])
+    assert np.max(np.abs(np.diff(q, axis=0))) < 0.02  # rad per 1/240 s: no step in the last plan
+    assert len([r for r in ctrl.records if r.phase is not None]) >= 5
+
+
+def test_no_glove_in_view_raises(scene):
+    scene.world.clear()
+    scene.human.reset_pose()
+    scene.human.set_hand(np.array([1.0, -0.25, 0.30]))  # raised above the camera's view
+    frame = scene.camera.render(scene.world.client)
+    with pytest.raises(ObjectNotFound):
+        locate_glove(frame)
+
+
+@pytest.mark.parametrize("kwargs", [{"n_demos": 2}, {"n_trials": 0}, {"directions": ("juggle",)}, {"frame_hz": 5.0}])
+def test_bad_config_raises(kwargs):
+    with pytest.raises(InvalidParameterError):
+        HandoverConfig(**kwargs)
+
+
+def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys):
+    assert main(["handover", "--out", str(tmp_path / "o"), "--demos", "2"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "n_demos" in err[0]
+
+
+def test_errors_are_kinesym_errors():
+    assert issubclass(ObjectNotFound, KinesymError)
