@@ -37,13 +37,28 @@ def _argv(name, path, work, model_dir):
         return ["symbols", "learn", "--domain", "treasure", "--data", path, "--out", work / "learned"]
     if name in ("symbolic-model", "problem"):
         d = work / "dir"
-        shutil.rmtree(d, ignore_errors=True)
-        shutil.copytree(model_dir, d)
+        if not d.exists():
+            shutil.copytree(model_dir, d)
         shutil.copy(path, d / ("model.npz" if name == "symbolic-model" else "problem.json"))
         return ["plan", d, "--json"]
     if name == "plan":
         return ["plan", model_dir, "--plan", path]
     return ["grasp", path]
+
+
+def _cli_subset(mutations, max_arrays=6):
+    """Every mutation, but the per-array ones of at most ``max_arrays`` arrays (the API test has all)."""
+    arrays = []
+    out = []
+    for m in mutations:
+        head = m[0].split(":")[0]
+        if ":" in m[0] and not head.startswith("meta."):
+            if head not in arrays:
+                arrays.append(head)
+            if len(arrays) > max_arrays:
+                continue
+        out.append(m)
+    return out
 
 
 @pytest.mark.parametrize("name", ["promp", "demonstrations", "option-data", "symbolic-model", "problem",
@@ -52,7 +67,7 @@ def test_hostile_files_exit_2_with_one_line(name, valid_files, tmp_path):
     _, made, loaders = valid_files
     loader = next(ld for ld in loaders if ld.name == name)
     failures = []
-    for mut_name, _, make in loader.mutations:
+    for mut_name, _, make in _cli_subset(loader.mutations):
         dst = tmp_path / f"bad{loader.path.suffix}"
         make(loader.path, dst)
         code, err = run_cli(_argv(name, dst, tmp_path, made["model_dir"]))

@@ -15,6 +15,7 @@ from kinesym.domains.playroom import Playroom
 from kinesym.domains.tabletop import Tabletop
 from kinesym.domains.treasure import TreasureGame
 from kinesym.errors import DomainError
+from kinesym.validate.params import check_keywords
 
 #: Registry of domain names to their classes.
 DOMAINS: dict[str, type[OptionDomain]] = {"playroom": Playroom, "tabletop": Tabletop, "treasure": TreasureGame}
@@ -27,12 +28,14 @@ def make_domain(name: str, **kwargs: Any) -> OptionDomain:
     ------
     DomainError
         If ``name`` is not registered.
+    InvalidParameterError
+        On a keyword the domain does not take, or a value of the wrong type.
     """
     try:
         cls = DOMAINS[name]
     except KeyError:
         raise DomainError(f"unknown domain {name!r}; known domains: {', '.join(sorted(DOMAINS))}") from None
-    return cls(**kwargs)
+    return cls(**check_keywords(cls, kwargs, where=f"make_domain({name!r})"))
 
 
 __all__ = ["DOMAINS", "OptionDomain", "Playroom", "Tabletop", "TreasureGame", "make_domain"]

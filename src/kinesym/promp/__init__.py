@@ -80,6 +80,7 @@ from kinesym.promp.model import DEFAULT_NOISE, ProMP
 from kinesym.promp.phase import estimate_duration, phases_from_times
 from kinesym.promp.phase_estimation import PhaseEstimate, estimate_phase
 from kinesym.types import Demonstration
+from kinesym.validate.params import check_keywords
 
 
 def fit_demonstrations(demos: Sequence[Demonstration], n_basis: int = 10, **kwargs: Any) -> ProMP:
@@ -88,7 +89,7 @@ def fit_demonstrations(demos: Sequence[Demonstration], n_basis: int = 10, **kwar
     Uses ``Demonstration.as_array()`` (T, 9 + J) and the demos' time stamps ``t`` (seconds);
     extra keyword arguments go to the :class:`ProMP` constructor.
     """
-    return ProMP(n_basis, **kwargs).fit(demos)
+    return ProMP(n_basis, **check_keywords(ProMP, kwargs, where="ProMP()")).fit(demos)
 
 
 __all__ = [

@@ -47,7 +47,8 @@ Other checks
   :func:`check_cli_outputs` on every command before it starts), directories written as a
   unit with :func:`kinesym.io.atomic_directory`.
 - Sizes: :data:`LIMITS`, :func:`check_count`, :func:`check_allocation`.
-- API arguments: :func:`check_options`, :func:`as_real_array`, :func:`check_rigid_transform`.
+- API arguments: :func:`check_options` (a dict of options), :func:`check_keywords` (``**kwargs``
+  forwarded to a constructor), :func:`as_real_array`, :func:`check_rigid_transform`.
 - One directory's files agreeing: :func:`check_agree`, :func:`check_subset`.
 """
 
@@ -67,12 +68,12 @@ from kinesym.validate.fields import (
 )
 from kinesym.validate.limits import LIMITS, Limits, check_allocation, check_count
 from kinesym.validate.outputs import FIGURE_SUFFIXES, check_cli_outputs, check_output
-from kinesym.validate.params import as_real_array, check_options, check_rigid_transform
+from kinesym.validate.params import as_real_array, check_keywords, check_options, check_rigid_transform
 from kinesym.validate.schema import Context, JsonSchema, Schema
 
 __all__ = [
     "FIGURE_SUFFIXES", "LIMITS", "Anything", "Array", "Bool", "Context", "Int", "JsonSchema",
     "Limits", "ListOf", "MapOf", "Opt", "Real", "Schema", "Str", "Struct", "as_real_array",
-    "check_agree", "check_allocation", "check_cli_outputs", "check_count", "check_options",
+    "check_agree", "check_allocation", "check_cli_outputs", "check_count", "check_keywords", "check_options",
     "check_output", "check_rigid_transform", "check_subset", "check_symmetric_psd",
 ]

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from kinesym.errors import InvalidParameterError, KinesymError
+from kinesym.validate.fields import Anything
 
 _NUMBER = (int, float, np.integer, np.floating)
 
@@ -46,7 +47,7 @@ def check_options(options: Mapping[str, Any] | None, allowed: Mapping[str, Any],
             near = difflib.get_close_matches(str(key), list(allowed), n=1)
             hint = f" (did you mean {near[0]!r}?)" if near else ""
             raise InvalidParameterError(f"{where}: unknown option {key!r}{hint}; known: "
-                                        f"{', '.join(sorted(allowed))}")
+                                        f"{', '.join(sorted(allowed)) or '(none)'}")
         out[key] = _check_type(value, allowed[key], f"{where}[{key!r}]")
     return out
 
@@ -105,3 +106,42 @@ def check_rigid_transform(T: Any, name: str = "T_world_camera", *, tol: float = 
         raise error(f"{name}'s rotation block is not a rotation (orthonormality error {err:.2g}, "
                     f"det {np.linalg.det(R):.3g}); scaling, shear and mirroring are not rigid")
     return M
+
+
+_SIMPLE_TYPES = (int, float, bool, str)
+
+
+def check_keywords(fn: Any, kwargs: Mapping[str, Any], *, where: str | None = None) -> dict[str, Any]:
+    """Keyword arguments for ``fn``: every key a parameter of ``fn``, simple annotated types respected.
+
+    For a class, its ``__init__`` is inspected. Parameters annotated ``int``, ``float``,
+    ``bool`` or ``str`` (optionally ``| None``) are type-checked as in :func:`check_options`;
+    other values are left for ``fn`` to judge.
+
+    Raises
+    ------
+    InvalidParameterError
+        On an unknown keyword (closest known one suggested) or a value of the wrong simple type.
+    """
+    import inspect
+    import typing
+
+    target = fn.__init__ if isinstance(fn, type) else fn
+    name = where or f"{getattr(fn, '__name__', 'function')}()"
+    signature = inspect.signature(target)
+    if any(p.kind == p.VAR_KEYWORD for p in signature.parameters.values()):
+        return dict(kwargs)
+    params = [n for n, p in signature.parameters.items()
+              if n != "self" and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    try:
+        hints = typing.get_type_hints(target)
+    except Exception:  # annotations that do not resolve: check the keys only
+        hints = {}
+    allowed: dict[str, Any] = {}
+    for key in params:
+        hint = hints.get(key)
+        args = [a for a in typing.get_args(hint) if a is not type(None)] or [hint]
+        allowed[key] = tuple(args) if all(a in _SIMPLE_TYPES for a in args) else Anything()
+    checked = check_options({k: v for k, v in kwargs.items() if v is not None or k not in allowed},
+                            allowed, where=name)
+    return {**{k: v for k, v in kwargs.items() if v is None}, **checked}
