@@ -70,7 +70,7 @@ def test_the_world_robot_reads_its_spec(world):
 
 
 def test_robot_overrides_replace_spec_fields():
-    with sim.World("baxter", robot_kwargs={"finger_limit_m": 0.025, "finger_force_n": 15.0}) as w:
+    with sim.World("panda", robot_kwargs={"finger_limit_m": 0.025, "finger_force_n": 15.0}) as w:
         assert w.robot.spec.finger_travel_m == 0.025 and w.robot.finger_limit_m == 0.025
         assert w.robot.spec.finger_force_n == 15.0
         assert w.robot.spec.max_opening_m <= w.robot.spec.open_gap_m
