@@ -10,7 +10,8 @@ camera frame → :class:`Percept`) → ``context`` (the numbers the ProMP is con
 demonstration of the task.
 
 Tasks here: :class:`ObjectGraspTask` (reach to grasp a cylinder or box on the table, judged by
-physics) and :class:`HandReachTask` (reach to a person's hand marker, judged by distance).
+physics), :class:`HandReachTask` (reach to a hand marker, judged by distance) and
+:class:`HumanPartnerTask` (the same for the simulated person's gloved hand; ``--target human``).
 Trial outcomes are :class:`TrialResult` dataclasses with a ``to_dict`` for ``report.json``.
 """
 
@@ -407,12 +408,50 @@ class HandReachTask(Task):
         return teacher.demonstrate_handover(job, color=self.cfg.hand_color, index=index)
 
 
+class HumanPartnerTask(HandReachTask):
+    """Reach to the simulated person's gloved hand (:class:`~kinesym.sim.human.Human`, across the table).
+
+    The partner is example-robot-data's human model; its arm puts the palm at the job's position
+    by IK (or as far towards it as the arm reaches — the scene records where the hand really is),
+    and the chest camera finds the :data:`~kinesym.sim.human.GLOVE_COLOR` glove.
+    """
+
+    name = "human"
+
+    def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray, **kwargs: Any) -> None:
+        super().__init__(cfg, T_world_camera, **kwargs)
+        self._human: Any = None
+
+    def stage(self, world: World, job: np.ndarray) -> Scene:
+        from kinesym.sim.human import Human
+
+        world.clear()
+        world.reset_robot()
+        if self._human is None or self._human.world is not world:
+            self._human = Human(world)
+        self._human.reset_pose()
+        hand = self._human.reach_toward(np.asarray(job, float))
+        return Scene(tuple(hand.tolist()), "hand", 0.0, None)
+
+    def perceive(self, frame: RGBDFrame) -> Percept:
+        from kinesym.sim.human import GLOVE_COLOR
+
+        state9, obs = perceive_hand(frame, GLOVE_COLOR)
+        return Percept(state9, obs, to_world(frame.T_world_camera, obs.centroid), self.robot.ready_yaw, None, frame)
+
+    def demonstrate(self, teacher: Teacher, job: np.ndarray, index: int) -> Demonstration:
+        from kinesym.sim.human import GLOVE_COLOR
+
+        scene = self.stage(teacher.world, job)
+        return teacher.demonstrate_handover(np.asarray(scene.position), color=GLOVE_COLOR, index=index, marker=False)
+
+
 def _state9(demo: Demonstration) -> np.ndarray:
     return demo.object_state if demo.object_state.ndim == 1 else demo.object_state[0]
 
 
 #: ``DemoConfig.target`` → task class.
-TASKS: dict[str, type[Task]] = {ObjectGraspTask.name: ObjectGraspTask, HandReachTask.name: HandReachTask}
+TASKS: dict[str, type[Task]] = {ObjectGraspTask.name: ObjectGraspTask, HumanPartnerTask.name: HumanPartnerTask}
 
 
 def make_task(cfg: DemoConfig, T_world_camera: np.ndarray, **kwargs: Any) -> Task:

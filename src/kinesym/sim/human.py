@@ -281,6 +281,24 @@ class Human:
         self._drag()
         return float(np.linalg.norm(self.hand_position() - np.asarray(target, float)))
 
+    def reach_toward(self, target: np.ndarray, *, tol_m: float = 0.005) -> np.ndarray:
+        """Put the hand at ``target`` or, if the arm cannot, as far along the line to it as it can.
+
+        Returns the palm position reached (3,) (bisection on the fraction of the way, 1 mm).
+        """
+        goal = np.asarray(target, dtype=float)
+        start = self.hand_position()
+        if self.reachable(goal, tol_m=tol_m):
+            self.set_hand(goal, tol_m=tol_m)
+            return self.hand_position()
+        lo, hi = 0.0, 1.0
+        while (hi - lo) * np.linalg.norm(goal - start) > 1e-3:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if self.reachable(start + mid * (goal - start), tol_m=tol_m) else (lo, mid)
+        if lo > 0.0:
+            self.set_hand(start + lo * (goal - start), tol_m=tol_m)
+        return self.hand_position()
+
     def reachable(self, target: np.ndarray, *, tol_m: float = 0.005) -> bool:
         """Whether the palm point can be put at ``target``."""
         try:

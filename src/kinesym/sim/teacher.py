@@ -209,16 +209,20 @@ class Teacher:
             demo.meta["grasp"] = grasp_lift_hold(world, body).to_dict()
         return demo
 
-    def demonstrate_handover(self, hand_position: np.ndarray, *, color: str = "yellow", index: int = 0) -> Demonstration:
+    def demonstrate_handover(self, hand_position: np.ndarray, *, color: str = "yellow", index: int = 0,
+                             marker: bool = True) -> Demonstration:
         """Put a coloured marker (the human's hand) at ``hand_position``, perceive it, reach to it.
 
         The gripper comes down onto the hand from above (as when taking an object from a
         person's open hand) and ends with its grasp point at the perceived hand position.
+        With ``marker=False`` the hand is already there (the simulated human's glove).
         """
         world = self.world
-        world.clear()
+        if marker:
+            world.clear()
         world.reset_robot()
-        world.add_marker(np.asarray(hand_position, float), color=color)
+        if marker:
+            world.add_marker(np.asarray(hand_position, float), color=color)
         state, frame = self.perceive_state()
         T = frame.T_world_camera
         target = T[:3, :3] @ state[:3] + T[:3, 3]
