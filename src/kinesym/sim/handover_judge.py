@@ -65,13 +65,13 @@ class EpisodeLog:
     min_human_distance_m: float = float("inf")
     extra: dict[str, Any] = field(default_factory=dict)
 
-    def sample(self, world: World, robot: Any, human: Human, body: int, t: float) -> None:
-        """Record object height, who holds it, robot–human contacts and distance."""
+    def sample(self, world: World, robot: Any, human: Human, body: int, t: float, *, distance: bool = True) -> None:
+        """Record object height, who holds it, robot–human contacts and (if ``distance``) their distance."""
         z = float(p.getBasePositionAndOrientation(body, physicsClientId=world.client)[0][2])
         by_robot = all(finger_contacts(world, body))
         by_human = human.holding == body
         contacts = human.contacts_with(robot.body)
-        dist = human.min_distance(robot.body, max_m=DISTANCE_RANGE_M)
+        dist = human.min_distance(robot.body, max_m=DISTANCE_RANGE_M) if distance else np.inf
         self.samples.append((t, z, by_robot, by_human, contacts, dist))
 
     def metrics(self) -> dict[str, Any]:

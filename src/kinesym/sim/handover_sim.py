@@ -311,8 +311,8 @@ class HandoverScene:
             # --- physics and the log
             world.step()
             step += 1
-            if step % SAMPLE_EVERY == 0:
-                log.sample(world, robot, human, self.body, t + dt)
+            if step % SAMPLE_EVERY == 0:  # contacts at 60 Hz, distance (the costly query) at 30 Hz
+                log.sample(world, robot, human, self.body, t + dt, distance=step % (2 * SAMPLE_EVERY) == 0)
             if retreat is not None and t >= retreat["t0"] + cfg.retract_s + cfg.hold_s:
                 break
             if exchange_t is None and t > t_limit:
