@@ -5,7 +5,8 @@ y in [-0.65, 0.10] m, any yaw; joints an IK-like nonlinear function of the objec
 36 demos of 50–70 steps, 16 DOF, K = 10 basis functions. Measured in one run:
 
 - fit time for 36 demos: ``ProMPMixture("auto", context_dims=range(9))`` (5-fold selection
-  included) and a fixed number of components;
+  included; wall clock best of 3, and this process's CPU time, since the machine is shared)
+  and a fixed number of components;
 - conditioning time on the 9 object dims at phase 0 (best of repeated calls);
 - held-out log-likelihood of standardized weight vectors (5-fold CV) of our EM vs
   ``sklearn.mixture.GaussianMixture`` (full covariances, same ``n_init``) at equal M = 1..3,
@@ -167,6 +168,9 @@ def main() -> None:
     auto = lambda: ProMPMixture("auto", K, context_dims=range(N_OBJ), seed=args.seed)  # noqa: E731
     reps = 1 if args.quick else 3
     fit_auto = best_time(lambda: auto().fit(demos), reps)
+    cpu = time.process_time()
+    auto().fit(demos)
+    fit_auto_cpu = time.process_time() - cpu  # this process's CPU time: the machine is shared
     fit_fixed = {m: best_time(lambda m=m: ProMPMixture(m, K, seed=args.seed).fit(demos), reps) for m in (2, 3)}
     fit_promp = best_time(lambda: ProMP(K).fit(demos), reps * 3)
     chosen = auto().fit(demos)
@@ -191,7 +195,7 @@ def main() -> None:
                  "n_dims": 16, "n_basis": K, "seed": args.seed, "loo_folds": len(folds),
                  "observation": "9 object dims at phase 0, noise variance 1e-6", "blas_threads": 1},
         "kinesym": {
-            "fit_s_auto": fit_auto, "fit_s_fixed": {str(m): t for m, t in fit_fixed.items()}, "fit_s_promp": fit_promp,
+            "fit_s_auto": fit_auto, "fit_cpu_s_auto": fit_auto_cpu, "load_average_1min": os.getloadavg()[0], "fit_s_fixed": {str(m): t for m, t in fit_fixed.items()}, "fit_s_promp": fit_promp,
             "auto_chose": chosen.n_components_, "selection": chosen.selection_,
             "condition_ms": {k: 1e3 * v for k, v in cond.items()},
             "loo": loo, "loo_rmse_ratio_vs_promp": {k: v["joint_rmse_rad"] / single for k, v in loo.items()},
@@ -204,6 +208,7 @@ def main() -> None:
     }
     result["targets_met"] = {
         "fit_auto_le_1s": fit_auto <= 1.0,
+        "fit_auto_cpu_le_1s": fit_auto_cpu <= 1.0,
         "condition_le_2ms": max(cond.values()) <= 2e-3,
         "heldout_matches_sklearn_at_equal_m": all(v["ours_best_minus_sklearn_best_nats_per_demo"] >= -1.0
                                                   for v in heldout.values()),

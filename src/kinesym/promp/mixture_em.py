@@ -248,7 +248,7 @@ def fit_mixture(
     rng: np.random.Generator,
     n_init: int = 5,
     max_iter: int = 300,
-    tol: float = 1e-9,
+    tol: float = 1e-6,
 ) -> MixtureFit:
     """EM on subspace coordinates c (N, r) from ``n_init`` k-means++ starts; the best run."""
     n = c.shape[0]
