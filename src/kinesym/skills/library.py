@@ -32,9 +32,10 @@ from kinesym.promp import ProMP
 from kinesym.sim.collab_scene import OBJECT_HEIGHT_M, Carry
 from kinesym.sim.robot import top_down_quaternion
 from kinesym.sim.world import READY_POSITION, READY_YAW
-from kinesym.skills.kinds import KINDS, NotStarted, demo_layout
+from kinesym.skills.kinds import KINDS, NotStarted
 from kinesym.skills.motion import script_to_joints, track
 from kinesym.skills.skill import Skill, SkillOutcome
+from kinesym.skills.teaching import demo_layout
 
 LIBRARY_KIND = "skill-library"
 LIBRARY_VERSION = 1
@@ -42,6 +43,10 @@ SKILL_NAMES = ("pick", "place", "give", "take")
 #: Basis functions per DOF: the motions have 4–5 parts (reach, grip, lift, home) in ~5 s.
 N_BASIS = 20
 Progress = Callable[[str, int, int], None]
+#: Demonstrations per skill: pick and take need ~1 cm at the grasp (12 demos: max 6 mm off on
+#: new layouts); give spans a 3-D box of handover points (its 8 corners + centre); place only
+#: has to land inside an 18 cm tray.
+DEFAULT_DEMOS = {"pick": 12, "place": 6, "give": 10, "take": 12}
 
 
 @contextlib.contextmanager
@@ -102,8 +107,8 @@ class SkillLibrary:
 
     # --- teaching ------------------------------------------------------------------------
 
-    def teach(self, world, *, n_demos: int | dict[str, int] = 8, seed: int = 0,
-              skills: Sequence[str] = SKILL_NAMES, n_basis: int = N_BASIS,
+    def teach(self, world, *, n_demos: int | dict[str, int] | None = None, seed: int = 0,
+              skills: Sequence[str] = SKILL_NAMES, n_basis: int = N_BASIS, motion: str = "promp",
               on_progress: Progress | None = None) -> SkillLibrary:
         """Demonstrate and fit each of ``skills`` in ``world`` (a CollabScene); returns ``self``.
 
@@ -111,13 +116,19 @@ class SkillLibrary:
         ----------
         world : CollabScene
             Its layout is replaced by the demonstrations' layouts.
-        n_demos : int or dict
-            Kept demonstrations per skill (or per skill name); at most 3× as many attempts.
+        n_demos : int or dict, optional
+            Kept demonstrations per skill (or per skill name; default :data:`DEFAULT_DEMOS`);
+            at most 3× as many attempts.
         seed : int
             Seeds every layout and the teacher's variation.
         skills : sequence of str
         n_basis : int
             Basis functions per DOF of each ProMP.
+        motion : str
+            ``"promp"`` (one ProMP per skill) or ``"mixture"`` (a
+            :class:`~kinesym.promp.ProMPMixture` with ``n_components="auto"``, chosen by
+            held-out likelihood of the joints given the context; executed by its most probable
+            component's posterior).
         on_progress : callable, optional
             ``on_progress(skill_name, kept, wanted)`` after each attempt.
 
@@ -128,16 +139,16 @@ class SkillLibrary:
         """
         if not (isinstance(seed, int | np.integer) and seed >= 0):
             raise InvalidParameterError(f"seed must be an integer >= 0, got {seed!r}")
+        if motion not in ("promp", "mixture"):
+            raise InvalidParameterError(f"motion must be 'promp' or 'mixture', got {motion!r}")
         for name in skills:
             if name not in KINDS:
                 raise InvalidParameterError(f"unknown skill {name!r} (skills: {sorted(KINDS)})")
-            want = n_demos.get(name, 8) if isinstance(n_demos, dict) else n_demos
+            want = (n_demos or DEFAULT_DEMOS).get(name, DEFAULT_DEMOS[name]) if not isinstance(n_demos, int) else n_demos
             if not (isinstance(want, int | np.integer) and want >= 3):
                 raise InvalidParameterError(f"n_demos must be an integer >= 3, got {want!r}")
             demos, attempts = self._demonstrate(world, name, int(want), seed, on_progress)
-            arrays = [d[0] for d in demos]
-            model = ProMP(n_basis, dim_names=(*KINDS[name].context_names, *JOINT_NAMES, "gripper"))
-            model.fit(arrays, times=[d[1] for d in demos])
+            model = _fit_model(motion, name, demos, n_basis, seed)
             self._skills[name] = Skill(name, model)
             self.meta.setdefault("skills", {})[name] = {"n_demos": len(demos), "attempts": attempts}
         self.meta["seed"] = int(seed)
@@ -220,6 +231,19 @@ class SkillLibrary:
 
 
 JOINT_NAMES = tuple(f"q{i}" for i in range(1, 8))
+
+
+def _fit_model(motion: str, name: str, demos: list[tuple[np.ndarray, np.ndarray]], n_basis: int, seed: int):
+    """A ProMP (or mixture) over ``[context, joints, gripper]`` fitted to ``(y, t)`` demonstrations."""
+    names = (*KINDS[name].context_names, *JOINT_NAMES, "gripper")
+    arrays, times = [d[0] for d in demos], [d[1] for d in demos]
+    if motion == "mixture":
+        from kinesym.promp import ProMPMixture
+
+        c = len(KINDS[name].context_names)
+        return ProMPMixture("auto", n_basis=n_basis, context_dims=range(c), seed=seed, dim_names=names).fit(
+            arrays, times=times)
+    return ProMP(n_basis, dim_names=names).fit(arrays, times=times)
 
 
 def _load_model(file: Path):

@@ -18,7 +18,13 @@ import numpy as np
 from kinesym.errors import InvalidParameterError, KinesymError
 from kinesym.perception.camera import point_cloud
 from kinesym.pipeline.perceive import perceive_hand, perceive_object, to_world
-from kinesym.sim.collab_scene import GLOVE_COLOR, GLOVE_HALF_EXTENTS, GLOVE_OFFSET, OBJECT_COLORS, Region
+from kinesym.sim.collab_scene import (
+    GLOVE_COLOR,
+    GLOVE_HALF_EXTENTS,
+    GLOVE_OFFSET,
+    OBJECT_COLORS,
+    Region,
+)
 from kinesym.sim.grasp_exec import grasp_pose_from_points
 from kinesym.sim.world import TABLE_TOP_Z
 from kinesym.types import RGBDFrame
