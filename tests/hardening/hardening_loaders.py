@@ -22,7 +22,8 @@ from kinesym.grasp.contour import as_contour, load_contour
 from kinesym.planning.planfile import read_plan_file, write_plan_file
 from kinesym.planning.problem_io import SCHEMA as PROBLEM_SCHEMA
 from kinesym.planning.problem_io import load_problem
-from kinesym.promp import ProMP, load_demonstrations, save_demonstrations
+from kinesym.promp import ProMP, ProMPMixture, load_demonstrations, load_motion_model, save_demonstrations
+from kinesym.promp import mixture_store
 from kinesym.promp import dataset as demo_store
 from kinesym.promp import store as promp_store
 from kinesym.promp.synthetic import reach_demos
@@ -62,6 +63,7 @@ def build_valid_files(root: Path) -> dict[str, Any]:
     save_demonstrations(root / "demos.npz", demos)
     model = ProMP(5).fit(demos)
     model.save(root / "promp.npz")
+    ProMPMixture(2, 5, context_dims=range(9)).fit(demos).save(root / "mixture.npz")
     data = collect("treasure", 200, seed=4)
     data.save(root / "data.npz")
     sym = learn_model(data, seed=0)
@@ -280,6 +282,7 @@ def loaders(root: Path, made: dict[str, Any]) -> list[Loader]:
     model_errors = {"container": (ModelFileError,), "content": (ModelFileError,)}
     npz = [
         ("promp", root / "promp.npz", promp_store.SCHEMA, lambda p: ProMP.load(p), model_errors, _promp_semantic()),
+        ("promp-mixture", root / "mixture.npz", mixture_store.SCHEMA, load_motion_model, model_errors, []),
         ("demonstrations", root / "demos.npz", demo_store.SCHEMA, load_demonstrations, model_errors, _demo_semantic()),
         ("option-data", root / "data.npz", option_store.SCHEMA, OptionDataset.load,
          {"container": (ModelFileError,), "content": (DataSetError,)}, _data_semantic()),

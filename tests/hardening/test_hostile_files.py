@@ -14,7 +14,7 @@ from hardening_mutations import TALLY
 
 from kinesym.errors import KinesymError
 
-NAMES = ["promp", "demonstrations", "option-data", "symbolic-model", "problem", "plan", "contour-csv", "contour-mask"]
+NAMES = ["promp", "promp-mixture", "demonstrations", "option-data", "symbolic-model", "problem", "plan", "contour-csv", "contour-mask"]
 
 
 def _run_case(loader, mutation, tmp_path):

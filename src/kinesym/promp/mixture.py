@@ -120,8 +120,8 @@ class ProMPMixture:
             Bad demonstrations, or fewer demos than ``n_components``.
         """
         data = self._template._standardized_weights(trajectories, durations, times)
-        if self.context_dims is not None:
-            check_dims(self.context_dims, data.dim_names)
+        if self.context_dims is not None:  # names -> indices (validated; stored so in files)
+            self.context_dims = check_dims(self.context_dims, data.dim_names).tolist()
         n, d, k = data.weights.shape
         flat = data.weights.reshape(n, d * k)
         rng = np.random.default_rng(self.seed)

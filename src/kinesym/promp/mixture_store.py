@@ -95,7 +95,7 @@ SCHEMA = Schema(
         "n_demos": Int(ge=1),
         "n_components": Int(ge=1),
         "requested_components": Opt(Anything()),
-        "context_dims": Opt(ListOf(Anything())),
+        "context_dims": Opt(ListOf(Int(ge=0, index_of="D"), unique=True)),
         "pooling": Opt(Real(ge=0)),
         "conditioned_on": Opt(ListOf(MapOf())),
         "selection": Opt(MapOf()),
