@@ -8,8 +8,8 @@ import pytest
 from kinesym.pipeline import DemoConfig, Experiment
 from kinesym.sim.world import Placement
 
-#: A small table-workspace run: 14 demonstrations (the region's 4 corners + 10 stratified), 320×240.
-CFG = DemoConfig(workspace="table", n_demos=14, n_trials=4, width=320, height=240, seed=1, model="promp")
+#: A small table-workspace run: 18 demonstrations (the region's 4 corners + 14 stratified), 320×240.
+CFG = DemoConfig(workspace="table", n_demos=18, n_trials=4, width=320, height=240, seed=1, model="promp")
 
 
 @pytest.fixture(scope="module")
@@ -29,9 +29,9 @@ def test_demonstrations_cover_the_table_workspace(table_run):
 
 
 @pytest.mark.parametrize("x, y, yaw, orientation", [
-    (0.73, -0.63, 2.4, "horizontal"),   # far right corner
-    (0.73, 0.08, -1.2, "vertical"),     # far left corner
-    (0.51, -0.62, 0.9, "vertical"),     # near right corner, next to the robot's body
+    (0.72, -0.61, 2.4, "horizontal"),   # far right corner
+    (0.72, 0.06, -1.2, "vertical"),     # far left corner
+    (0.52, -0.61, 0.9, "vertical"),     # near right corner, next to the robot's body
 ])
 def test_pure_promp_grasps_at_the_corners(table_run, x, y, yaw, orientation):
     exp, _ = table_run

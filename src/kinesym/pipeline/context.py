@@ -11,7 +11,9 @@ gripper yaw ψ; :data:`CONTEXTS` lists them by name.
 
 Measured (``kinesym demo``'s teacher, 640×480; fit on the demos of seed 0, then the kinematic
 end error ‖FK(conditioned final joints) − grasp target‖ of 30–40 *other* demonstrations, seed 1;
-median / 90th percentile, mm):
+median / 90th percentile, mm; ProMP with 12 basis functions and prior strength 2 — with the
+demo's 16 and 0.03 (:class:`~kinesym.pipeline.job.DemoConfig`) ``polar2`` on the table is
+3.6 / 8.0 and ``polar_q`` on the paper cylinder 2.2 / 5.4):
 
 ============  =====================  =====================  =========================
 context       paper, cylinder (18)   paper, box (18)        table, cylinder (36)
@@ -34,6 +36,10 @@ context       paper, cylinder (18)   paper, box (18)        table, cylinder (36)
   standing/lying flag) take up the curvature over the whole table; with 18 demos the 15 dims of
   ``polar2`` start to over-fit, so the experiment picks the context by leave-one-out on its own
   demonstrations (:func:`kinesym.pipeline.experiment.Experiment.fit`).
+* A mixture of ProMPs (:class:`kinesym.promp.mixture.ProMPMixture`, same table data) helps a poor
+  context — ``grasp`` 34.3 → 19.1 mm median with 2 components, ``polar`` 14.1 → 9.0 with 3 — but
+  not ``polar2`` (3.6 → 4.2 / 3.5 mm with 2 / 3), and its held-out likelihood then prefers one
+  component; so the features, not the mixture, carry the reach over the table.
 """
 
 from __future__ import annotations
