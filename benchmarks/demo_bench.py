@@ -12,7 +12,8 @@ the default (cylinder, ``paper`` workspace, 18 demos, 24 trials), ``--object box
   nearest to the perceived one: what a system without a learned correlation does.
 
 For the table run it also reports leave-one-out over its demonstrations: joint RMSE and ±2σ
-coverage of the single ProMP and (when ``kinesym.promp.ProMPMixture`` exists) the mixture.
+coverage of the single ProMP and of ``kinesym.promp.mixture.ProMPMixture`` with 2 and 3
+components, conditioned on the chosen context and on the paper's raw 9-D state.
 
 Prints ONE JSON line. Usage: ``python benchmarks/demo_bench.py [--seed S] [--runs default,box,table]``.
 """
@@ -32,7 +33,7 @@ import numpy as np  # noqa: E402
 
 from kinesym.cli.demo import OBJECTS  # noqa: E402
 from kinesym.errors import KinesymError  # noqa: E402
-from kinesym.pipeline import DemoConfig, Experiment, execute_reach  # noqa: E402
+from kinesym.pipeline import DemoConfig, Experiment, ObjectGraspTask, execute_reach  # noqa: E402
 from kinesym.pipeline.reach import OBJECT_NOISE_VAR  # noqa: E402
 from kinesym.sim.world import ObjectSpec  # noqa: E402
 
@@ -63,9 +64,11 @@ def nearest_demo_trial(exp: Experiment, demos: list, job: Any) -> tuple[bool, fl
     return result.success, result.grasp_error_m
 
 
-def loo(exp: Experiment, demos: list, fit: Callable[[list, list], Any]) -> dict[str, float]:
-    """Leave-one-out joint RMSE (rad) and ±2σ coverage of ``fit(trajectories, demos)`` conditioned on the context."""
-    trajs, n_c = exp.trajectories(demos), len(exp.task.context_names)
+def loo(task: ObjectGraspTask, demos: list, fit: Callable[[list, list], Any]) -> dict[str, float]:
+    """Leave-one-out joint RMSE (rad) and ±2σ coverage of ``fit(trajectories, demos)``, conditioned on
+    ``task``'s context of each held-out demonstration."""
+    n_c = len(task.context_names)
+    trajs = [np.hstack([np.broadcast_to(task.demo_context(d), (d.t.size, n_c)), d.joints]) for d in demos]
     sq, inside, count = 0.0, 0, 0
     t0 = time.perf_counter()
     for i in range(len(demos)):
@@ -80,6 +83,28 @@ def loo(exp: Experiment, demos: list, fit: Callable[[list, list], Any]) -> dict[
         count += actual.size
     return {"joint_rmse_rad": float(np.sqrt(sq / count)), "coverage_2sigma": inside / count,
             "seconds": time.perf_counter() - t0}
+
+
+def loo_table(exp: Experiment, demos: list) -> dict[str, Any]:
+    """Single ProMP vs mixture (2 and 3 components) by leave-one-out, for the chosen context and the
+    paper's raw 9-D state (where one linear-Gaussian ProMP is weakest)."""
+    from kinesym.promp import ProMP
+    from kinesym.promp.mixture import ProMPMixture
+
+    cfg, out = exp.cfg, {}
+    for name in (exp.task.context_name, "state9"):
+        task = ObjectGraspTask(cfg, exp.camera.T_world_camera, context=name, shoulder_xy=exp.task.shoulder_xy)
+        row = {"single_promp": loo(task, demos, lambda tr, ds: ProMP(cfg.n_basis, prior_strength=cfg.prior_strength)
+                                   .fit(tr, times=[d.t for d in ds]))}
+        n_c = len(task.context_names)
+        for k in (2, 3):
+            row[f"mixture_{k}"] = loo(task, demos, lambda tr, ds, k=k, n_c=n_c: ProMPMixture(
+                n_components=k, n_basis=cfg.n_basis, prior_strength=cfg.prior_strength, seed=cfg.seed,
+                context_dims=list(range(n_c))).fit(tr, times=[d.t for d in ds]))
+            row[f"rmse_mixture_{k}_over_single"] = (row[f"mixture_{k}"]["joint_rmse_rad"]
+                                                    / row["single_promp"]["joint_rmse_rad"])
+        out[name] = row
+    return out
 
 
 def run(name: str, seed: int) -> dict[str, Any]:
@@ -111,18 +136,7 @@ def run(name: str, seed: int) -> dict[str, Any]:
         peer = [nearest_demo_trial(exp, demos, job) for job, _ in jobs]
         out["nearest_demo"] = _stats([s for s, _ in peer], [e for _, e in peer])
         if name == "table":
-            from kinesym.promp import ProMP
-
-            out["loo_single_promp"] = loo(exp, demos, lambda tr, ds: ProMP(cfg.n_basis).fit(tr, times=[d.t for d in ds]))
-            try:
-                from kinesym.promp import ProMPMixture
-            except ImportError:
-                out["loo_mixture"] = None
-            else:
-                out["loo_mixture"] = loo(exp, demos, lambda tr, ds: ProMPMixture(n_components="auto", n_basis=cfg.n_basis)
-                                         .fit(tr, durations=[d.duration for d in ds]))
-                out["loo_rmse_mixture_over_single"] = (out["loo_mixture"]["joint_rmse_rad"]
-                                                       / out["loo_single_promp"]["joint_rmse_rad"])
+            out["loo"] = loo_table(exp, demos)
     finally:
         exp.close()
     p, n = out["promp"], out["nearest_demo"]
