@@ -29,7 +29,7 @@ SHAPE_SIZE_M = {"box": 0.04, "cylinder": 0.02, "prism": 0.0225}
 NEAR_X, NEAR_Y = (0.55, 0.72), (-0.40, -0.15)
 FAR_X, FAR_Y = (0.93, 1.00), (-0.45, -0.10)
 #: Handover points the partner offers (grasp point of a held object; world, m).
-HAND_X, HAND_Y, HAND_Z = (0.60, 0.70), (-0.40, -0.22), (TABLE_TOP_Z + 0.20, TABLE_TOP_Z + 0.28)
+HAND_X, HAND_Y, HAND_Z = (0.60, 0.70), (-0.40, -0.22), (TABLE_TOP_Z + 0.24, TABLE_TOP_Z + 0.32)
 #: The robot's table workspace for top-down grasps (SIM-NOTES, measured with Baxter.ik).
 REACH_X, REACH_Y = (0.45, 0.80), (-0.65, 0.10)
 
@@ -114,7 +114,7 @@ class Layout:
     """
 
     objects: tuple[ObjectLayout, ...]
-    hand: tuple[float, float, float] = (0.65, -0.30, TABLE_TOP_Z + 0.24)
+    hand: tuple[float, float, float] = (0.65, -0.30, TABLE_TOP_Z + 0.28)
     seed: int | None = None
 
     def __post_init__(self) -> None:

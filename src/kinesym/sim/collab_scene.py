@@ -50,10 +50,12 @@ from kinesym.types import RGBDFrame
 #: The glove sits this far behind the held object's centre (towards the human), m.
 GLOVE_OFFSET = (0.045, 0.0, -0.01)
 GLOVE_HALF_EXTENTS = (0.02, 0.035, 0.045)
-#: The hand closes on an object whose centre comes this close to the handover point (m).
-HAND_GRASP_RADIUS_M = 0.05
-#: ... while it moves slower than this (m/s).
+#: The hand closes on an object whose centre is this close to the handover point (m) ...
+HAND_GRASP_RADIUS_M = 0.04
+#: ... and has moved slower than this (m/s) for HAND_STILL_UPDATES hand updates (0.15 s): an
+#: object offered and held there, not one swept past (a lift that ends near the point).
 HAND_STILL_M_S = 0.05
+HAND_STILL_UPDATES = 9
 #: Force of the hand's hold (N): holds the 0.1 kg objects, yields to the closing gripper (a hand
 #: is compliant), so the fingers centre the object instead of stalling on one side.
 HAND_FORCE_N = 4.0
@@ -92,6 +94,7 @@ class StaticHand:
         self._let_go: str | None = None
         self._from_robot = False
         self._squeeze = 0
+        self._still: dict[str, int] = {}
 
     def grasp(self, color: str) -> None:
         """Close the hand on the ``color`` object where it is now."""
@@ -104,6 +107,7 @@ class StaticHand:
         self.holding = color
         self._from_robot = any(self.scene.finger_contacts(color))
         self._squeeze = 0
+        self._still = {}
 
     def release(self) -> None:
         """Open the hand (whatever it holds falls or stays in the robot's gripper)."""
@@ -119,7 +123,7 @@ class StaticHand:
         self.grasp(color)
 
     def update(self) -> None:
-        """Close on an object held still at the point; let go when the robot starts squeezing it.
+        """Close on an object held still at the point (0.15 s); let go when the robot squeezes it.
 
         The hand does not close again on an object it let go of until that object has left
         the grasp radius. It lets go when the robot's fingers have squeezed the object for
@@ -136,7 +140,9 @@ class StaticHand:
             for color in scene.colors:
                 near = np.linalg.norm(scene.object_position(color) - self.point) <= HAND_GRASP_RADIUS_M
                 still = np.linalg.norm(p.getBaseVelocity(scene.body(color), physicsClientId=c)[0]) < HAND_STILL_M_S
-                if near and still and color != self._let_go:
+                offered = near and still and color != self._let_go
+                self._still[color] = self._still.get(color, 0) + 1 if offered else 0
+                if self._still[color] >= HAND_STILL_UPDATES:
                     self.grasp(color)
                     return
         elif self._from_robot:

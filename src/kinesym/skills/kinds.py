@@ -175,6 +175,7 @@ class Pick(SkillKind):
 
     def target(self, scene, frame, args):
         color = args["color"]
+        scene.body(color)  # a colour the scene has no object of is bad input
         if scene.carry is not None:
             raise NotStarted("gripper not empty")
         o = perceive_object_pose(frame, color)
@@ -318,6 +319,8 @@ class Take(SkillKind):
     def target(self, scene, frame, args):
         if scene.carry is not None:
             raise NotStarted("gripper not empty")
+        if "color" in args:
+            scene.body(args["color"])
         _, point = perceive_glove(frame)
         color = args.get("color") or self._offered(scene, frame, point)
         o = perceive_object_pose(frame, color, table_z=None)

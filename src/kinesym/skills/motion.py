@@ -134,7 +134,8 @@ def track(scene, t: np.ndarray, q: np.ndarray, grip: np.ndarray, *, gate: Callab
     feed-forward. If the arm is away from ``q[0]`` it first eases there over ``ease_s``. The
     gripper is commanded open while the channel is above half the finger travel, closed
     below. When it is about to open and ``gate`` is given, the trajectory's clock stops until
-    ``gate()`` is true (checked every 4 steps) or ``max_wait_s`` passes (then ``aborted``).
+    ``gate()`` is true (checked every 4 steps); if ``max_wait_s`` passes first, the rest of
+    the motion runs with the gripper kept closed and ``aborted`` says so.
     """
     t, q, grip = np.asarray(t, float), np.asarray(q, float), np.asarray(grip, float)
     world, robot = scene.world, scene.world.robot
@@ -163,13 +164,14 @@ def track(scene, t: np.ndarray, q: np.ndarray, grip: np.ndarray, *, gate: Callab
     scene.command_gripper(robot.finger_limit_m if is_open else 0.0)
     k, waited, aborted = 0, 0.0, ""
     while k < grid.size:
-        if opens[k] and not is_open and gate is not None and not gate():
-            if waited >= max_wait_s:
-                aborted = "gate"
-                break
-            scene.step(4)
-            waited += 4 * dt
-            continue
+        if opens[k] and not is_open and gate is not None and not aborted and not gate():
+            if waited < max_wait_s:
+                scene.step(4)
+                waited += 4 * dt
+                continue
+            aborted = "gate"  # keep holding and finish the motion (the arm goes home with the object)
+        if aborted:
+            opens[k] = False
         if opens[k] != is_open:
             is_open = bool(opens[k])
             scene.command_gripper(robot.finger_limit_m if is_open else 0.0)

@@ -28,7 +28,7 @@ TEACHER_APPROACH_M = (0.075, 0.09)
 TEACHER_LIFT_M = (0.03, 0.06)
 TEACHER_VIA_M = 0.01
 #: Duration of each script part at speed 1 (s).
-DURATIONS = {"reach": 2.4, "close": 0.6, "open": 0.4, "wait": 0.3, "lift": 0.7, "home": 1.8}
+DURATIONS = {"reach": 2.4, "close": 0.6, "open": 0.4, "wait": 0.4, "lift": 0.7, "home": 1.8}
 
 
 def design_point(index: int, lo: Sequence[float], hi: Sequence[float]) -> np.ndarray:
