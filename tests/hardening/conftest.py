@@ -22,6 +22,6 @@ def valid_files(tmp_path_factory):
 def pytest_terminal_summary(terminalreporter):
     if TALLY:
         passed = sum(ok for _, _, ok in TALLY)
-        files = len({name for name, _, _ in TALLY})
+        groups = sorted({name for name, _, _ in TALLY})
         terminalreporter.write_line(
-            f"hardening: {len(TALLY)} hostile file cases ({files} file kinds x their mutations), {passed} passed")
+            f"hardening: {len(TALLY)} hostile cases in {len(groups)} groups ({', '.join(groups)}), {passed} passed")

@@ -140,10 +140,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         _say(command, "interrupted")
         return EXIT_INTERRUPTED
     finally:
-        if _STARTUP_HANDLER:
+        if _STARTUP_HANDLER:  # the command: a Ctrl-C while the interpreter shuts down changes nothing
             try:
                 signal.signal(signal.SIGINT, _interrupted_at_startup)
-            except ValueError:
+                signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            except (ValueError, AttributeError):
                 pass
 
 

@@ -135,11 +135,14 @@ def _learn(args: argparse.Namespace) -> int:
         model.save(tmp)
         save_json(tmp / "stats.json", "symbols-stats", model.stats)
         files, warning = _planning_files(model, tmp, domain, args.seed, data)
+        warning = warning and warning.replace(str(tmp), str(out))
         if args.plot:
             from kinesym.plots.symbols import plot_model
 
             files.update(plot_model(model, data, tmp / "plots"))
     files = {k: out / Path(p).relative_to(tmp) for k, p in files.items()}
+    if warning:
+        console.print(f"[yellow]warning:[/] {warning}")
     table = {k: model.stats[k] for k in ("n_samples", "n_partitions", "n_factors", "n_symbols", "n_operators")}
     console.print(f"[bold]{args.domain}[/]: " + ", ".join(f"{k[2:]} {v}" for k, v in table.items()))
     emit_json({"domain": args.domain, **table, "seconds": round(time.perf_counter() - t0, 3),
@@ -162,6 +165,5 @@ def _planning_files(model, out: Path, domain, seed: int, data) -> tuple[dict[str
         for name in ("problem.pddl", "problem.json"):
             (out / name).unlink(missing_ok=True)
         warning = f"no planning problem written: {exc}"
-        console.print(f"[yellow]warning:[/] {warning}")
         files = {name: out / name for name in ("domain.ppddl", "domain.pddl") if (out / name).is_file()}
         return files, warning
