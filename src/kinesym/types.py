@@ -19,6 +19,8 @@ from kinesym.validate.params import as_real_array, check_rigid_transform
 
 
 def _float_array(value: Any, name: str) -> np.ndarray:
+    if np.iscomplexobj(value):
+        raise FrameError(f"{name} holds complex numbers; it must be real")
     try:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError):
