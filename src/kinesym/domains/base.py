@@ -174,6 +174,7 @@ class OptionDomain(ABC):
 
         Uniform over the available options; a domain may document a different
         exploration policy (it shapes only which data are collected, not the learner).
+        All-zero weights end the collection episode.
         """
         return [1.0 if a else 0.0 for a in available]
 

@@ -22,13 +22,19 @@ spot of the near zone (in reach) or on one of two spots on the far side that onl
 partner reaches; at least one object starts far. The handover point is fixed (±5 mm), the
 trays are fixed: symbols such as "green in the left tray" are places the robot can learn.
 
+Exploration (data collection only, :meth:`Tabletop.exploration_weights`): a "curious"
+robot. An option already run ``n`` times from the same perceived state in this episode
+has weight ``1 / (1 + n)^2``, and none after :data:`MAX_RETRIES`: a pick that keeps failing
+on the same object is not retried over and over (uniform choice spent most samples that
+way); when nothing new is left to try the episode ends and a new layout starts.
+
 Tasks (:data:`TASKS`): ``sort`` — green in the left tray, blue in the right tray, yellow in
 the partner's hand (so the far object needs the partner's help); ``serve`` — the named
 object (default ``blue``) in the partner's hand.
 
 Skills are loaded from ``skills_dir``, or taught once (deterministically, from
-``skill_seed``) into a cache directory (``$KINESYM_CACHE`` or ``~/.cache/kinesym``) that
-parallel collection workers then load; each worker builds its own PyBullet DIRECT world.
+``skill_seed``) into a cache directory (``$KINESYM_CACHE`` or ``~/.cache/kinesym``, keyed
+by a digest of the skill code) that parallel collection workers then load; each worker builds its own PyBullet DIRECT world.
 """
 
 from __future__ import annotations
@@ -43,6 +49,7 @@ from typing import Any
 import numpy as np
 
 from kinesym.domains.base import OptionDomain
+from kinesym.domains.tabletop_skills import N_DEMOS, teach_skills
 from kinesym.domains.tabletop_state import StateEstimator, StateLayout, finger_touch, state_names
 from kinesym.errors import DomainError
 
@@ -60,12 +67,16 @@ HAND_POINT = (0.65, -0.30, 0.04)
 HAND_JITTER_M = 0.004
 #: An object above this height is not standing on the table (m, world z).
 ON_TABLE_MAX_Z = -0.08
-SKILL_VERSION = 1
+#: Exploration tries an option at most this often from one perceived state per episode.
+MAX_RETRIES = 2
+#: Where objects in reach start and where the partner puts passed objects (world x, y; m):
+#: the middle of the skills' demonstrated near zone, whose edges they miss more often.
+NEAR_X, NEAR_Y = (0.58, 0.69), (-0.37, -0.19)
 
 
 def draw_layout(seed_rng: random.Random, colors: tuple[str, ...] = tuple(c for c, _ in OBJECTS)):
     """A random start: near-zone spots for some objects, far spots for 1 or 2 (one if a single object)."""
-    from kinesym.sim.collab_scene import NEAR_X, NEAR_Y, Layout, ObjectLayout
+    from kinesym.sim.collab_scene import Layout, ObjectLayout
 
     shapes = dict(OBJECTS)
     n = len(colors)
@@ -122,9 +133,61 @@ def make_task(name: str, colors: tuple[str, ...], serve: str) -> TabletopTask:
     raise DomainError(f"unknown tabletop task {name!r}; tasks are {', '.join(TASKS)}")
 
 
+def read_symbol(model: Any, sym: Any) -> str:
+    """A plain-words reading of a learned symbol, from where its grounding samples lie.
+
+    Only for reports and figures: the learner named the symbol after its factor
+    (``green_s2``); this says what its samples have in common ("green in right_tray").
+    """
+    from kinesym.sim.collab_scene import REACH_X, REGIONS as SCENE_REGIONS
+
+    names = [model.state_names[v] for v in sym.variables]
+    cols = {n: sym.examples[:, j] for j, n in enumerate(names)}
+    med = {n: float(np.median(v)) for n, v in cols.items()}
+    if not sym.constrained:
+        return "anything else"
+    parts = []
+    xs = [n for n in names if n.endswith("_x") and not n.startswith("hand")]
+    if xs:
+        c = xs[0][:-2]
+        x, y, z = med[f"{c}_x"], med[f"{c}_y"], med[f"{c}_z"]
+        if z <= -0.9:
+            parts.append(f"{c} not visible (in the gripper)")
+        elif np.linalg.norm(np.array([x, y, z]) - np.array(HAND_POINT)) < 0.12:
+            parts.append(f"the human holds {c}")
+        else:
+            region = next((r for r, reg in SCENE_REGIONS.items() if reg.contains((x, y))), None)
+            parts.append(f"{c} in {region}" if region else
+                         f"{c} on the far side" if x > REACH_X[1] else f"{c} on the table in reach")
+    for n in names:
+        if n.endswith("_visible") and not xs:
+            parts.append(f"{n[:-8]} {'visible' if med[n] > 0.5 else 'not visible'}")
+        elif n == "gripper_held":
+            parts.append("gripper holds something" if med[n] > 0.5 else "gripper holds nothing")
+        elif n == "gripper_opening":
+            parts.append(f"gripper opening {100 * med[n]:.1f} cm")
+        elif n == "hand_holding" and not xs:
+            parts.append("the human's hand holds an object" if med[n] > 0.5 else "the human's hand is empty")
+    return "; ".join(parts)
+
+
 def default_cache() -> Path:
     """Directory for taught skills: ``$KINESYM_CACHE`` or ``~/.cache/kinesym``."""
     return Path(os.environ.get("KINESYM_CACHE") or Path.home() / ".cache" / "kinesym")
+
+
+def skills_code_digest() -> str:
+    """A short digest of the skill and scene code: a cached library is reused only if it matches."""
+    import hashlib
+
+    import kinesym.sim.collab_scene as scene_module
+    import kinesym.skills as skills_package
+
+    h = hashlib.sha256()
+    files = sorted(Path(skills_package.__file__).parent.glob("*.py")) + [Path(scene_module.__file__)]
+    for f in files:
+        h.update(f.name.encode() + f.read_bytes())
+    return h.hexdigest()[:12]
 
 
 class Tabletop(OptionDomain):
@@ -141,13 +204,19 @@ class Tabletop(OptionDomain):
         A :class:`kinesym.skills.SkillLibrary` directory; default: taught into the cache.
     skill_seed : int
         Seed of the teaching when no ``skills_dir`` is given.
+    skill_demos : int
+        Demonstrations per skill of that teaching.
+    regions : sequence of str
+        Trays the robot may place into (one ``place_<region>`` option each); fewer regions
+        make a smaller domain (e.g. ``()`` for a pass-pick-give chain).
     """
 
     name = "tabletop"
-    episode_length = 30
+    episode_length = 16
 
     def __init__(self, task: str = "sort", *, colors: tuple[str, ...] | list[str] = ("green", "blue", "yellow"),
-                 serve: str = "blue", skills_dir: str | None = None, skill_seed: int = 0) -> None:
+                 serve: str = "blue", skills_dir: str | None = None, skill_seed: int = 0,
+                 skill_demos: int = N_DEMOS, regions: tuple[str, ...] | list[str] = REGIONS) -> None:
         known = dict(OBJECTS)
         if isinstance(colors, str):
             colors = (colors,)
@@ -159,38 +228,46 @@ class Tabletop(OptionDomain):
             raise DomainError(f"unknown object colour(s) {bad}; colours are {', '.join(known)}")
         if len(set(colors)) != len(colors):
             raise DomainError(f"object colours must be distinct, got {list(colors)}")
-        self.colors = colors
+        regions = (regions,) if isinstance(regions, str) else tuple(regions)
+        unknown = [r for r in regions if r not in REGIONS]
+        if unknown:
+            raise DomainError(f"unknown region(s) {unknown}; regions are {', '.join(REGIONS)}")
+        self.colors, self.regions = colors, regions
         self.task = make_task(task, colors, serve)
+        missing = [t for t in self.task.targets.values() if t != HUMAN and t not in regions]
+        if missing:
+            raise DomainError(f"task {task!r} needs region(s) {missing}, which the domain leaves out")
         self.serve = serve
-        self.options = (tuple(f"pick_{c}" for c in colors) + tuple(f"place_{r}" for r in REGIONS)
+        self.options = (tuple(f"pick_{c}" for c in colors) + tuple(f"place_{r}" for r in regions)
                         + ("give_human", "take_from_human", "human_passes_nearest"))
         self.state_names = state_names(colors)
         super().__init__()
         self.layout_vars = StateLayout(colors)
         self.estimator = StateEstimator(colors)
-        self.skill_seed = int(skill_seed)
+        self.skill_seed, self.skill_demos = int(skill_seed), int(skill_demos)
         self._skills_dir = None if skills_dir is None else str(skills_dir)
         self._scene = None
         self._lib = None
         self.layout = None
         #: Physical outcome of each option of the episode (``option``, ``success``, ``reason``, ``seconds``).
         self.outcomes: list[dict[str, Any]] = []
+        self._tried: dict[tuple[bytes, int], int] = {}
         #: Called with every perceived frame and a label (the option just run, or ``"start"``).
         self.on_frame: Callable[[Any, str], None] | None = None
 
     # --- construction -------------------------------------------------------------------
     def config(self) -> dict[str, Any]:
         return {"task": self.task.name, "colors": list(self.colors), "serve": self.serve,
-                "skills_dir": self.skills_dir(), "skill_seed": self.skill_seed}
+                "skills_dir": self.skills_dir(), "skill_seed": self.skill_seed, "skill_demos": self.skill_demos,
+                "regions": list(self.regions)}
 
     def skills_dir(self) -> str:
         """The skill library's directory (teaching it into the cache first if needed)."""
         if self._skills_dir is None:
-            path = default_cache() / f"tabletop-skills-v{SKILL_VERSION}-seed{self.skill_seed}"
+            name = f"tabletop-skills-{skills_code_digest()}-seed{self.skill_seed}-n{self.skill_demos}"
+            path = default_cache() / name
             if not (path / "skills.json").is_file():
-                from kinesym.domains.tabletop_skills import teach_skills
-
-                teach_skills(path, seed=self.skill_seed)
+                teach_skills(path, seed=self.skill_seed, n_demos=self.skill_demos)
             self._skills_dir = str(path)
         return self._skills_dir
 
@@ -244,6 +321,7 @@ class Tabletop(OptionDomain):
         self.scene.reset(self.layout)
         self.estimator.reset()
         self.outcomes = []
+        self._tried = {}
         return self.perceive("start")
 
     def reachable(self, s: np.ndarray, color: str) -> bool:
@@ -264,17 +342,62 @@ class Tabletop(OptionDomain):
         far = any(L.visible(s, c) and L.position(s, c)[0] > REACH_X[1] and L.position(s, c)[2] < ON_TABLE_MAX_Z
                   for c in self.colors)
         out = [not held and self.reachable(s, c) for c in self.colors]
-        out += [held] * len(REGIONS)
+        out += [held] * len(self.regions)
         out += [held and hand_seen and not holding, not held and holding, far and not holding]
         return np.array(out, dtype=bool)
+
+    def exploration_weights(self, s: np.ndarray, available: np.ndarray) -> list[float]:
+        key = np.asarray(s, float).tobytes()
+        tried = [self._tried.get((key, k), 0) for k in range(self.n_options)]
+        return [1.0 / (1 + n) ** 2 if a and n < MAX_RETRIES else 0.0 for n, a in zip(tried, available, strict=True)]
 
     def is_goal(self, s: np.ndarray | None = None) -> bool:
         s = self.state if s is None else self.check_state(s)
         return self.task.judge(self.layout_vars, s)
 
+    def ground_goal(self, model: Any, data: Any, max_other: int = 2000) -> tuple[frozenset[str], str]:
+        """Goal symbols of the task, grounded conjunct by conjunct from the states of ``data``.
+
+        The task is a conjunction of one condition per object (:class:`TabletopTask`). Random
+        exploration rarely meets all of them at once, but each alone often: every conjunct's
+        symbols are grounded with :func:`kinesym.symbols.ppddl.ground_goal` from the data's
+        states where it holds against those where it does not, among the symbols that
+        constrain a variable the conjunct reads; the goal is their union.
+
+        Raises
+        ------
+        PlanningError
+            If no state of the data satisfies some conjunct.
+        """
+        from kinesym.errors import PlanningError
+        from kinesym.symbols.ppddl import ground_goal
+
+        states = np.concatenate([np.asarray(data.s, float), np.asarray(data.s_next, float)])
+        rng = np.random.default_rng(0)
+        goal: set[str] = set()
+        counts = []
+        for color, target in self.task.targets.items():
+            holds = np.array([at_target(self.layout_vars, x, color, target) for x in states], dtype=bool)
+            if not holds.any():
+                raise PlanningError(f"no state of the data has {color} at {target}; collect more samples")
+            others = states[~holds]
+            if len(others) > max_other:
+                others = others[rng.choice(len(others), max_other, replace=False)]
+            # the conjunct reads only these variables: its symbols must constrain some of them
+            read = {f"{color}_x", f"{color}_y", f"{color}_z", f"{color}_visible"}
+            if target == HUMAN:
+                read |= {"hand_x", "hand_y", "hand_z", "hand_holding"}
+            idx = {i for i, n in enumerate(model.state_names) if n in read}
+            candidates = [sym.name for sym in model.symbols if idx & set(sym.constrained)]
+            goal |= ground_goal(model, states[holds], others, achievable=candidates)
+            counts.append(f"{color}: {int(holds.sum())}")
+        return frozenset(goal), f"grounded per goal conjunct ({', '.join(counts)} states)"
+
     def _run_option(self, k: int) -> tuple[float, int, dict[str, Any]]:
         name = self.options[k]
         scene = self.scene
+        key = (self.state.tobytes(), k)
+        self._tried[key] = self._tried.get(key, 0) + 1
         t0 = scene.world.time_s
         info: dict[str, Any] = {}
         if name == "human_passes_nearest":

@@ -11,7 +11,7 @@ workspace, ``x > REACH_X[1]``), the partner takes the one nearest to their body
 robot's near zone, then returns the hand to the handover point. The hand is the scene's
 orange glove, moved kinematically along minimum-jerk segments; the object follows it
 through a fixed constraint whose pivot is moved every step (so it collides on the way).
-Takes about 3 s of simulated time.
+Takes about 3.5 s of simulated time.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import random
 import numpy as np
 import pybullet as p
 
-from kinesym.sim.collab_scene import GLOVE_OFFSET, NEAR_X, NEAR_Y, OBJECT_HEIGHT_M, REACH_X, CollabScene
+from kinesym.sim.collab_scene import GLOVE_OFFSET, OBJECT_HEIGHT_M, REACH_X, CollabScene
 from kinesym.sim.world import TABLE_TOP_Z
 
 #: Where the partner stands (world x, y; m).
@@ -30,7 +30,7 @@ HUMAN_BODY_XY = (1.35, -0.30)
 CARRY_CLEARANCE_M = 0.16
 #: Free spots keep this distance from every other object (m).
 MIN_SEPARATION_M = 0.08
-SEGMENT_S = 0.6
+SEGMENT_S = 0.45
 
 
 def far_objects(scene: CollabScene) -> list[str]:
@@ -44,7 +44,12 @@ def far_objects(scene: CollabScene) -> list[str]:
 
 
 def free_spot(scene: CollabScene, rng: random.Random, exclude: str | None = None) -> np.ndarray:
-    """A uniformly drawn near-zone point (x, y) at least :data:`MIN_SEPARATION_M` from other objects."""
+    """A uniformly drawn near-zone point (x, y) at least :data:`MIN_SEPARATION_M` from other objects.
+
+    The near zone is the tabletop domain's (:data:`kinesym.domains.tabletop.NEAR_X`, ``NEAR_Y``).
+    """
+    from kinesym.domains.tabletop import NEAR_X, NEAR_Y
+
     others = [scene.object_position(c)[:2] for c in scene.colors if c != exclude]
     xy = np.zeros(2)
     for _ in range(200):

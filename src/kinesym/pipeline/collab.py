@@ -49,6 +49,10 @@ class CollabConfig:
     skills: Path | None = None
     planner: str = "vi"
     max_options: int = MAX_OPTIONS
+    colors: tuple[str, ...] = ("green", "blue", "yellow")
+    serve: str = "blue"
+    regions: tuple[str, ...] = ("left_tray", "right_tray")
+    min_samples: int = 5
 
     def __post_init__(self) -> None:
         for name in ("seed", "samples", "episodes", "jobs", "max_options"):
@@ -96,7 +100,8 @@ class CollabResult:
     stage_seconds: dict[str, float]
     mode: str = "closed loop, value-iteration policy, replanning from unseen abstract states"
     goal: list[str] = field(default_factory=list)
-    symbols: list[str] = field(default_factory=list)
+    #: Each learned symbol with a plain-words reading of its grounding (for people, not the planner).
+    symbols: dict[str, str] = field(default_factory=dict)
     files: dict[str, str] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -135,6 +140,7 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
     ``DIR/index.html``.
     """
     from kinesym.domains import make_domain
+    from kinesym.domains.tabletop import read_symbol
     from kinesym.io import atomic_directory, save_json
     from kinesym.symbols import OptionDataset, collect, learn_model
     from kinesym.symbols.data import check_dataset_domain
@@ -147,7 +153,8 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
     t = time.perf_counter()
     skills = teach_or_load_skills(config, progress)
     seconds["skills"] = time.perf_counter() - t
-    domain = make_domain("tabletop", task=config.task, skills_dir=str(skills))
+    domain = make_domain("tabletop", task=config.task, colors=config.colors, serve=config.serve,
+                         regions=config.regions, skills_dir=str(skills))
 
     t = time.perf_counter()
     if config.data is not None:
@@ -161,14 +168,14 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
 
     t = time.perf_counter()
     _stage(progress, "learn symbols", 0, 1)
-    model = learn_model(data, seed=config.seed, jobs=config.jobs)
+    model = learn_model(data, seed=config.seed, jobs=config.jobs, min_samples=config.min_samples)
     _stage(progress, "learn symbols", 1, 1)
     seconds["learn"] = time.perf_counter() - t
 
     t = time.perf_counter()
     with atomic_directory(out / "model") as tmp:
         model.save(tmp)
-        write_planning_files(model, tmp, domain=domain, seed=config.seed, data=data, n_starts=5)
+        write_planning_files(model, tmp, domain=domain, seed=config.seed, data=data, n_starts=3)
     seconds["planning_files"] = time.perf_counter() - t
     from kinesym.planning.problem_io import load_problem
 
@@ -187,7 +194,7 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
         success_rate=float(np.mean([e.success for e in episodes])),
         predicted_success=float(np.mean([e.predicted_success for e in episodes])),
         episodes=episodes, seconds=time.perf_counter() - t_start, stage_seconds=seconds,
-        goal=sorted(problem.goal), symbols=[s.name for s in model.symbols],
+        goal=sorted(problem.goal), symbols={sym.name: read_symbol(model, sym) for sym in model.symbols},
         files={"model": str(out / "model"), "data": str(config.data or out / "data.npz"), "skills": str(skills)},
     )
     if plots:
@@ -259,7 +266,8 @@ def write_page(out: Path, result: CollabResult) -> Path:
               for e in result.episodes]
     video = Path(result.files["episode_gif"]) if "episode_gif" in result.files else None
     return write_html_report(out, title=f"kinesym collab — {result.task}", headline=headline, figures=figures,
-                             trials=trials, video=video, extra={"goal": result.goal, "stages_s": result.stage_seconds})
+                             trials=trials, video=video,
+                             extra={"goal": result.goal, "symbols": result.symbols, "stages_s": result.stage_seconds})
 
 
 def execute_episodes(domain, model, problem, names: dict[str, str], config: CollabConfig,

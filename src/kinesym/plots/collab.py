@@ -41,21 +41,24 @@ def plot_symbol_map(model, path: str | os.PathLike[str]) -> None:
         (cx, cy), (ex, ey) = r.centre, r.extent
         ax.add_patch(Rectangle((cy - ey / 2, cx - ex / 2), ey, ex, fill=False, ec="k", lw=1.5, zorder=1))
         ax.text(cy, cx - ex / 2 - 0.025, r.name, ha="center", fontsize=8)
+    from kinesym.domains.tabletop import read_symbol
+
     lines = []
     names = list(model.state_names)
     for sym in model.symbols:
         var = [names[v] for v in sym.variables]
         xs = [v for v in var if v.endswith("_x")]
         ys = [v for v in var if v.endswith("_y")]
-        if not xs or not ys:
-            lines.append(f"{sym.name}: {describe(model, sym)}")
-            continue
+        if not xs or not ys or xs[0].startswith("hand"):
+            lines.append(f"{sym.name}: {read_symbol(model, sym)}")
+            if not xs or not ys:
+                continue
         X = sym.examples
         colour = xs[0][:-2]
         xi, yi = var.index(xs[0]), var.index(ys[0])
         on_table = X[:, xi] > 0.2
         if not on_table.any():
-            lines.append(f"{sym.name}: {colour} not visible")
+            lines.append(f"{sym.name}: {read_symbol(model, sym)}")
             continue
         pts = X[on_table]
         ax.scatter(pts[:, yi], pts[:, xi], s=6, alpha=0.35, color=_COLOURS.get(colour, "0.3"), zorder=2)

@@ -51,7 +51,7 @@ PRECONDITION_SAMPLES = 40
 #: Relative width of a symbol's narrowest kernel: a share of the variable's visited range.
 SCALE_FLOOR_FRACTION = 0.03
 #: Fewest episode starts in a start cluster that becomes a start symbol.
-START_MIN_EPISODES = 5
+START_MIN_EPISODES = 3
 
 
 def compute_factors(partitions: list[Partition], n_vars: int) -> list[tuple[int, ...]]:
@@ -174,7 +174,7 @@ def _add_start_symbols(data: OptionDataset, factors, found: list[dict], floor: n
         if tight(X):
             sets = [X]
         else:
-            labels = cluster(X / fl, START_MIN_EPISODES, rng)
+            labels = cluster(X / fl, 2, rng)
             sets = [X[labels == k] for k in range(labels.max() + 1)]
             sets = [Y for Y in sets if len(Y) >= START_MIN_EPISODES and tight(Y)]
         for Y in sets:

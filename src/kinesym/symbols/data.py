@@ -21,7 +21,7 @@ import numpy as np
 
 from kinesym.domains import DOMAINS, OptionDomain, make_domain
 from kinesym.domains.base import episode_rng
-from kinesym.errors import DataSetError, DependencyError, InvalidParameterError
+from kinesym.errors import DataSetError, DependencyError, InvalidParameterError, KinesymError
 from kinesym.io import save_npz
 from kinesym.types import Transition
 from kinesym.validate import LIMITS, Array, Int, ListOf, MapOf, Opt, Schema, Str, Struct, check_allocation
@@ -216,14 +216,18 @@ SCHEMA = Schema(
 def check_dataset_domain(data: OptionDataset, domain: OptionDomain | None = None) -> None:
     """Raise DataSetError unless ``data`` was collected in a domain like ``domain``.
 
-    ``domain`` defaults to the registered domain named ``data.domain`` (DataSetError if
-    there is none).
+    ``domain`` defaults to the registered domain named ``data.domain``, built with the
+    configuration recorded at collection (DataSetError if there is none or it does not fit).
     """
     if domain is None:
         if data.domain not in DOMAINS:
             raise DataSetError(f"data set is from unknown domain {data.domain!r}; "
                                f"known domains: {', '.join(sorted(DOMAINS))}")
-        domain = make_domain(data.domain)
+        config = data.meta.get("config") or {}
+        try:
+            domain = make_domain(data.domain, **(config if isinstance(config, dict) else {}))
+        except (TypeError, KinesymError) as exc:
+            raise DataSetError(f"data set's domain configuration {config!r} does not fit {data.domain!r}: {exc}") from None
     if data.domain != domain.name:
         raise DataSetError(f"data set is from domain {data.domain!r}, not {domain.name!r}")
     if data.options != domain.options or data.state_names != domain.state_names:
@@ -243,6 +247,8 @@ def _episode(domain: OptionDomain, seed: int, index: int, length: int) -> dict[s
         if not avail.any():
             break
         weights = domain.exploration_weights(s, avail)
+        if not any(w > 0 for w in weights):  # the exploration policy ends the episode (nothing new to try)
+            break
         k = rng.choices(choices, weights=weights)[0]
         s_next, reward, done, _ = domain.step(k)
         for key, value in (("s", s), ("option", k), ("reward", reward), ("s_next", s_next),

@@ -277,6 +277,8 @@ def write_planning_files(
     out_dir : path-like
     domain : option domain or str, optional
         Simulator for grounding (default: ``kinesym.domains.make_domain(model.domain_name)``).
+        A domain with ``ground_goal(model, data) -> (symbols, source)`` grounds the goal
+        itself from ``data`` (e.g. conjunct by conjunct) when no goal or goal states are given.
     seed : int
         Seed of the start states and of the random goal-sampling episodes.
     goal : sequence of str, optional
@@ -319,6 +321,12 @@ def write_planning_files(
         if unknown:
             raise PlanningError(f"goal symbols {unknown[:5]} are not symbols of the model")
         goal_syms, source = frozenset(back.get(g, g) for g in goal), "given"
+    elif data is not None and goal_states is None and callable(getattr(domain, "ground_goal", None)):
+        # a domain whose goal is a conjunction grounds each conjunct from the states where it holds
+        try:
+            goal_syms, source = domain.ground_goal(model, data)
+        except PlanningError as exc:
+            raise PlanningError(f"{exc}; domain.ppddl and domain.pddl were written to {out}") from None
     else:
         if goal_states is None and data is not None:
             goal_states, other_states = split_goal_states(domain, data, seed)
