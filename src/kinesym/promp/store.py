@@ -26,6 +26,8 @@ if TYPE_CHECKING:
 
 KIND = "promp"
 VERSION = 1
+#: Longest demonstration a model file may record (seconds; a day).
+MAX_DURATION_S = 86_400.0
 
 
 def save_model(model: ProMP, path: str | os.PathLike[str]) -> Path:
@@ -70,7 +72,7 @@ SCHEMA = Schema(
         "weight_mean": Array("real", shape=("D*K",)),
         "weight_cov": Array("real", shape=("D*K", "D*K"), symmetric_psd=True),
         "noise_var": Array("real", shape=("D",), gt=0),
-        "durations": Array("real", shape=("N",), gt=0),
+        "durations": Array("real", shape=("N",), gt=0, le=MAX_DURATION_S),
     },
     checks=(_durations_match_demos,),
 )
