@@ -122,6 +122,8 @@ class Experiment:
         Returns the criterion per tried candidate (m), or None when there is nothing to choose.
         """
         task, robot = self.task, self.world.robot
+        if len(task.context_candidates) < 2:
+            return None
         names = []
         for name in task.context_candidates:
             task.use_context(name)
