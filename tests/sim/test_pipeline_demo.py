@@ -112,9 +112,13 @@ def test_cli_demo_writes_the_report_and_figures(tmp_path, capsys):
     for key in ("n_demos", "success_rate", "seconds", "trials"):
         assert key in report
     assert summary["n_trials"] == len(report["trials"]) == 2
+    assert report["reach_mode"] == summary["reach_mode"] == "promp" and report["correction"] is False
     for trial in report["trials"]:
         assert {"position", "orientation", "yaw", "success", "grasp_error_m", "reason"} <= set(trial)
         assert trial["orientation"] in ("vertical", "horizontal") and len(trial["position"]) == 3
+        assert "corrected" not in trial  # no IK-corrected reach unless --ik-correction
+        if "pure_promp" in trial:
+            assert trial["success"] == trial["pure_promp"]["success"]
     for name in ("demos.png", "grasp.png", "trials.png", "frames.png", "demos.npz", "promp.npz"):
         assert (out / name).stat().st_size > 0
 
