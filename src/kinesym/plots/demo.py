@@ -53,7 +53,9 @@ def plot_trials(report: dict[str, Any], path: str | os.PathLike[str], *,
     ax.set_ylabel("x (m, away from the robot)")
     ax.set_aspect("equal")
     rate = report.get("success_rate")
-    ax.set_title(f"{report.get('target', 'object')} trials: success {100 * rate:.0f} %" if rate is not None else "trials")
+    mode = f", reach {report['reach_mode']}" if "reach_mode" in report else ""
+    ax.set_title(f"{report.get('target', 'object')} trials{mode}: success {100 * rate:.0f} %" if rate is not None
+                 else "trials")
     ax.legend(fontsize=7, loc="best", framealpha=0.7)
     ax.grid(alpha=0.3)
     save_figure(fig, path)
