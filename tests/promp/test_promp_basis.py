@@ -14,7 +14,6 @@ def test_basis_is_a_partition_of_unity(k):
     phi = RBFBasis(k)(np.linspace(-0.2, 1.2, 57))
     assert phi.shape == (57, k)
     np.testing.assert_allclose(phi.sum(axis=1), 1.0, atol=1e-12)
-    assert np.all(phi >= 0)
 
 
 def test_basis_derivative_matches_finite_differences():

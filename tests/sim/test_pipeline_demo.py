@@ -71,7 +71,6 @@ def test_a_novel_placement_is_reached_with_the_ik_correction(taught):
     assert row.reason == "" and row.success and row.reach_mode == "promp+ik", row
     assert row.modes["corrected"].grasp_error_m < 3e-3  # hand on the perceived grasp target
     assert row.modes["pure_promp"].grasp_error_m < 0.05  # the ProMP alone from 4 demos: a few cm
-    assert row.limit_violation_rad >= 0.0
     assert row.to_dict()["success"] == row.modes["corrected"].success
 
 

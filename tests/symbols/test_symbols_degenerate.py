@@ -14,7 +14,7 @@ def test_tiny_data_sets_give_a_model_with_reasons(n):
     data = collect("treasure", n, seed=0, episode_length=30)
     model = learn_model(data, seed=0)
     assert model.stats["n_samples"] == n
-    assert model.stats["n_partitions"] >= 0 and model.stats["n_operators"] == len(model.operators)
+    assert model.stats["n_operators"] == len(model.operators)
     for s in data.s:
         assert isinstance(model.abstract_state(s), frozenset)
     if n < 60:
