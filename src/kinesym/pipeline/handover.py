@@ -216,7 +216,12 @@ class InteractionController:
         return self.stopped_at is None and t < 8.0
 
     def in_place(self, t: float) -> bool:
-        return self.stopped_at is not None and t >= self.ref.t[-1] + 0.05
+        """At the end of the planned trajectory, once the hand has stopped or its estimated
+        motion has ended (phase 1) — no need to wait for stationary frames."""
+        est, onset = self.estimate, self.detector.onset_s
+        if est is None or onset is None:
+            return False
+        return (self.stopped_at is not None or est.phase_now >= 1.0) and t >= onset + est.duration_s
 
 
 @dataclass

@@ -302,11 +302,25 @@ def summarize(cfg: HandoverConfig, models: dict[str, HandoverModel], results: li
         "trials": [r.to_dict() for r in ours],
         "baselines": {m: summarize_mode([r for r in results if r.mode == m]) for m in MODES[1:]
                       if any(r.mode == m for r in results)},
+        "paired": paired(results),
+        "baseline_trials": {m: [r.to_dict() for r in results if r.mode == m] for m in MODES[1:]},
         "by_direction": by_dir,
         "seconds": seconds,
         "config": cfg.to_dict(),
         "definitions": DEFINITIONS,
     }
+
+
+def paired(results: list[TrialResult]) -> dict[str, Any]:
+    """Mean handover and human idle time per mode over the trials where *every* mode made the exchange
+    (the same motions; unpaired means of a baseline leave out its timeouts)."""
+    keys = sorted({(r.direction, r.speed_factor) for r in results})
+    by = {(r.direction, r.speed_factor, r.mode): r for r in results}
+    modes = sorted({r.mode for r in results})
+    both = [k for k in keys if all(by.get((*k, m)) is not None and by[(*k, m)].handover_s is not None for m in modes)]
+    return {"n_trials": len(both),
+            **{m: {"handover_s": _mean([by[(*k, m)].handover_s for k in both]),
+                   "human_idle_s": _mean([by[(*k, m)].human_idle_s for k in both])} for m in modes}}
 
 
 def _html(out: Path, report: dict[str, Any], figures: list[Path], gif: Path | None) -> None:
