@@ -36,10 +36,12 @@ context       paper, cylinder (18)   paper, box (18)        table, cylinder (36)
   standing/lying flag) take up the curvature over the whole table; with 18 demos the 15 dims of
   ``polar2`` start to over-fit, so the experiment picks the context by leave-one-out on its own
   demonstrations (:func:`kinesym.pipeline.experiment.Experiment.fit`).
-* A mixture of ProMPs (:class:`kinesym.promp.mixture.ProMPMixture`, same table data) helps a poor
-  context — ``grasp`` 34.3 → 19.1 mm median with 2 components, ``polar`` 14.1 → 9.0 with 3 — but
-  not ``polar2`` (3.6 → 4.2 / 3.5 mm with 2 / 3), and its held-out likelihood then prefers one
-  component; so the features, not the mixture, carry the reach over the table.
+* A mixture of ProMPs (:class:`kinesym.promp.mixture.ProMPMixture`, same table data, prior 0.03,
+  16 basis functions) helps a poor context — ``grasp`` 34.3 → 19.1 mm median with 2 components,
+  ``polar`` 14.1 → 9.0 with 3 — but hardly ``polar2`` (3.6 → 4.2 / 3.4 mm, 90th percentile
+  8.0 → 10.4 / 9.0, with 2 / 4); the features, not the mixture, carry the reach over the table.
+  (``--model auto`` still takes the mixture when its held-out likelihood prefers it:
+  ``benchmarks/demo_bench.py`` reports both on the same trials.)
 """
 
 from __future__ import annotations
