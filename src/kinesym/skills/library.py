@@ -24,18 +24,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pybullet as p
 
 from kinesym import io as kio
+from kinesym.blas import single_threaded_blas, small_blas
 from kinesym.errors import DemonstrationError, InvalidParameterError, KinesymError, ModelFileError
 from kinesym.promp import ProMP
-from kinesym.sim.collab_scene import OBJECT_HEIGHT_M, Carry
-from kinesym.sim.robot import top_down_quaternion
-from kinesym.sim.world import READY_POSITION, READY_YAW
+from kinesym.sim.world import READY_POSITION
 from kinesym.skills.kinds import KINDS, NotStarted
 from kinesym.skills.motion import script_to_joints, track
 from kinesym.skills.skill import Skill, SkillOutcome
-from kinesym.skills.teaching import demo_layout
+from kinesym.skills.teaching import demo_layout, put_in_gripper
 
 LIBRARY_KIND = "skill-library"
 LIBRARY_VERSION = 1
@@ -148,7 +146,8 @@ class SkillLibrary:
             if not (isinstance(want, int | np.integer) and want >= 3):
                 raise InvalidParameterError(f"n_demos must be an integer >= 3, got {want!r}")
             demos, attempts = self._demonstrate(world, name, int(want), seed, on_progress)
-            model = _fit_model(motion, name, demos, n_basis, seed)
+            with single_threaded_blas():
+                model = _fit_model(motion, name, demos, n_basis, seed)
             self._skills[name] = Skill(name, model)
             self.meta.setdefault("skills", {})[name] = {"n_demos": len(demos), "attempts": attempts}
         self.meta["seed"] = int(seed)
@@ -201,6 +200,7 @@ class SkillLibrary:
         return target
 
     @classmethod
+    @small_blas  # the model files' validation decomposes (c + 8)K-square covariances
     def load(cls, path: str | os.PathLike[str]) -> SkillLibrary:
         """Read a directory written by :meth:`save`.
 
@@ -269,26 +269,14 @@ def _teacher_run(scene, kind, target, rng: np.random.Generator) -> tuple[np.ndar
 
 
 def _teacher_pick(scene, seed: int, hand: np.ndarray | None) -> None:
-    """The teacher puts an object into the robot's closed gripper at the ready pose (not recorded),
-    so a place or a give can be demonstrated; the layout puts the partner's hand at ``hand``.
+    """The teacher hands an object to the robot (not recorded) so a place or a give can be
+    demonstrated; the layout puts the partner's hand at ``hand``.
 
-    The arm starts within ±3 cm of the ready pose (the hand-start context varies). The object stands with its base ``grasp_height_m`` (drawn like what pick produces,
-    5.5–7.5 cm) below the grasp point, faces along the fingers; the fingers close on it.
+    The arm starts within ±3 cm of the ready pose (the hand-start context varies); the grasp
+    height is drawn like what pick produces (5.5–7.5 cm above the object's base).
     """
     rng = np.random.default_rng([seed, 99])
     layout, color = demo_layout(seed, seed, hand=hand)
     scene.reset(layout)
-    robot, c = scene.world.robot, scene.world.client
     start = np.asarray(READY_POSITION) + rng.uniform(-0.03, 0.03, size=3)
-    robot.reset_arm(robot.ik(start, top_down_quaternion(READY_YAW), seed=scene.world.ready_q))
-    grasp, R = robot.grasp_pose()
-    height = float(rng.uniform(0.055, 0.075))
-    yaw = float(np.arctan2(R[1, 0], R[0, 0]))
-    centre = grasp - np.array([0.0, 0.0, height - OBJECT_HEIGHT_M / 2])
-    p.resetBasePositionAndOrientation(scene.body(color), centre.tolist(), p.getQuaternionFromEuler([0, 0, yaw]),
-                                      physicsClientId=c)
-    scene.command_gripper(0.0)
-    scene.step(int(0.4 / scene.world.dt))
-    if not all(scene.finger_contacts(color)):
-        raise NotStarted("the teacher could not put the object into the gripper")
-    scene.carry = Carry(color, height)
+    put_in_gripper(scene, color, grasp_height_m=float(rng.uniform(0.055, 0.075)), start=start)

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from kinesym.blas import small_blas
 from kinesym.errors import InvalidParameterError, KinesymError, ObjectNotFound
 from kinesym.skills.kinds import KINDS, NotStarted, SkillKind, Target
 from kinesym.skills.motion import track
@@ -98,6 +99,7 @@ class Skill:
             raise InvalidParameterError("Skill.context needs the scene (the robot's hand pose is part of it)")
         return self.perceive(world_or_obs, **args).context
 
+    @small_blas
     def plan(self, target: Target) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Posterior-mean trajectory for ``target``: times (n,), joints (n, 7) clipped, gripper (n,)."""
         c = len(self.context_dims)

@@ -6,7 +6,8 @@
   others out of the way on the far side;
 * :func:`approach_move`, :func:`vertical_move`, :func:`home_move` — the Cartesian segments of
   the teacher's scripts (turned into joints by IK in :mod:`kinesym.skills.motion`; IK is
-  used only by the teacher).
+  used only by the teacher);
+* :func:`put_in_gripper` — the teacher hands the robot an object (set-up of place and give).
 """
 
 from __future__ import annotations
@@ -14,8 +15,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+import pybullet as p
 
-from kinesym.sim.collab_scene import FAR_X, FAR_Y, Layout, ObjectLayout
+from kinesym.sim.collab_scene import FAR_X, FAR_Y, OBJECT_HEIGHT_M, Carry, Layout, ObjectLayout
 from kinesym.sim.robot import top_down_quaternion
 from kinesym.sim.teacher import reach_path
 from kinesym.sim.world import READY_POSITION, READY_YAW
@@ -105,3 +107,33 @@ def approach_move(start: np.ndarray, target: np.ndarray, yaw: float, speed: floa
 def vertical_move(start: np.ndarray, dz: float, yaw: float, duration_s: float) -> Move:
     return Move(np.array([start, start + np.array([0.0, 0.0, dz])]), top_down_quaternion(yaw), duration_s)
 
+
+
+def put_in_gripper(scene, color: str, *, grasp_height_m: float = 0.065, start: np.ndarray | None = None) -> None:
+    """Hand the ``color`` object to the robot: arm at ``start`` (default the ready pose), object
+    standing in the gripper with its base ``grasp_height_m`` below the grasp point, faces along
+    the fingers, fingers closed on it; the robot's belief ``scene.carry`` is set.
+
+    The teacher's set-up for place and give demonstrations (and for tests of those skills).
+
+    Raises
+    ------
+    NotStarted
+        If the fingers do not close on the object.
+    """
+    from kinesym.skills.kinds import NotStarted
+
+    robot, c = scene.world.robot, scene.world.client
+    goal = np.asarray(READY_POSITION if start is None else start, float)
+    robot.reset_arm(robot.ik(goal, top_down_quaternion(READY_YAW), seed=scene.world.ready_q))
+    grasp, R = robot.grasp_pose()
+    yaw = float(np.arctan2(R[1, 0], R[0, 0]))
+    centre = grasp - np.array([0.0, 0.0, grasp_height_m - OBJECT_HEIGHT_M / 2])
+    p.resetBasePositionAndOrientation(scene.body(color), centre.tolist(), p.getQuaternionFromEuler([0, 0, yaw]),
+                                      physicsClientId=c)
+    p.resetBaseVelocity(scene.body(color), [0, 0, 0], [0, 0, 0], physicsClientId=c)
+    scene.command_gripper(0.0)
+    scene.step(int(0.4 / scene.world.dt))
+    if not all(scene.finger_contacts(color)):
+        raise NotStarted("could not put the object into the gripper")
+    scene.carry = Carry(color, float(grasp_height_m))
