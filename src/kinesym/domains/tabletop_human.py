@@ -46,9 +46,9 @@ def far_objects(scene: CollabScene) -> list[str]:
 def free_spot(scene: CollabScene, rng: random.Random, exclude: str | None = None) -> np.ndarray:
     """A uniformly drawn near-zone point (x, y) at least :data:`MIN_SEPARATION_M` from other objects.
 
-    The near zone is the tabletop domain's (:data:`kinesym.domains.tabletop.NEAR_X`, ``NEAR_Y``).
+    The near zone is the tabletop domain's (:data:`kinesym.domains.tabletop_tasks.NEAR_X`, ``NEAR_Y``).
     """
-    from kinesym.domains.tabletop import NEAR_X, NEAR_Y
+    from kinesym.domains.tabletop_tasks import NEAR_X, NEAR_Y
 
     others = [scene.object_position(c)[:2] for c in scene.colors if c != exclude]
     xy = np.zeros(2)

@@ -140,7 +140,7 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
     ``DIR/index.html``.
     """
     from kinesym.domains import make_domain
-    from kinesym.domains.tabletop import read_symbol
+    from kinesym.domains.tabletop_tasks import read_symbol
     from kinesym.io import atomic_directory, save_json
     from kinesym.symbols import OptionDataset, collect, learn_model
     from kinesym.symbols.data import check_dataset_domain

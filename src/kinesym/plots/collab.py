@@ -41,7 +41,7 @@ def plot_symbol_map(model, path: str | os.PathLike[str]) -> None:
         (cx, cy), (ex, ey) = r.centre, r.extent
         ax.add_patch(Rectangle((cy - ey / 2, cx - ex / 2), ey, ex, fill=False, ec="k", lw=1.5, zorder=1))
         ax.text(cy, cx - ex / 2 - 0.025, r.name, ha="center", fontsize=8)
-    from kinesym.domains.tabletop import read_symbol
+    from kinesym.domains.tabletop_tasks import read_symbol
 
     lines = []
     names = list(model.state_names)
@@ -73,16 +73,6 @@ def plot_symbol_map(model, path: str | os.PathLike[str]) -> None:
     side.axis("off")
     side.text(0.0, 1.0, "other symbols\n\n" + "\n".join(lines[:45]), va="top", fontsize=7, family="monospace")
     save_figure(fig, path)
-
-
-def describe(model, sym) -> str:
-    """A short reading of a symbol: the mean of each variable it constrains."""
-    names = list(model.state_names)
-    cols = [sym.variables.index(v) for v in sym.constrained]
-    if not cols:
-        return "unconstrained"
-    means = sym.examples[:, cols].mean(axis=0)
-    return ", ".join(f"{names[v]}={m:.3f}" for v, m in zip(sym.constrained, means, strict=True))
 
 
 def _captions(labels: Sequence[str], outcomes: Sequence[dict]) -> list[str]:

@@ -1,0 +1,31 @@
+"""Tabletop option data: identical with 1 and 2 workers; a small chain reaches the goal in physics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from kinesym.domains import make_domain
+
+#: A one-object serve task: the partner passes green, the robot picks it and hands it back.
+CONFIG = {"task": "serve", "colors": ["green"], "serve": "green"}
+
+
+@pytest.fixture(scope="session")
+def skills_dir():
+    """The skill library, taught once into the domain's cache (``$KINESYM_CACHE``) and reused."""
+    return make_domain("tabletop").skills_dir()
+
+
+def test_data_identical_with_one_and_two_workers(skills_dir):
+    from kinesym.symbols import collect
+
+    domain = make_domain("tabletop", skills_dir=skills_dir, **CONFIG)
+    one = collect(domain, 8, seed=3, jobs=1, episode_length=4)
+    two = collect(domain, 8, seed=3, jobs=2, episode_length=4)
+    for key in ("s", "option", "reward", "s_next", "done", "available", "episode"):
+        assert np.array_equal(getattr(one, key), getattr(two, key)), key
+    # the data are real executions: the partner's option moved the far object into reach
+    names = one.options
+    passed = [i for i in range(len(one)) if names[one.option[i]] == "human_passes_nearest"]
+    assert passed and all(one.s_next[i, 0] < one.s[i, 0] - 0.15 for i in passed)

@@ -1,0 +1,60 @@
+"""A small collab chain in physics: collect -> learn -> PPDDL/PDDL -> plan -> execute reaches the goal."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from kinesym.domains import make_domain
+from kinesym.errors import InvalidParameterError
+
+
+@pytest.fixture(scope="session")
+def skills_dir():
+    """The skill library, taught once into the domain's cache (``$KINESYM_CACHE``) and reused."""
+    return make_domain("tabletop").skills_dir()
+
+
+def test_small_chain_learns_the_handover_and_executes_it(tmp_path, skills_dir):
+    from pathlib import Path
+
+    from pddl import parse_domain, parse_problem
+    from unified_planning.io import PDDLReader
+    from unified_planning.shortcuts import OneshotPlanner, get_environment
+
+    from kinesym.pipeline.collab import CollabConfig, run_collab
+
+    # one green object on the far side; the robot may only pick and hand over: the learner must
+    # find "green on the far side", "green in reach", "green in the gripper", "the human holds green"
+    cfg = CollabConfig(out=tmp_path, seed=1, task="serve", colors=("green",), serve="green", regions=(),
+                       samples=24, episodes=1, jobs=1, skills=Path(skills_dir), min_samples=3)
+    result = run_collab(cfg, plots=True)
+    report = json.loads((tmp_path / "report.json").read_text())
+    body = report.get("data", report)
+    for key in ("n_samples", "n_partitions", "n_symbols", "n_operators", "success_rate", "episodes", "seconds",
+                "predicted_success"):
+        assert key in body, key
+    ep = result.episodes[0]
+    assert ep.success and ep.reason == "goal"
+    assert ep.options_executed[-1] == "give_human" and "human_passes_nearest" in ep.options_executed
+    assert ep.predicted_success > 0.5
+    readings = set(result.symbols.values())
+    assert {"green not visible (in the gripper)", "the human holds green", "green on the far side"} <= readings
+    # the determinized files parse and Fast Downward solves them
+    model = tmp_path / "model"
+    dom, prob = parse_domain(model / "domain.pddl"), parse_problem(model / "problem.pddl")
+    assert any(a.name.startswith("give_human") for a in dom.actions) and prob.goal is not None
+    get_environment().credits_stream = None
+    up = PDDLReader().parse_problem(str(model / "domain.pddl"), str(model / "problem.pddl"))
+    with OneshotPlanner(name="fast-downward-opt") as planner:
+        plan = planner.solve(up).plan
+    assert [a.action.name.split("_g")[0] for a in plan.actions][-1] == "give_human"
+    assert (tmp_path / "index.html").is_file() and (tmp_path / "plots" / "symbols.png").is_file()
+
+
+def test_bad_config_is_refused():
+    from kinesym.pipeline.collab import CollabConfig
+
+    with pytest.raises(InvalidParameterError):
+        CollabConfig(out="x", episodes=0)
