@@ -325,8 +325,11 @@ def _read_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo, p: Path) -> np.ndar
         if fh.tell() + n_bytes != info.file_size:
             raise ModelFileError(f"{p}: array {info.filename!r} claims shape {shape} but its data "
                                  f"has {info.file_size - fh.tell()} bytes, not {n_bytes}")
-    with zf.open(info) as fh:
-        return np.lib.format.read_array(fh, allow_pickle=False)
+        buf = bytearray(n_bytes)
+        if fh.readinto(buf) != n_bytes:
+            raise ModelFileError(f"{p}: array {info.filename!r} is truncated")
+    flat = np.frombuffer(buf, dtype=dtype)
+    return flat.reshape(shape[::-1]).transpose() if fortran else flat.reshape(shape)
 
 
 def load_npz(
