@@ -48,7 +48,8 @@ class Task(ABC):
     T_world_camera : array, shape (4, 4)
         The chest camera's pose; perception is mapped to the world with it.
     shoulder_xy : array, shape (2,)
-        World (x, y) of the arm's first, vertical shoulder axis (origin of polar contexts).
+        World (x, y) of the arm's first, vertical shoulder axis (origin of polar contexts); the
+        default is Baxter's right arm, the experiment passes its robot's.
     """
 
     #: ``DemoConfig.target`` value of the task.
