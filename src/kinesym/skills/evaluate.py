@@ -8,7 +8,8 @@ Protocol for layout seed ``s`` (``Layout.random(s, n_far=0)``, so every object i
 3. the same layout again with object ``(s + 1) % 3`` in the partner's hand: ``take``.
 
 Success is each skill's physics judge; ``wall_s`` is the wall-clock time of one execution
-(perception, conditioning and 240 Hz physics), ``sim_s`` its simulated duration.
+(perception, conditioning and 240 Hz physics), ``cpu_s`` its CPU time (what the wall time
+would be on an idle core), ``sim_s`` its simulated duration.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from kinesym.skills.skill import SkillOutcome
 def evaluate(library: SkillLibrary, scene: CollabScene, seeds: Iterable[int],
              on_outcome: Callable[[int, str, SkillOutcome], None] | None = None) -> dict:
     """Run the protocol on each layout seed; per skill: ``n``, ``success_rate``, ``reasons``,
-    ``wall_s_median``, ``wall_s_max``, ``sim_s_median``."""
+    ``wall_s_median``, ``wall_s_max``, ``cpu_s_median``, ``sim_s_median``."""
     runs: dict[str, list[SkillOutcome]] = {name: [] for name in ("pick", "place", "give", "take")}
 
     def run(seed: int, name: str, **args) -> SkillOutcome:
@@ -54,11 +55,13 @@ def evaluate(library: SkillLibrary, scene: CollabScene, seeds: Iterable[int],
 def summarize(outcomes: list[SkillOutcome]) -> dict:
     """Success rate, failure reasons and times of a list of outcomes."""
     wall = [o.info.get("wall_s", np.nan) for o in outcomes]
+    cpu = [o.info.get("cpu_s", np.nan) for o in outcomes]
     return {
         "n": len(outcomes),
         "success_rate": float(np.mean([o.success for o in outcomes])),
         "reasons": dict(Counter(o.reason for o in outcomes if not o.success)),
         "wall_s_median": float(np.nanmedian(wall)),
         "wall_s_max": float(np.nanmax(wall)),
+        "cpu_s_median": float(np.nanmedian(cpu)) if not np.all(np.isnan(cpu)) else None,
         "sim_s_median": float(np.median([o.duration_s for o in outcomes])),
     }

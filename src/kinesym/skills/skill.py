@@ -41,7 +41,8 @@ class SkillOutcome:
     duration_s : float
         Simulated time the skill took (0 if it did not start).
     info : dict
-        Colour, region, the context and the wall time (``wall_s``).
+        Colour, region, the context, the wall-clock and CPU time of the execution (``wall_s``,
+        ``cpu_s``; on a busy machine the wall time grows, the CPU time does not).
     """
 
     success: bool
@@ -119,7 +120,7 @@ class Skill:
         InvalidParameterError
             Unknown colour, region or argument (bad input, not a physical failure).
         """
-        wall = time.perf_counter()
+        wall, cpu = time.perf_counter(), time.process_time()
         t0 = scene.world.time_s
         args = self.kind.check_args(args)
         try:
@@ -138,5 +139,6 @@ class Skill:
         tracked = track(scene, t, q, grip, gate=self.kind.gate(scene, target))
         reason = self.kind.judge(scene, target, tracked.aborted)
         self.kind.finish(scene, target, reason)
-        info = {**target.info, "context": target.context.tolist(), "wall_s": time.perf_counter() - wall}
+        info = {**target.info, "context": target.context.tolist(), "wall_s": time.perf_counter() - wall,
+                "cpu_s": time.process_time() - cpu}
         return SkillOutcome(not reason, reason, float(scene.world.time_s - t0), info)
