@@ -16,21 +16,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-from kinesym.errors import ContourError, DataSetError, ModelFileError
-from kinesym.grasp.contour import as_contour, load_contour
-from kinesym.planning.planfile import read_plan_file, write_plan_file
-from kinesym.planning.problem_io import SCHEMA as PROBLEM_SCHEMA
-from kinesym.planning.problem_io import load_problem
-from kinesym.promp import ProMP, ProMPMixture, load_demonstrations, load_motion_model, save_demonstrations
-from kinesym.promp import mixture_store
-from kinesym.promp import dataset as demo_store
-from kinesym.promp import store as promp_store
-from kinesym.promp.synthetic import reach_demos
-from kinesym.symbols import OptionDataset, SymbolicModel, collect, learn_model
-from kinesym.symbols import data as option_store
-from kinesym.symbols import model_schema
-from kinesym.symbols.ppddl import write_planning_files
 from hardening_mutations import (  # noqa: F401  (re-exported for the tests)
     Mutation,
     array_mutations,
@@ -41,6 +26,26 @@ from hardening_mutations import (  # noqa: F401  (re-exported for the tests)
     json_field_mutations,
     meta_mutations,
 )
+
+from kinesym.errors import ContourError, DataSetError, ModelFileError
+from kinesym.grasp.contour import as_contour, load_contour
+from kinesym.planning.planfile import read_plan_file, write_plan_file
+from kinesym.planning.problem_io import SCHEMA as PROBLEM_SCHEMA
+from kinesym.planning.problem_io import load_problem
+from kinesym.promp import (
+    ProMP,
+    ProMPMixture,
+    load_demonstrations,
+    load_motion_model,
+    mixture_store,
+    save_demonstrations,
+)
+from kinesym.promp import dataset as demo_store
+from kinesym.promp import store as promp_store
+from kinesym.promp.synthetic import reach_demos
+from kinesym.symbols import OptionDataset, SymbolicModel, collect, learn_model, model_schema
+from kinesym.symbols import data as option_store
+from kinesym.symbols.ppddl import write_planning_files
 
 
 @dataclass

@@ -24,7 +24,18 @@ from kinesym.domains.base import episode_rng
 from kinesym.errors import DataSetError, DependencyError, InvalidParameterError, KinesymError
 from kinesym.io import save_npz
 from kinesym.types import Transition
-from kinesym.validate import LIMITS, Array, Int, ListOf, MapOf, Opt, Schema, Str, Struct, check_allocation
+from kinesym.validate import (
+    LIMITS,
+    Array,
+    Int,
+    ListOf,
+    MapOf,
+    Opt,
+    Schema,
+    Str,
+    Struct,
+    check_allocation,
+)
 from kinesym.validate.schema import Context
 
 log = logging.getLogger(__name__)

@@ -68,7 +68,12 @@ from kinesym.validate.fields import (
 )
 from kinesym.validate.limits import LIMITS, Limits, check_allocation, check_count
 from kinesym.validate.outputs import FIGURE_SUFFIXES, check_cli_outputs, check_output
-from kinesym.validate.params import as_real_array, check_keywords, check_options, check_rigid_transform
+from kinesym.validate.params import (
+    as_real_array,
+    check_keywords,
+    check_options,
+    check_rigid_transform,
+)
 from kinesym.validate.schema import Context, JsonSchema, Schema
 
 __all__ = [
