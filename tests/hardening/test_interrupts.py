@@ -20,7 +20,7 @@ import pytest
 from hardening_mutations import TALLY
 from test_hostile_cli import run_cli
 
-import kinesym.io
+import kinesym.atomic
 
 KINESYM = Path(sys.executable).with_name("kinesym")
 
@@ -71,7 +71,7 @@ def test_interrupt_after_any_file_of_a_model_directory_keeps_the_old_one(after, 
     target = tmp_path / "model"
     shutil.copytree(old_model, target)
     old = digest(target)
-    real = kinesym.io.atomic_path
+    real = kinesym.atomic.atomic_path
     count = {"n": 0}
 
     def counting(path):
@@ -80,7 +80,7 @@ def test_interrupt_after_any_file_of_a_model_directory_keeps_the_old_one(after, 
             raise KeyboardInterrupt
         return real(path)
 
-    monkeypatch.setattr(kinesym.io, "atomic_path", counting)
+    monkeypatch.setattr(kinesym.atomic, "atomic_path", counting)
     code, err = run_cli(_learn(root, target, 2))
     ok = count["n"] > after and code == 130 and len(err) == 1 and err[0].endswith("interrupted")
     ok = ok and digest(target) == old and sorted(p.name for p in tmp_path.iterdir()) == ["model"]
