@@ -23,5 +23,5 @@ def pytest_terminal_summary(terminalreporter):
     if TALLY:
         passed = sum(ok for _, _, ok in TALLY)
         groups = sorted({name for name, _, _ in TALLY})
-        terminalreporter.write_line(
-            f"hardening: {len(TALLY)} hostile cases in {len(groups)} groups ({', '.join(groups)}), {passed} passed")
+        counts = ", ".join(f"{g} {sum(n == g for n, _, _ in TALLY)}" for g in groups)
+        terminalreporter.write_line(f"hardening: {len(TALLY)} hostile cases ({counts}), {passed} passed")
