@@ -12,7 +12,7 @@ from kinesym.sim.collab_scene import CollabScene, Layout
 from kinesym.skills import SkillLibrary
 
 #: Few demonstrations, still enough to span each skill's context region (see DEFAULT_DEMOS).
-TEST_DEMOS = {"pick": 12, "place": 6, "give": 9, "take": 10}
+TEST_DEMOS = {"pick": 12, "place": 8, "give": 9, "take": 10}
 
 
 @pytest.fixture(scope="session")

@@ -42,9 +42,10 @@ SKILL_NAMES = ("pick", "place", "give", "take")
 N_BASIS = 20
 Progress = Callable[[str, int, int], None]
 #: Demonstrations per skill: pick and take need ~1 cm at the grasp (12 demos: max 6 mm off on
-#: new layouts); give spans a 3-D box of handover points (its 8 corners + centre); place only
-#: has to land inside an 18 cm tray.
-DEFAULT_DEMOS = {"pick": 12, "place": 6, "give": 10, "take": 12}
+#: new layouts, 8 demos: up to 2 cm); give spans a 3-D box of handover points (its 8 corners +
+#: centre); place has an 8-D context (spot, φ, r, hand start) over two trays 54 cm apart —
+#: with 6 demonstrations one teaching seed put 5 of 9 objects outside the tray.
+DEFAULT_DEMOS = {"pick": 12, "place": 10, "give": 10, "take": 12}
 
 
 @contextlib.contextmanager
