@@ -22,7 +22,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, type=Path, help="output directory")
     add_seed(p)
     p.add_argument("--task", choices=("sort", "serve"), default="sort", help="goal of the executed episodes")
-    p.add_argument("--samples", type=int, default=None, help="option samples to collect (default 1200)")
+    p.add_argument("--samples", type=int, default=None, help="option samples to collect (default 1000)")
     p.add_argument("--episodes", type=int, default=20, help="episodes to execute (default 20)")
     p.add_argument("--jobs", type=int, default=2, help="collection workers (default 2)")
     p.add_argument("--backend", default="loky", choices=("loky", "sequential", "ray"), help="joblib backend")
@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidParameterError("give --samples or --data, not both")
     if args.data is not None and not args.data.is_file():
         raise InvalidParameterError(f"--data {args.data}: no such file")
-    config = CollabConfig(out=args.out, seed=args.seed, task=args.task, samples=args.samples or 1200,
+    config = CollabConfig(out=args.out, seed=args.seed, task=args.task, samples=args.samples or 1000,
                           episodes=args.episodes, jobs=args.jobs, backend=args.backend, data=args.data,
                           skills=args.skills, planner=args.planner)
     with progress() as bar:

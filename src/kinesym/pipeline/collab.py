@@ -41,7 +41,7 @@ class CollabConfig:
     out: Path
     seed: int = 0
     task: str = "sort"
-    samples: int = 1200
+    samples: int = 1000
     episodes: int = 20
     jobs: int = 2
     backend: str = "loky"
