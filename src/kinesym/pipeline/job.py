@@ -224,7 +224,8 @@ def demo_placements(cfg: DemoConfig) -> list[Placement]:
 
     In the ``table`` workspace the first four are the region's corners, so that the
     demonstrations span all of it (measured, 36 demos, seed 0, 30 trials: without them the
-    two far corners (x = 0.75 m) failed, 28/30).
+    two far corners (x = 0.75 m) failed, 28/30; with them 29/30). Each corner in both
+    orientations (8 corner demos) measured worse: seed 0 29/30 → 29/30, seed 1 28/30 → 26/30.
     """
     rng = np.random.default_rng(cfg.seed)
     xs = _stratified(cfg.n_demos, *cfg.x_range, rng)
