@@ -118,7 +118,7 @@ class SkillKind:
 
     name = ""
     context_names: tuple[str, ...] = ()
-    #: Gripper command at the start (m per finger; ``None`` = fully open).
+    #: Whether the gripper is open when the skill starts (pick, take) or holds an object (place, give).
     start_open = True
 
     def check_args(self, args: dict[str, Any]) -> dict[str, Any]:

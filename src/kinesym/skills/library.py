@@ -15,11 +15,8 @@ a unit (:func:`kinesym.io.atomic_directory`).
 
 from __future__ import annotations
 
-import contextlib
 import os
-import shutil
-import tempfile
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -46,26 +43,6 @@ Progress = Callable[[str, int, int], None]
 #: centre); place has an 8-D context (spot, φ, r, hand start) over two trays 54 cm apart —
 #: with 6 demonstrations one teaching seed put 5 of 9 objects outside the tray.
 DEFAULT_DEMOS = {"pick": 12, "place": 10, "give": 10, "take": 12}
-
-
-@contextlib.contextmanager
-def _atomic_directory(path: Path) -> Iterator[Path]:
-    """:func:`kinesym.io.atomic_directory` when present, else a sibling temp dir swapped in."""
-    if hasattr(kio, "atomic_directory"):
-        with kio.atomic_directory(path) as tmp:
-            yield Path(tmp)
-        return
-    path.parent.mkdir(parents=True, exist_ok=True)  # pragma: no cover - fallback
-    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
-    try:
-        yield tmp
-        old = path.with_name(f".{path.name}.old")
-        if path.exists():
-            os.replace(path, old)
-        os.replace(tmp, path)
-        shutil.rmtree(old, ignore_errors=True)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
 
 
 class SkillLibrary:
@@ -193,7 +170,8 @@ class SkillLibrary:
         target = Path(path)
         entries = [{"name": s.name, "file": f"{s.name}.npz", "context_names": list(s.context_names),
                     "model": type(s.model).__name__} for s in self._skills.values()]
-        with _atomic_directory(target) as tmp:
+        with kio.atomic_directory(target) as tmp:
+            tmp = Path(tmp)
             for s in self._skills.values():
                 s.model.save(tmp / f"{s.name}.npz")
             kio.save_json(tmp / "skills.json", LIBRARY_KIND, {"skills": entries, "meta": self.meta},

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from kinesym.errors import InvalidParameterError, KinesymError
+from kinesym.perception import locate
 from kinesym.perception.camera import point_cloud
 from kinesym.pipeline.perceive import perceive_hand, perceive_object, to_world
 from kinesym.sim.collab_scene import (
@@ -113,7 +114,7 @@ def perceived_centroids(frame: RGBDFrame, colors: tuple[str, ...]) -> dict[str, 
     out = {}
     for color in colors:
         try:
-            out[color] = to_world(frame.T_world_camera, perceive_hand(frame, color)[1].centroid)
+            out[color] = to_world(frame.T_world_camera, locate(frame, color, plan=False).centroid)
         except KinesymError:
             continue
     return out
