@@ -21,9 +21,14 @@ def scene():
 
 
 @pytest.fixture(scope="module")
-def take_model(scene):
-    """A take model from 4 demonstrations (the smallest the run accepts)."""
-    return teach(scene, HandoverConfig(n_demos=4, n_trials=1, directions=("take",)), "take")
+def models(scene):
+    """A model per direction from 4 demonstrations each (the smallest the run accepts)."""
+    return {d: teach(scene, HandoverConfig(n_demos=4, n_trials=1, directions=(d,)), d) for d in ("give", "take")}
+
+
+@pytest.fixture(scope="module")
+def take_model(models):
+    return models["take"]
 
 
 @pytest.mark.parametrize("direction", ["give", "take"])
@@ -37,9 +42,10 @@ def test_taught_handover_succeeds_by_physics(scene, direction):
     assert min(row[1] for row in log.samples) > -0.2  # never below the table top
 
 
-def test_interaction_promp_take_meets_the_hand(scene, take_model):
-    motion = motions(HandoverConfig(seed=11), "take", 1, unseen=True)[0]
-    result, log = run_trial(scene, HandoverConfig(n_demos=4), take_model, motion, "interaction_promp")
+@pytest.mark.parametrize("direction", ["give", "take"])
+def test_interaction_promp_handover_succeeds(scene, models, direction):
+    motion = motions(HandoverConfig(seed=11), direction, 1, unseen=True)[0]
+    result, log = run_trial(scene, HandoverConfig(n_demos=4), models[direction], motion, "interaction_promp")
     assert result.success, result.reason
     assert result.phase_error is not None and result.phase_error < 0.15
     assert result.min_human_distance_m > 0.0
