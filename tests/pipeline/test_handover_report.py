@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 from PIL import Image
 
-from kinesym.pipeline.handover_run import HandoverConfig, TrialResult, paired, phase_error, summarize
+from kinesym.pipeline.handover_run import (
+    HandoverConfig,
+    TrialResult,
+    paired,
+    phase_error,
+    summarize,
+)
 from kinesym.plots.handover import plot_fluency, plot_phase, write_gif
 
 TRIAL_KEYS = {"direction", "speed_factor", "success", "reason", "phase_error", "handover_s", "human_idle_s",
