@@ -52,7 +52,7 @@ def test_report_has_the_contract_keys():
 
 def test_paired_comparison_uses_only_trials_every_mode_exchanged():
     p = paired(_results())
-    assert p["n_trials"] == 4  # the two timeouts drop their motions for every mode
+    assert p["n_trials"] == 4  # the two failures drop their motions for every mode
     assert p["interaction_promp"]["handover_s"] == 1.4 and p["no_phase_estimation"]["handover_s"] == 1.6
 
 
@@ -65,7 +65,8 @@ def test_figures_and_gif_are_written(tmp_path):
     results = _results()
     report = summarize(HandoverConfig(), {"give": _Model(), "take": _Model()}, results, 1.0)
     assert plot_phase(results, tmp_path / "phase.png").stat().st_size > 1000
-    assert plot_fluency(report["by_direction"], tmp_path / "fluency.png").stat().st_size > 1000
+    assert plot_fluency(report["by_direction"], tmp_path / "fluency.png",
+                        paired={d: report["paired"][d] for d in ("give", "take")}).stat().st_size > 1000
     frames = [(k / 15, np.full((12, 16, 3), 10 * k, np.uint8)) for k in range(5)]
     gif = write_gif(frames, tmp_path / "h.gif")
     assert Image.open(gif).n_frames == 5

@@ -217,6 +217,7 @@ DEFINITIONS = {
                     "action (Hoffman 2019)",
     "min_human_distance_m": "smallest distance between the robot's and the human's collision shapes over the "
                             "trial (the object is a separate body; capped at 0.3 m)",
+    "paired": "mean fluency per mode over the motions every mode handed over successfully (like with like)",
     "baselines": "the same unseen trials with wait_then_reach (wait until the hand stops, then an IK reach in the "
                  "demonstrations' mean duration) and no_phase_estimation (the Interaction ProMP conditioned at the "
                  "nominal speed's phases)",
@@ -267,7 +268,8 @@ def run_handover(cfg: HandoverConfig, out: str | Path, progress: Progress | None
                   {"directions": {d: {"goal_offset": m.goal_offset.tolist(), "n_demos": m.n_demos}
                                   for d, m in models.items()}, "config": cfg.to_dict()})
     report = summarize(cfg, models, results, time.perf_counter() - tic)
-    figures.append(plots.plot_fluency(report["by_direction"], out / "fluency.png"))
+    figures.append(plots.plot_fluency(report["by_direction"], out / "fluency.png",
+                                      paired={d: report["paired"][d] for d in cfg.directions}))
     atomic_write_text(out / "report.json", to_json(report) + "\n")
     _html(out, report, figures, gif)
     return report
@@ -302,7 +304,8 @@ def summarize(cfg: HandoverConfig, models: dict[str, HandoverModel], results: li
         "trials": [r.to_dict() for r in ours],
         "baselines": {m: summarize_mode([r for r in results if r.mode == m]) for m in MODES[1:]
                       if any(r.mode == m for r in results)},
-        "paired": paired(results),
+        "paired": {"all": paired(results), **{d: paired([r for r in results if r.direction == d])
+                                               for d in cfg.directions}},
         "baseline_trials": {m: [r.to_dict() for r in results if r.mode == m] for m in MODES[1:]},
         "by_direction": by_dir,
         "seconds": seconds,
@@ -312,15 +315,18 @@ def summarize(cfg: HandoverConfig, models: dict[str, HandoverModel], results: li
 
 
 def paired(results: list[TrialResult]) -> dict[str, Any]:
-    """Mean handover and human idle time per mode over the trials where *every* mode made the exchange
-    (the same motions; unpaired means of a baseline leave out its timeouts)."""
+    """Mean fluency per mode over the motions *every* mode handed over successfully.
+
+    The unpaired means of a baseline leave out its timeouts and keep its premature exchanges
+    that then dropped the object; on the same successful motions the times compare like with like.
+    """
     keys = sorted({(r.direction, r.speed_factor) for r in results})
     by = {(r.direction, r.speed_factor, r.mode): r for r in results}
-    modes = sorted({r.mode for r in results})
-    both = [k for k in keys if all(by.get((*k, m)) is not None and by[(*k, m)].handover_s is not None for m in modes)]
+    modes = [m for m in MODES if any(r.mode == m for r in results)]
+    both = [k for k in keys if all(by.get((*k, m)) is not None and by[(*k, m)].success for m in modes)]
     return {"n_trials": len(both),
-            **{m: {"handover_s": _mean([by[(*k, m)].handover_s for k in both]),
-                   "human_idle_s": _mean([by[(*k, m)].human_idle_s for k in both])} for m in modes}}
+            **{m: {key: _mean([getattr(by[(*k, m)], key) for k in both])
+                   for key in ("handover_s", "human_idle_s", "robot_idle_s")} for m in modes}}
 
 
 def _html(out: Path, report: dict[str, Any], figures: list[Path], gif: Path | None) -> None:
@@ -340,5 +346,10 @@ def _html(out: Path, report: dict[str, Any], figures: list[Path], gif: Path | No
     for name, b in base.items():
         headline.append((f"{name}: success / human idle / handover", f"{pct(b['success_rate'])} / "
                          f"{b['human_idle_s']} / {b['handover_s']}", DEFINITIONS["baselines"]))
+    pa = report["paired"]["all"]
+    if pa["n_trials"]:
+        headline.append(("paired handover s (" + " / ".join(m for m in MODES if m in pa) + ")",
+                         " / ".join(f"{pa[m]['handover_s']:.2f}" for m in MODES if m in pa),
+                         f"{DEFINITIONS['paired']} ({pa['n_trials']} motions)"))
     write_html_report(out, title="kinesym handover", headline=headline, figures=figures, trials=report["trials"],
                       video=gif, extra={"config": report["config"], "seconds": report["seconds"]})

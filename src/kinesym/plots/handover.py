@@ -70,10 +70,13 @@ def plot_trajectories(examples: Sequence[tuple[str, Any, Any]], path: str | os.P
     return Path(path)
 
 
-def plot_fluency(summary: dict[str, dict[str, dict[str, Any]]], path: str | os.PathLike[str]) -> Path:
+def plot_fluency(summary: dict[str, dict[str, dict[str, Any]]], path: str | os.PathLike[str], *,
+                 paired: dict[str, dict[str, Any]] | None = None) -> Path:
     """Bars of mean human idle, robot idle and handover time per mode and direction.
 
-    ``summary[direction][mode]`` holds ``human_idle_s``, ``robot_idle_s``, ``handover_s`` and ``success_rate``.
+    ``summary[direction][mode]`` holds ``human_idle_s``, ``robot_idle_s``, ``handover_s`` and
+    ``success_rate``. With ``paired[direction]`` (``n_trials`` and per-mode means over the motions
+    every mode handed over) the bars show those paired means.
     """
     metrics = ("human_idle_s", "robot_idle_s", "handover_s")
     fig, axes = new_figure(1, len(summary), figsize=(5.5 * len(summary), 4), squeeze=False)
@@ -81,13 +84,15 @@ def plot_fluency(summary: dict[str, dict[str, dict[str, Any]]], path: str | os.P
         names = [m for m in MODE_LABELS if m in modes]
         x = np.arange(len(metrics))
         w = 0.8 / max(len(names), 1)
+        source = paired[direction] if paired and paired.get(direction, {}).get("n_trials") else modes
         for k, mode in enumerate(names):
-            vals = [modes[mode].get(m) or 0.0 for m in metrics]
+            vals = [source.get(mode, {}).get(m) or 0.0 for m in metrics]
             rate = modes[mode].get("success_rate")
             ax.bar(x + k * w, vals, w, label=f"{MODE_LABELS[mode]} ({100 * (rate or 0):.0f} % success)")
         ax.set_xticks(x + w * (len(names) - 1) / 2, ["human idle", "robot idle", "handover"])
         ax.set_ylabel("mean seconds")
-        ax.set_title(direction)
+        ax.set_title(direction if source is modes else f"{direction}: {paired[direction]['n_trials']} motions "
+                     "every mode handed over")
         ax.legend(fontsize=7)
     fig.suptitle("fluency (Hoffman 2019): lower is better")
     save_figure(fig, path)
