@@ -84,8 +84,12 @@ def _saturation(skills: str, data_file: str, sizes: list[int], episodes: int, se
         problem, _ = load_problem(d / "problem.json")
         cfg = CollabConfig(out=d, seed=seed, task=task, episodes=episodes)
         eps = execute_episodes(domain, model, problem, symbol_pddl_names(model), cfg)
+        reasons: dict[str, int] = {}
+        for e in eps:
+            reasons[e.reason] = reasons.get(e.reason, 0) + 1
         rows.append({**row, "success_rate": float(np.mean([e.success for e in eps])),
-                     "predicted_success": float(np.mean([e.predicted_success for e in eps]))})
+                     "predicted_success": float(np.mean([e.predicted_success for e in eps])), "reasons": reasons,
+                     "mean_options": float(np.mean([len(e.options_executed) for e in eps]))})
     domain.close()
     best = max(r["success_rate"] for r in rows)
     saturates = next(r["n_samples"] for r in rows if r["success_rate"] >= best - 0.05)

@@ -63,6 +63,10 @@ from kinesym.errors import DomainError
 
 #: Exploration tries an option at most this often from one perceived state per episode.
 MAX_RETRIES = 2
+#: A goal-conjunct symbol must hold in this share of the states where the conjunct holds. Below
+#: :func:`kinesym.symbols.ppddl.ground_goal`'s 0.9: a tray can be covered by two symbols (an
+#: object standing or fallen over); the goal then names the one most states (the placing) reach.
+GOAL_FRACTION = 0.5
 
 
 def default_cache() -> Path:
@@ -256,7 +260,8 @@ class Tabletop(OptionDomain):
         exploration rarely meets all of them at once, but each alone often: every conjunct's
         symbols are grounded with :func:`kinesym.symbols.ppddl.ground_goal` from the data's
         states where it holds against those where it does not, among the symbols that
-        constrain a variable the conjunct reads; the goal is their union.
+        constrain the object's position (or the hand's holding), holding in at least
+        :data:`GOAL_FRACTION` of them; the goal is their union.
 
         Raises
         ------
@@ -277,13 +282,12 @@ class Tabletop(OptionDomain):
             others = states[~holds]
             if len(others) > max_other:
                 others = others[rng.choice(len(others), max_other, replace=False)]
-            # the conjunct reads only these variables: its symbols must constrain some of them
-            read = {f"{color}_x", f"{color}_y", f"{color}_z", f"{color}_visible"}
-            if target == HUMAN:
-                read |= {"hand_x", "hand_y", "hand_z", "hand_holding"}
+            # the conjunct is about where the object is: its symbols must constrain the object's
+            # position (or the partner's hand); visibility alone says nothing about the place
+            read = {f"{color}_x", f"{color}_y"} | ({"hand_holding"} if target == HUMAN else set())
             idx = {i for i, n in enumerate(model.state_names) if n in read}
             candidates = [sym.name for sym in model.symbols if idx & set(sym.constrained)]
-            goal |= ground_goal(model, states[holds], others, achievable=candidates)
+            goal |= ground_goal(model, states[holds], others, min_fraction=GOAL_FRACTION, achievable=candidates)
             counts.append(f"{color}: {int(holds.sum())}")
         return frozenset(goal), f"grounded per goal conjunct ({', '.join(counts)} states)"
 
