@@ -170,7 +170,11 @@ def _add_start_symbols(data: OptionDataset, factors, found: list[dict], floor: n
     for f, variables in enumerate(factors):
         X = data.s[np.ix_(first, list(variables))]
         fl = floor[list(variables)]
-        tight = lambda Y: Y.std(axis=0).max() <= 2 * fl.min()  # noqa: E731
+        limit = 2 * fl.min()
+
+        def tight(Y: np.ndarray, limit: float = limit) -> bool:
+            return bool(Y.std(axis=0).max() <= limit)
+
         if tight(X):
             sets = [X]
         else:
