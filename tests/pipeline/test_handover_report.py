@@ -70,3 +70,12 @@ def test_figures_and_gif_are_written(tmp_path):
     frames = [(k / 15, np.full((12, 16, 3), 10 * k, np.uint8)) for k in range(5)]
     gif = write_gif(frames, tmp_path / "h.gif")
     assert Image.open(gif).n_frames == 5
+
+
+def test_report_names_the_reach_mode_that_ran():
+    models = {"give": _Model(), "take": _Model()}
+    with_ik = summarize(HandoverConfig(), models, _results(), 12.0)
+    alone = summarize(HandoverConfig(goal_correction=False), models, _results(), 12.0)
+    assert with_ik["reach_mode"] == "interaction_promp+ik_goal"
+    assert alone["reach_mode"] == "interaction_promp"
+    assert "reach_mode" in with_ik["definitions"]

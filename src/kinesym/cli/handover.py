@@ -30,6 +30,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--trials", type=int, default=24, help="unseen hand motions per direction (default 24)")
     parser.add_argument("--width", type=int, default=160, help="chest-camera width in pixels (default 160)")
     parser.add_argument("--height", type=int, default=120, help="chest-camera height in pixels (default 120)")
+    parser.add_argument("--no-goal-correction", action="store_true",
+                        help="reach with the conditioned Interaction ProMP alone (no IK of the predicted goal "
+                             "faded into the end); report.json names it in reach_mode")
     parser.add_argument("--no-baselines", action="store_true", help="skip the two baselines (faster)")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line on stdout")
     parser.set_defaults(handler=_run)
@@ -58,7 +61,8 @@ def _run(args: argparse.Namespace) -> int:
         raise InvalidParameterError(f"--out {args.out!r} exists and is not a directory")
     directions = DIRECTIONS if args.direction == "both" else (args.direction,)
     cfg = HandoverConfig(seed=args.seed, n_demos=args.demos, n_trials=args.trials, directions=directions,
-                         width=args.width, height=args.height, baselines=not args.no_baselines)
+                         width=args.width, height=args.height, baselines=not args.no_baselines,
+                         goal_correction=not args.no_goal_correction)
     with progress(disable=args.json and not console.is_terminal) as bar:
         tasks: dict[str, Any] = {}
 
@@ -69,11 +73,11 @@ def _run(args: argparse.Namespace) -> int:
 
         report = run_handover(cfg, args.out, update)
     console.print(_table(report))
-    console.print(f"[bold]interaction_promp: success {100 * report['success_rate']:.0f} %[/] of "
+    console.print(f"[bold]{report['reach_mode']}: success {100 * report['success_rate']:.0f} %[/] of "
                   f"{len(report['trials'])} trials, median phase error {report['median_phase_error']}, "
                   f"{report['seconds']:.0f} s -> {args.out}")
     if args.json:
-        emit_json({k: report[k] for k in ("mode", "n_demos", "success_rate", "success_rate_by_direction",
+        emit_json({k: report[k] for k in ("mode", "reach_mode", "n_demos", "success_rate", "success_rate_by_direction",
                                           "median_phase_error", "human_idle_s", "handover_s", "baselines",
                                           "seconds")})
     return 0

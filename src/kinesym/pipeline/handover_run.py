@@ -55,6 +55,10 @@ class HandoverConfig:
     demo_speeds: tuple[float, float] = (0.7, 1.4)
     trial_speeds: tuple[float, float] = (0.6, 1.6)
     baselines: bool = True
+    #: Fade the IK solution of the goal the posterior predicts into the end of the Interaction ProMP's
+    #: trajectory (``reach_mode`` ``"interaction_promp+ik_goal"``); False runs the conditioned ProMP alone
+    #: (``"interaction_promp"``). Both baselines' modes are unchanged by it.
+    goal_correction: bool = True
 
     def __post_init__(self) -> None:
         for name in ("seed", "n_demos", "n_trials", "width", "height", "n_basis"):
@@ -159,11 +163,13 @@ def phase_error(track: list[tuple[float, float]]) -> float | None:
     return float(np.median(errs)) if errs else None
 
 
-def controller_for(mode: str, model: HandoverModel) -> Any:
+def controller_for(mode: str, model: HandoverModel, *, goal_correction: bool = True) -> Any:
     if mode == "interaction_promp":
-        return InteractionController(model.promp, model.goal_offset, phase_estimation=True)
+        return InteractionController(model.promp, model.goal_offset, phase_estimation=True,
+                                     correction=goal_correction)
     if mode == "no_phase_estimation":
-        return InteractionController(model.promp, model.goal_offset, phase_estimation=False)
+        return InteractionController(model.promp, model.goal_offset, phase_estimation=False,
+                                     correction=goal_correction)
     if mode == "wait_then_reach":
         return WaitThenReach(model.goal_offset, float(model.promp.duration_mean_))
     raise InvalidParameterError(f"mode must be one of {MODES}, got {mode!r}")
@@ -172,7 +178,7 @@ def controller_for(mode: str, model: HandoverModel) -> Any:
 def run_trial(scene: HandoverScene, cfg: HandoverConfig, model: HandoverModel, motion: HandMotion, mode: str, *,
               record: bool = False) -> tuple[TrialResult, EpisodeLog]:
     """Run one motion with one mode; returns the result and the episode log."""
-    ctrl = controller_for(mode, model)
+    ctrl = controller_for(mode, model, goal_correction=cfg.goal_correction)
     locate_ms: list[float] = []
     log = scene.run(model.direction, motion, ctrl, glove_perceiver(locate_ms),
                     config=EpisodeConfig(frame_hz=cfg.frame_hz), record=record)
@@ -186,6 +192,12 @@ def run_trial(scene: HandoverScene, cfg: HandoverConfig, model: HandoverModel, m
         update_ms=float(np.median(updates)) if updates else None,
         locate_ms=float(np.median(locate_ms)) if locate_ms else None, phase_track=tuple(track),
     ), log
+
+
+def reach_mode(cfg: HandoverConfig) -> str:
+    """How the robot's trajectory was made in the headline mode: the conditioned Interaction ProMP alone,
+    or with the IK solution of its predicted goal faded into the end (:class:`InteractionController`)."""
+    return "interaction_promp+ik_goal" if cfg.goal_correction else "interaction_promp"
 
 
 def _mean(values: list[float | None]) -> float | None:
@@ -204,6 +216,10 @@ def summarize_mode(results: list[TrialResult]) -> dict[str, Any]:
 
 
 DEFINITIONS = {
+    "reach_mode": "how the headline mode's robot trajectory was made: 'interaction_promp' = the Interaction ProMP "
+                  "conditioned on the glove at its estimated phases, alone; 'interaction_promp+ik_goal' = the same with "
+                  "the IK solution of the goal it predicts faded into the second half (the default; "
+                  "--no-goal-correction turns it off). The no_phase_estimation baseline uses the same setting",
     "success": "physics judge: exchange within the time limit; object ends held by the receiver (give: the human's "
                "grasp constraint and glove contact, no finger contact; take: both fingers on it within their limits, "
                "no human constraint or glove contact) and released by the giver; never below the table top or held "
@@ -291,6 +307,7 @@ def summarize(cfg: HandoverConfig, models: dict[str, HandoverModel], results: li
     errs = [r.phase_error for r in ours if r.phase_error is not None]
     return {
         "mode": "interaction_promp",
+        "reach_mode": reach_mode(cfg),
         "n_demos": int(sum(m.n_demos for m in models.values())),
         "n_demos_by_direction": {d: m.n_demos for d, m in models.items()},
         "success_rate": summarize_mode(ours)["success_rate"],
@@ -337,7 +354,7 @@ def _html(out: Path, report: dict[str, Any], figures: list[Path], gif: Path | No
         return "-" if v is None else f"{100 * v:.0f} %"
 
     base = report["baselines"]
-    headline = [("success (Interaction ProMP)", pct(report["success_rate"]), DEFINITIONS["success"]),
+    headline = [(f"success ({report['reach_mode']})", pct(report["success_rate"]), DEFINITIONS["success"]),
                 *[(f"success {d}", pct(v), "") for d, v in report["success_rate_by_direction"].items()],
                 ("median phase error", report["median_phase_error"], DEFINITIONS["phase_error"]),
                 ("mean human idle (s)", report["human_idle_s"], DEFINITIONS["human_idle_s"]),
