@@ -221,3 +221,15 @@ def test_bad_observations_raise(model):
 def test_bad_blend_input_raises(args):
     with pytest.raises(InvalidParameterError):
         blend_trajectory(*args)
+
+
+def test_observations_on_the_mean_give_a_finite_estimate_not_a_linalg_error():
+    """Observing exactly the model mean makes e^T S^-1 e ~ 0: the bordered Cholesky must still factor."""
+    from kinesym.promp import ProMP, estimate_phase
+    from kinesym.promp.synthetic import reach_demos
+
+    promp = ProMP(n_basis=10).fit(reach_demos(12, seed=0))
+    t = np.linspace(0.0, 0.4 * promp.duration_mean_, 20)
+    on_mean = promp.mean_trajectory(t / promp.duration_mean_)[:, :3]  # static object dims
+    est = estimate_phase(promp, [0, 1, 2], t, on_mean)
+    assert np.isfinite(est.log_likelihood) and 0.6 <= est.speed <= 1.6

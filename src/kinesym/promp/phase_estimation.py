@@ -227,8 +227,15 @@ class _Scorer:
         b = (proj.transpose(0, 2, 1).reshape(c, 1, q * k) @ self.white)[:, 0]  # (C, s)
         aug[:, :s, s] = b
         aug[:, s, :s] = b
-        aug[:, s, s] = (resid * resid).reshape(c, -1) @ np.tile(1.0 / self.r, n)
-        chol = np.linalg.cholesky(aug)
+        energy = (resid * resid).reshape(c, -1) @ np.tile(1.0 / self.r, n)
+        # e^T S^-1 e >= 0 is the difference of two nearly equal numbers when the observations sit on
+        # the mean; a relative jitter of 1e-10 keeps the bordered matrix positive definite.
+        aug[:, s, s] = energy + 1e-10 * (1.0 + energy)
+        try:
+            chol = np.linalg.cholesky(aug)
+        except np.linalg.LinAlgError:
+            raise PhaseEstimationError("the phase likelihood is numerically singular for these observations "
+                                       "(try a larger noise)") from None
         diag = np.diagonal(chol, axis1=1, axis2=2)
         logdet = 2.0 * np.sum(np.log(diag[:, :s]), axis=1)
         quad = diag[:, s] ** 2
