@@ -106,3 +106,18 @@ def test_sigint_while_learning_leaves_old_or_new_never_a_mix(valid_files, tmp_pa
         assert ok, (delay, code, err[-3:])
         if state == new:
             assert run_cli(_learn(root, target, 1))[0] == 0
+
+
+def test_ctrl_c_after_the_command_finished_changes_nothing(tmp_path):
+    """A SIGINT that lands after ``main`` returned (output complete, interpreter shutting down) is ignored:
+    the exit code stays the command's, not a death by signal (-2) from a thread the signal reached."""
+    script = ("import os, signal, sys, time\n"
+              "sys.argv[0] = 'kinesym'\n"
+              "from kinesym.cli import main\n"
+              "code = main(['info'])\n"
+              "os.kill(os.getpid(), signal.SIGINT)\n"
+              "time.sleep(0.2)\n"
+              "sys.exit(code)\n")
+    done = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True, timeout=120)
+    assert done.returncode == 0, done.stderr.decode(errors="replace")[-300:]
+    assert b"interrupted" not in done.stderr

@@ -33,7 +33,7 @@ if TYPE_CHECKING:
 
 
 def _interrupted_at_startup(signum: int, frame: Any) -> None:
-    """SIGINT before :func:`main` runs (or after it returned): one line, exit 130, nothing else."""
+    """SIGINT before :func:`main` runs: one line, exit 130, nothing else."""
     os.write(2, b"kinesym: interrupted\n")
     os._exit(EXIT_INTERRUPTED)
 
@@ -141,10 +141,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
     finally:
         if _STARTUP_HANDLER:  # the command: a Ctrl-C while the interpreter shuts down changes nothing
+            # SIG_IGN, process-wide: the interpreter's finalization resets a Python-level handler to SIG_DFL
+            # (but leaves SIG_IGN alone), and a thread that does not block SIGINT (BLAS, joblib) would
+            # then be killed by a late Ctrl-C after the output was complete.
             try:
-                signal.signal(signal.SIGINT, _interrupted_at_startup)
-                signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-            except (ValueError, AttributeError):
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+            except ValueError:
                 pass
 
 
