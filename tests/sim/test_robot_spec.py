@@ -116,3 +116,11 @@ def test_the_palm_height_bounds_how_deep_a_standing_object_is_grasped():
         assert yaw_top == pytest.approx(spec.wrap_grasp_yaw(yaw))
     assert grasp_pose_from_points(points, robot="baxter", top_z=top)[0][2] == pytest.approx(free[2])  # long fingers
     assert grasp_pose_from_points(points, robot="panda", top_z=top)[0][2] > free[2] + 0.02  # short fingers
+
+
+@pytest.mark.parametrize("name", ["baxter", "panda"])
+def test_opening_inverts_the_finger_targets(name):
+    spec = get_robot_spec(name)
+    for travel in (0.0, 0.4 * spec.finger_travel_m, spec.finger_travel_m):
+        expected = spec.tip_gap_closed_m + 2.0 * travel
+        assert abs(spec.opening_m(spec.finger_targets(travel)) - expected) < 1e-12

@@ -33,6 +33,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from kinesym.errors import FrameError, ObjectNotFound
+from kinesym.sim.human import GLOVE_COLOR
+from kinesym.sim.robot_spec import BAXTER, RobotSpec
 from kinesym.types import RGBDFrame
 
 #: Position reported for an object (or the hand) the camera does not see (world frame, m).
@@ -45,9 +47,7 @@ OPENING_DEADBAND_M = 0.004
 HOLD_RADIUS_M = 0.09
 #: Smallest blob (pixels) that counts as a sighting at 320 x 240.
 MIN_AREA_PX = 12
-GLOVE = "orange"
-#: Tip gap at finger joints 0 (m), Baxter's electric gripper.
-TIP_GAP_CLOSED_M = 0.0045
+GLOVE = GLOVE_COLOR
 
 
 def state_names(colors: Sequence[str]) -> tuple[str, ...]:
@@ -131,10 +131,13 @@ class StateEstimator:
     ----------
     colors : sequence of str
         Object colours, in state order.
+    robot : RobotSpec
+        The robot whose finger joints give the gripper opening (the collaborative scene's Baxter).
     """
 
-    def __init__(self, colors: Sequence[str]) -> None:
+    def __init__(self, colors: Sequence[str], robot: RobotSpec = BAXTER) -> None:
         self.layout = StateLayout(colors)
+        self.robot = robot
         self._last: np.ndarray | None = None
 
     def reset(self) -> None:
@@ -169,12 +172,11 @@ class StateEstimator:
             if prev is not None and prev[i + 3] > 0.5 and np.linalg.norm(c - prev[i:i + 3]) <= DEADBAND_M:
                 c = prev[i:i + 3]
             s[i:i + 3], s[i + 3] = c, 1.0
-        q = np.asarray(finger_q, float)
-        opening = round(TIP_GAP_CLOSED_M + float(q[0]) - float(q[1]), 3)
+        opening = round(self.robot.opening_m(finger_q), 3)
         if prev is not None and abs(opening - prev[L.opening]) <= OPENING_DEADBAND_M:
             opening = float(prev[L.opening])
         s[L.opening] = opening
-        s[L.held] = float(all(touch) and opening > TIP_GAP_CLOSED_M + 0.004)
+        s[L.held] = float(all(touch) and opening > self.robot.tip_gap_closed_m + 0.004)
         hand = perceive_centroid(frame, GLOVE)
         if hand is None:
             s[L.hand] = SENTINEL

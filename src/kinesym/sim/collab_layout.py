@@ -16,12 +16,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from kinesym.errors import InvalidParameterError
+from kinesym.sim.human import GLOVE_COLOR  # noqa: F401  (the partner's glove, one colour everywhere)
 from kinesym.sim.world import TABLE_TOP_Z
 
 #: Object colours (no orange = glove, no red = Baxter) and shapes of the scene.
 OBJECT_COLORS = ("green", "blue", "yellow", "purple")
 OBJECT_SHAPES = ("box", "cylinder", "prism")
-GLOVE_COLOR = "orange"
 #: Height of every object (m) and its footprint: box side, cylinder radius, prism circumradius.
 OBJECT_HEIGHT_M = 0.10
 SHAPE_SIZE_M = {"box": 0.04, "cylinder": 0.02, "prism": 0.0225}

@@ -224,6 +224,12 @@ class RobotSpec:
         q = float(np.clip(opening_m, 0.0, self.finger_travel_m))
         return [s * q for s in self.finger_signs]
 
+    def opening_m(self, finger_q) -> float:
+        """Gap between the fingertips (m) for finger joint positions ``finger_q`` (2,): the closed tip gap plus
+        each finger's travel, ``tip_gap_closed_m + Σ sign_i q_i`` (the inverse of :meth:`finger_targets`)."""
+        q0, q1 = (float(v) for v in finger_q)
+        return self.tip_gap_closed_m + self.finger_signs[0] * q0 + self.finger_signs[1] * q1
+
     def top_down_quaternion(self, yaw_rad: float) -> tuple[float, float, float, float]:
         """Gripper orientation pointing straight down at ``yaw_rad``, quaternion (x, y, z, w).
 
