@@ -61,13 +61,18 @@ class CameraInfo:
         return bool(self.D.size and np.any(self.D != 0))
 
 
-def _read_mapping(path: Path, what: str) -> Any:
+def _read_text(path: Path, where: str) -> str:
+    """The file's UTF-8 text; a missing or unreadable file is a :class:`FrameError` naming ``where``."""
     try:
-        text = path.read_text(encoding="utf-8")
+        return path.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise FrameError(f"{what} {str(path)!r}: no such file") from None
+        raise FrameError(f"{where}: no such file") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise FrameError(f"cannot read the {what} {str(path)!r}: {exc}") from None
+        raise FrameError(f"cannot read the {where}: {exc}") from None
+
+
+def _read_mapping(path: Path, what: str) -> Any:
+    text = _read_text(path, f"{what} {str(path)!r}")
     if path.suffix.lower() == ".json":
         try:
             return json.loads(text)
@@ -211,12 +216,7 @@ def load_transform(path: str | os.PathLike[str]) -> np.ndarray:
             doc = values[0]
         a = _numbers(doc, where)
     else:
-        try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise FrameError(f"{where}: no such file") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise FrameError(f"cannot read the {where}: {exc}") from None
+        text = _read_text(path, where)
         rows = [line.replace(",", " ").split() for line in text.splitlines()
                 if line.strip() and not line.lstrip().startswith("#")]
         try:

@@ -21,6 +21,7 @@ import numpy as np
 
 from kinesym.errors import KinesymError, ModelFileError
 from kinesym.io import file_kind, save_npz
+from kinesym.promp.store import fit_meta
 from kinesym.validate import (
     LIMITS,
     Anything,
@@ -55,17 +56,11 @@ def save_mixture(model: ProMPMixture, path: str | os.PathLike[str]) -> Path:
         "durations": model.durations_,
     }
     meta = {
-        "n_basis": model.n_basis,
-        "width": model.width,
-        "ridge": model.ridge,
-        "prior_strength": model.prior_strength,
-        "dim_names": list(model.dim_names_),
-        "n_demos": model.n_demos_,
+        **fit_meta(model),
         "n_components": model.n_components_,
         "requested_components": model.n_components,
         "context_dims": model.context_dims,
         "pooling": model.pooling,
-        "conditioned_on": model.conditioned_on,
         "selection": getattr(model, "selection_", None),
     }
     return save_npz(path, KIND, arrays, meta, version=VERSION)

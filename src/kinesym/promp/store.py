@@ -22,12 +22,26 @@ from kinesym.validate import LIMITS, Array, Int, ListOf, MapOf, Opt, Real, Schem
 from kinesym.validate.schema import Context
 
 if TYPE_CHECKING:
+    from kinesym.promp.mixture import ProMPMixture
     from kinesym.promp.model import ProMP
 
 KIND = "promp"
 VERSION = 1
 #: Longest demonstration a model file may record (seconds; a day).
 MAX_DURATION_S = 86_400.0
+
+
+def fit_meta(model: ProMP | ProMPMixture) -> dict:
+    """The header fields a ProMP and a mixture file share: basis, fit settings, DOF names, demo count."""
+    return {
+        "n_basis": model.n_basis,
+        "width": model.width,
+        "ridge": model.ridge,
+        "prior_strength": model.prior_strength,
+        "dim_names": list(model.dim_names_),
+        "n_demos": model.n_demos_,
+        "conditioned_on": model.conditioned_on,
+    }
 
 
 def save_model(model: ProMP, path: str | os.PathLike[str]) -> Path:
@@ -38,15 +52,7 @@ def save_model(model: ProMP, path: str | os.PathLike[str]) -> Path:
         "noise_var": model.noise_var_,
         "durations": model.durations_,
     }
-    meta = {
-        "n_basis": model.n_basis,
-        "width": model.width,
-        "ridge": model.ridge,
-        "prior_strength": model.prior_strength,
-        "dim_names": list(model.dim_names_),
-        "n_demos": model.n_demos_,
-        "conditioned_on": model.conditioned_on,
-    }
+    meta = fit_meta(model)
     return save_npz(path, KIND, arrays, meta, version=VERSION)
 
 
