@@ -56,3 +56,28 @@ def test_depth_noise_is_seeded(clean_world):
     c = ChestCamera(64, 48, depth_noise=0.0).render(clean_world.client)
     np.testing.assert_array_equal(a.depth, b.depth)
     assert np.any(a.depth != c.depth)
+
+
+def test_cached_camera_reuses_a_frame_only_while_nothing_moved(clean_world):
+    from kinesym.sim.camera import CachedCamera
+
+    body = clean_world.add_object(ObjectSpec(color="green"), Placement(0.65, -0.30, 0.0, "vertical"))
+    clean_world.settle(0.05)
+    plain, cached = ChestCamera(160, 120), CachedCamera(ChestCamera(160, 120))
+    first = cached.render(clean_world.client)
+    again = cached.render(clean_world.client)
+    assert again is first and (cached.renders, cached.reuses) == (1, 1)
+    assert not first.rgb.flags.writeable  # a shared frame cannot be changed by one of its readers
+    # a teleport (no physics step) of the object, then of the arm: each is seen at once
+    import pybullet as p
+
+    p.resetBasePositionAndOrientation(body, [0.60, -0.20, TABLE_TOP_Z + 0.05], [0, 0, 0, 1],
+                                      physicsClientId=clean_world.client)
+    moved = cached.render(clean_world.client)
+    assert cached.renders == 2 and np.array_equal(moved.rgb, plain.render(clean_world.client).rgb)
+    assert not np.array_equal(moved.rgb, first.rgb)
+    q = clean_world.robot.joint_positions()
+    clean_world.robot.reset_arm(q + 0.3)
+    arm = cached.render(clean_world.client)
+    assert cached.renders == 3 and np.array_equal(arm.depth, plain.render(clean_world.client).depth)
+    clean_world.robot.reset_arm(q)

@@ -132,3 +132,47 @@ class ChestCamera:
             seg_img = np.where(seg_img < 0, -1, seg_img & ((1 << 24) - 1))
             return frame, seg_img
         return frame
+
+
+class CachedCamera:
+    """A :class:`ChestCamera` that renders only when the world has changed since its last frame.
+
+    The robot looks (``render``) before every skill and after every option; between the two
+    nothing moves, so the second look returns the same frame without drawing it again. "Changed"
+    is :func:`kinesym.sim.world.pose_key` (body ids, base poses, joint angles): a reused frame is
+    exactly the image a new render would give. Segmentation renders are never cached.
+
+    Attributes
+    ----------
+    camera : ChestCamera
+    renders, reuses : int
+        Frames drawn and frames reused (for profiles).
+    """
+
+    def __init__(self, camera: ChestCamera) -> None:
+        self.camera = camera
+        self._key: bytes | None = None
+        self._frame: RGBDFrame | None = None
+        self.renders = self.reuses = 0
+
+    def __getattr__(self, name: str):  # width, height, K, T_world_camera, ... of the camera
+        if name == "camera":
+            raise AttributeError(name)
+        return getattr(self.camera, name)
+
+    def render(self, client: int, *, segmentation: bool = False) -> RGBDFrame | tuple[RGBDFrame, np.ndarray]:
+        """:meth:`ChestCamera.render`, or the last frame if :func:`pose_key` is unchanged."""
+        from kinesym.sim.world import pose_key
+
+        if segmentation or self.camera.depth_noise > 0:  # noise draws a new sample every frame
+            return self.camera.render(client, segmentation=segmentation)
+        key = pose_key(client)
+        if key == self._key and self._frame is not None:
+            self.reuses += 1
+            return self._frame
+        frame = self.camera.render(client)
+        for image in (frame.rgb, frame.depth):
+            image.setflags(write=False)  # shared by every look that reuses it
+        self._frame, self._key = frame, key
+        self.renders += 1
+        return self._frame

@@ -22,7 +22,7 @@ import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError
-from kinesym.sim.camera import ChestCamera
+from kinesym.sim.camera import CachedCamera, ChestCamera
 from kinesym.sim.collab_layout import (  # noqa: F401  (re-exported: the scene's public names)
     FAR_X,
     FAR_Y,
@@ -56,10 +56,16 @@ HAND_GRASP_RADIUS_M = 0.04
 #: object offered and held there, not one swept past (a lift that ends near the point).
 HAND_STILL_M_S = 0.05
 HAND_STILL_UPDATES = 9
+#: The hand reacts (:meth:`StaticHand.update`) at this rate, whatever the physics step (Hz).
+HAND_UPDATE_HZ = 60.0
+#: Physics of the collaborative scene (time step s, solver iterations); ``None`` = the robot spec's.
+#: ``benchmarks/sim_step_bench.py`` compares the skills' outcomes at coarser settings with the spec's.
+COLLAB_DT: float | None = None
+COLLAB_SOLVER_ITERATIONS: int | None = None
 #: Force of the hand's hold (N): holds the 0.1 kg objects, yields to the closing gripper (a hand
 #: is compliant), so the fingers centre the object instead of stalling on one side.
 HAND_FORCE_N = 4.0
-#: The hand lets go after the robot squeezed the object for this many hand updates (4 steps each).
+#: The hand lets go after the robot squeezed the object for this many hand updates (1/60 s each).
 SQUEEZE_UPDATES = 6
 
 
@@ -176,6 +182,9 @@ class CollabScene:
         Chest-camera frame size (small frames keep skills fast).
     world : World, optional
         Reuse a world (Baxter loads once); the scene owns it otherwise.
+    dt, solver_iterations : optional
+        Physics of a new world (default :data:`COLLAB_DT`, :data:`COLLAB_SOLVER_ITERATIONS`);
+        ignored with ``world``.
     human : str
         ``"static"``: the :class:`StaticHand` glove.
 
@@ -190,12 +199,17 @@ class CollabScene:
     """
 
     def __init__(self, layout: Layout | None = None, *, width: int = 320, height: int = 240,
-                 world: World | None = None, human: str = "static") -> None:
+                 world: World | None = None, human: str = "static", dt: float | None = None,
+                 solver_iterations: int | None = None) -> None:
         if human != "static":
             raise InvalidParameterError(f"human must be 'static', got {human!r}")
         self._own_world = world is None
-        self.world = world if world is not None else World()
-        self.camera = ChestCamera(width, height)
+        self.world = world if world is not None else World(
+            dt=COLLAB_DT if dt is None else dt,
+            solver_iterations=COLLAB_SOLVER_ITERATIONS if solver_iterations is None else solver_iterations)
+        self.camera = CachedCamera(ChestCamera(width, height))
+        #: Physics steps between two hand updates (:data:`HAND_UPDATE_HZ`).
+        self.hand_every = max(1, int(round(1.0 / (HAND_UPDATE_HZ * self.world.dt))))
         self._couple_fingers()
         self.regions = dict(REGIONS)
         self._patches = [self._add_patch(r) for r in self.regions.values()]
@@ -265,6 +279,7 @@ class CollabScene:
         self._bodies = {o.color: self._add_object(o) for o in layout.objects}
         self.hand = StaticHand(self, np.array(layout.hand))
         self.carry = None
+        self._steps = 0  # the hand's update phase restarts with the episode: no history carried over
         self.world.settle(0.2)
 
     # --- queries -------------------------------------------------------------------------
@@ -329,15 +344,15 @@ class CollabScene:
     # --- time and sensing ----------------------------------------------------------------
 
     def step(self, n: int = 1) -> None:
-        """Advance physics ``n`` steps; the hand reacts every 4 steps."""
+        """Advance physics ``n`` steps; the hand reacts every :attr:`hand_every` steps (60 Hz)."""
         for _ in range(n):
             self.world.step()
             self._steps += 1
-            if self._steps % 4 == 0:
+            if self._steps % self.hand_every == 0:
                 self.hand.update()
 
     def render(self) -> RGBDFrame:
-        """One chest-camera RGB-D frame."""
+        """One chest-camera RGB-D frame (the last one again if nothing moved since: :class:`CachedCamera`)."""
         return self.camera.render(self.world.client)
 
     def describe(self) -> dict:

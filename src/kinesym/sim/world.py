@@ -292,6 +292,23 @@ class World:
         self.close()
 
 
+def pose_key(client: int) -> bytes:
+    """What a render of the world depends on that physics changes: every body's id, base pose and joint angles.
+
+    Two equal keys (same visual shapes, nothing added or removed in between) give identical
+    camera images, so a frame can be reused instead of rendered again (:class:`CachedCamera`).
+    """
+    values: list[float] = []
+    for i in range(p.getNumBodies(physicsClientId=client)):
+        body = p.getBodyUniqueId(i, physicsClientId=client)
+        pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=client)
+        values += [float(body), *pos, *orn]
+        n = p.getNumJoints(body, physicsClientId=client)
+        if n:
+            values += [s[0] for s in p.getJointStates(body, range(n), physicsClientId=client)]
+    return np.asarray(values, dtype=np.float64).tobytes()
+
+
 def object_quaternion(placement: Placement) -> tuple[float, float, float, float]:
     """Orientation of an object's body frame (its long axis is the body z) for ``placement``."""
     if placement.orientation == "vertical":

@@ -21,6 +21,9 @@ from kinesym.errors import InvalidParameterError, UnreachableTarget
 from kinesym.sim.robot import Baxter, quaternion_from_matrix
 from kinesym.sim.teacher import min_jerk
 
+#: Rate at which :func:`track` records the measured joints by default (Hz).
+RECORD_HZ = 60.0
+
 
 @dataclass(frozen=True, eq=False)
 class Move:
@@ -127,7 +130,7 @@ class Tracked:
 
 
 def track(scene, t: np.ndarray, q: np.ndarray, grip: np.ndarray, *, gate: Callable[[], bool] | None = None,
-          max_wait_s: float = 1.5, record_every: int = 4, ease_s: float = 0.3) -> Tracked:
+          max_wait_s: float = 1.5, record_every: int | None = None, ease_s: float = 0.3) -> Tracked:
     """Follow ``q`` (n, 7) and the gripper channel ``grip`` (n,) at times ``t`` (n,), stepping ``scene``.
 
     Targets are interpolated at every physics step with finite-difference velocity
@@ -135,7 +138,8 @@ def track(scene, t: np.ndarray, q: np.ndarray, grip: np.ndarray, *, gate: Callab
     gripper is commanded open while the channel is above half the finger travel, closed
     below. When it is about to open and ``gate`` is given, the trajectory's clock stops until
     ``gate()`` is true (checked every 4 steps); if ``max_wait_s`` passes first, the rest of
-    the motion runs with the gripper kept closed and ``aborted`` says so.
+    the motion runs with the gripper kept closed and ``aborted`` says so. The measured joints are
+    recorded every ``record_every`` steps (default: at 60 Hz whatever the physics step).
     """
     t, q, grip = np.asarray(t, float), np.asarray(q, float), np.asarray(grip, float)
     world, robot = scene.world, scene.world.robot
@@ -144,6 +148,8 @@ def track(scene, t: np.ndarray, q: np.ndarray, grip: np.ndarray, *, gate: Callab
         raise InvalidParameterError(f"track: need increasing t (n,), q (n, {n_joints}), grip (n,); "
                                     f"got {t.shape}, {q.shape}, {grip.shape}")
     dt, half = world.dt, 0.5 * robot.finger_limit_m
+    if record_every is None:
+        record_every = max(1, int(round(1.0 / (RECORD_HZ * dt))))
     start_time = world.time_s
     q_now = robot.joint_positions()
     if np.max(np.abs(q[0] - q_now)) > 0.02:
