@@ -188,22 +188,53 @@ class ObjectObservation:
 # --- motion ----------------------------------------------------------------------------
 
 
+#: Names of the paper's 9-D object state (eq. 4): centroid, grasp point 1, grasp point 2.
+GRASP_STATE_NAMES: tuple[str, ...] = tuple(f"obj_{part}_{axis}" for part in ("c", "g1", "g2") for axis in "xyz")
+
+
+def default_context_names(k: int) -> tuple[str, ...]:
+    """``obj_c_x .. obj_g2_z`` for the paper's 9-D grasp state, else ``obj_0 .. obj_{k-1}``."""
+    return GRASP_STATE_NAMES if k == len(GRASP_STATE_NAMES) else tuple(f"obj_{i}" for i in range(k))
+
+
+def default_joint_names(n: int) -> tuple[str, ...]:
+    """``q1 .. qn``."""
+    return tuple(f"q{j}" for j in range(1, n + 1))
+
+
+def _channel_names(names: Any, count: int, what: str, default: tuple[str, ...]) -> tuple[str, ...]:
+    if names is None:
+        return default
+    if isinstance(names, str) or not all(isinstance(n, str) and n for n in names):
+        raise DemonstrationError(f"{what} must be a sequence of non-empty strings, got {names!r}")
+    names = tuple(names)
+    if len(names) != count:
+        raise DemonstrationError(f"{what} has {len(names)} names for {count} dims")
+    return names
+
+
 @dataclass(frozen=True, eq=False)
 class Demonstration:
-    """One kinesthetic demonstration: the paper's y_t = [y^O_1..9, y^R_1..7] over time.
+    """One demonstration: k context dims (object or task parameters) and n trajectory dims.
+
+    The state trajectory is ``y_t = [context_1..k, joints_1..n]`` (the paper's eq. 4 with the
+    9-D grasp state ``[centroid, grasp point 1, grasp point 2]`` and 7 joints is one case).
 
     Attributes
     ----------
     t : ndarray, shape (T,)
-        Time stamps in seconds, strictly increasing.
-    object_state : ndarray, shape (9,) or (T, 9)
-        Object centroid and two grasp points (constant or per step).
-    joints : ndarray, shape (T, 7)
-        Arm joint angles in radians.
-    extra : dict of str to ndarray (T, k)
-        Further recorded signals (end-effector position, gripper, ...).
+        Time stamps in seconds.
+    object_state : ndarray, shape (k,) or (T, k)
+        The context: constant over the demonstration or per step; k >= 0.
+    joints : ndarray, shape (T, n)
+        Trajectory dims (arm joint angles in radians, or any recorded channel); n >= 1.
+    extra : dict of str to ndarray (T, m)
+        Further recorded signals (end-effector position, gripper, ...); not model dims.
     meta : dict
-        JSON-serializable description (object, pose, seed, ...).
+        JSON-serializable description (object, pose, seed, source, ...).
+    context_names, joint_names : tuple of str
+        Channel names, unique across both; default :func:`default_context_names` and
+        :func:`default_joint_names`.
     """
 
     t: np.ndarray
@@ -211,6 +242,8 @@ class Demonstration:
     joints: np.ndarray
     extra: dict[str, np.ndarray] = field(default_factory=dict)
     meta: dict[str, Any] = field(default_factory=dict)
+    context_names: tuple[str, ...] | None = None
+    joint_names: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         t = as_real_array(self.t, "t", error=DemonstrationError, finite=False)
@@ -218,19 +251,40 @@ class Demonstration:
         obj = as_real_array(self.object_state, "object_state", error=DemonstrationError, finite=False)
         if t.ndim != 1 or joints.ndim != 2 or joints.shape[0] != t.shape[0]:
             raise DemonstrationError(f"t {t.shape} and joints {joints.shape} disagree on the number of steps")
-        if obj.shape not in ((9,), (t.shape[0], 9)):
-            raise DemonstrationError(f"object_state must have shape (9,) or ({t.shape[0]}, 9), got {obj.shape}")
+        if joints.shape[1] < 1:
+            raise DemonstrationError(f"joints must hold at least one trajectory dim, got shape {joints.shape}")
+        if obj.ndim not in (1, 2) or (obj.ndim == 2 and obj.shape[0] != t.shape[0]):
+            raise DemonstrationError(f"object_state must have shape (k,) or ({t.shape[0]}, k), got {obj.shape}")
+        k, n = obj.shape[-1], joints.shape[1]
+        context_names = _channel_names(self.context_names, k, "context_names", default_context_names(k))
+        joint_names = _channel_names(self.joint_names, n, "joint_names", default_joint_names(n))
+        names = context_names + joint_names
+        if len(set(names)) != len(names):
+            repeated = sorted({x for x in names if names.count(x) > 1})
+            raise DemonstrationError(f"channel names must be unique; repeated: {', '.join(repeated)}")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "joints", joints)
         object.__setattr__(self, "object_state", obj)
+        object.__setattr__(self, "context_names", context_names)
+        object.__setattr__(self, "joint_names", joint_names)
 
     @property
     def duration(self) -> float:
         """Seconds from the first to the last sample."""
         return float(self.t[-1] - self.t[0])
 
+    @property
+    def n_context(self) -> int:
+        """k, the number of context dims."""
+        return int(self.object_state.shape[-1])
+
+    @property
+    def dim_names(self) -> tuple[str, ...]:
+        """Names of the k + n dims of :meth:`as_array`, context first."""
+        return (*self.context_names, *self.joint_names)  # type: ignore[misc]
+
     def as_array(self) -> np.ndarray:
-        """The state trajectory y_t stacked as shape (T, 9 + n_joints) (paper eq. 4)."""
+        """The state trajectory y_t stacked as shape (T, k + n) (paper eq. 4), context first."""
         obj = self.object_state
         if obj.ndim == 1:
             obj = np.broadcast_to(obj, (self.t.shape[0], obj.shape[0]))

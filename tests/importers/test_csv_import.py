@@ -34,8 +34,10 @@ def test_selection_by_name_and_glob_in_pattern_order(tmp_path: Path, delimiter: 
     demo = import_csv(path, joint_columns=["q[12]", "q3"], object_columns=["obj_*"])
     np.testing.assert_array_equal(demo.joints, data[:, [1, 2, 7]])  # glob hits in file order, then q3
     np.testing.assert_array_equal(demo.t, data[:, 0] - data[0, 0])  # auto time column 'time'
-    np.testing.assert_array_equal(demo.object_state, np.tile(data[0, 4:7], 3))  # first row, point layout
+    np.testing.assert_array_equal(demo.object_state, data[0, 4:7])  # first row, no padding
     assert demo.meta["joint_names"] == ["q2", "q1", "q3"]
+    assert demo.joint_names == ("q2", "q1", "q3")
+    assert demo.context_names == ("obj_x", "obj_y", "obj_z")
 
 
 def test_object_series_default_joints_and_time_scale(tmp_path: Path) -> None:
@@ -47,17 +49,26 @@ def test_object_series_default_joints_and_time_scale(tmp_path: Path) -> None:
                       object_series=True)
     np.testing.assert_allclose(demo.t, np.arange(data.shape[0]) * 2e-3)
     assert demo.meta["joint_names"] == ["q2", "q1", "gripper", "q3"]  # all but time and object
-    np.testing.assert_array_equal(demo.object_state[:, 6:], data[:, 4:7])
+    np.testing.assert_array_equal(demo.object_state, data[:, 4:7])
 
 
-def test_six_object_columns_are_grasp_points_with_midpoint_centroid(tmp_path: Path) -> None:
+@pytest.mark.parametrize("n_object", [1, 4, 6])
+def test_object_columns_are_context_dims_named_by_the_header(tmp_path: Path, n_object: int) -> None:
     rng = np.random.default_rng(2)
-    header = ["t", "g1x", "g1y", "g1z", "g2x", "g2y", "g2z", "q1"]
+    header = ["t", *(f"c{i}" for i in range(n_object)), "q1"]
     data = rng.normal(size=(10, len(header)))
     data[:, 0] = np.arange(10) * 0.1
-    demo = import_csv(_write(tmp_path / "g.csv", header, data), object_columns=["g1?", "g2?"], joint_columns=["q1"])
-    np.testing.assert_allclose(demo.object_state[:3], 0.5 * (data[0, 1:4] + data[0, 4:7]))
-    np.testing.assert_array_equal(demo.object_state[3:], data[0, 1:7])
+    demo = import_csv(_write(tmp_path / "g.csv", header, data), object_columns=["c*"], joint_columns=["q1"])
+    np.testing.assert_array_equal(demo.object_state, data[0, 1:1 + n_object])
+    assert demo.dim_names == (*header[1:1 + n_object], "q1")
+    assert demo.as_array().shape == (10, n_object + 1)
+
+
+def test_without_object_columns_there_is_no_context(tmp_path: Path) -> None:
+    data = np.column_stack([np.arange(5) * 0.1, np.arange(5.0), -np.arange(5.0)])
+    demo = import_csv(_write(tmp_path / "xy.csv", ["t", "x", "y"], data))
+    assert demo.object_state.shape == (0,) and demo.dim_names == ("x", "y")
+    np.testing.assert_array_equal(demo.as_array(), data[:, 1:])
 
 
 def test_cli_writes_what_promp_fit_reads(tmp_path: Path) -> None:
@@ -85,7 +96,7 @@ def test_cli_writes_what_promp_fit_reads(tmp_path: Path) -> None:
     ("a,q1\n0,1\n1,2\n", {}, "no time column \\(tried"),
     ("t,q1\n0,1\n1,2\n", {"time_column": "when"}, "no time column 'when'"),
     ("t,q1\n0,1\n1,2\n", {"joint_columns": ["joint*"]}, "joint column 'joint\\*' matches no column \\(columns: t, q1\\)"),
-    ("t,q1,x,y,z,w\n0,1,0,0,0,0\n1,2,0,0,0,0\n", {"object_columns": ["x", "y", "z", "w"]}, "4 numbers; expected 3"),
+    ("t,q1,x\n0,1,nan\n1,2,0\n", {"object_columns": ["x"]}, "object values are not all finite"),
     ("t,q1,q1\n0,1,1\n1,2,2\n", {}, "repeated column names"),
     ("t,q1\n0,1\n1,2\n", {"joint_columns": ["t", "q1"]}, "selected both as joints and as time"),
 ])
@@ -107,4 +118,4 @@ def test_cli_bad_inputs_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str
     a.write_text("t,q1,q2\n0,1,2\n1,2,3\n")
     b.write_text("t,q1,q3\n0,1,2\n1,2,3\n")
     assert main(["demos", "import", str(a), str(b), "--out", str(tmp_path / "d.npz")]) == 2
-    assert "has joints ['q1', 'q3']" in capsys.readouterr().err
+    assert "has channels ['q1', 'q3']" in capsys.readouterr().err

@@ -85,8 +85,8 @@ def test_unsorted_header_stamps(tmp_path: Path, fmt: str) -> None:
 @pytest.mark.parametrize("fmt", BAG_FORMATS)
 def test_wrong_message_types_and_sizes(tmp_path: Path, fmt: str) -> None:
     bag = _bag(tmp_path, fmt, object_type="std_msgs/msg/Float64MultiArray", object_t_s=np.zeros(1),
-               object_values=np.ones((1, 4)))
-    with pytest.raises(RecordingError, match=r"topic '/object'.*4 numbers; expected 3"):
+               object_values=np.ones((1, 0)))
+    with pytest.raises(RecordingError, match=r"topic '/object'.*no numbers"):
         import_bag(bag, object_topic="/object")
     with pytest.raises(RecordingError, match=r"topic '/object': type std_msgs/msg/Float64MultiArray is not supported"):
         import_bag(bag, joints_topic="/object")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +29,8 @@ def _recording(seed: int, n: int = 150, rate_hz: float = 500.0):
 @pytest.mark.parametrize("fmt", BAG_FORMATS)
 @pytest.mark.parametrize(("object_type", "k"), [("geometry_msgs/msg/PointStamped", 3),
                                                 ("geometry_msgs/msg/PoseStamped", 3),
-                                                ("std_msgs/msg/Float64MultiArray", 9)])
+                                                ("std_msgs/msg/Float64MultiArray", 9),
+                                                ("std_msgs/msg/Float64MultiArray", 4)])
 def test_joints_and_object_round_trip(tmp_path: Path, fmt: str, object_type: str, k: int) -> None:
     t, q = _recording(seed=k + len(fmt))
     t_obj = np.array([-0.05, 0.1, 0.2])  # one sample before the start, two during
@@ -39,9 +41,10 @@ def test_joints_and_object_round_trip(tmp_path: Path, fmt: str, object_type: str
     demo = import_bag(bag, joint_names=wanted, object_topic="/object")
     np.testing.assert_array_equal(demo.joints, q[:, [2, 0, 6]])
     np.testing.assert_allclose(demo.t, t - t[0], atol=2e-9)  # nanosecond stamps
-    expected = obj[0] if k == 9 else np.tile(obj[0], 3)  # the latest sample at or before the start
-    np.testing.assert_allclose(demo.object_state, expected, atol=0 if k == 9 else 1e-12)
-    assert demo.meta["joint_names"] == wanted
+    np.testing.assert_array_equal(demo.object_state, obj[0])  # the latest sample at or before the start
+    point = object_type != "std_msgs/msg/Float64MultiArray"
+    assert demo.context_names == (("x", "y", "z") if point else tuple(f"obj_{i}" for i in range(k)))
+    assert demo.meta["joint_names"] == wanted and demo.joint_names == tuple(wanted)
     assert demo.meta["object_type"] == object_type
     assert demo.meta["object_offset_s"] == pytest.approx(t_obj[0] - t[0], abs=2e-9)
 
@@ -54,10 +57,9 @@ def test_object_series_is_interpolated_at_joint_stamps(tmp_path: Path, fmt: str)
     bag = write_demo_bag(_bag_path(tmp_path, fmt), t, NAMES, q, fmt=fmt,
                          object_type="geometry_msgs/msg/PointStamped", object_t_s=t_obj, object_values=obj)
     demo = import_bag(bag, object_topic="/object", object_series=True)
-    assert demo.object_state.shape == (t.size, 9)
+    assert demo.object_state.shape == (t.size, 3)
     for j in range(3):
         np.testing.assert_allclose(demo.object_state[:, j], np.interp(t, t_obj, obj[:, j]), atol=1e-8)
-    np.testing.assert_array_equal(demo.object_state[:, 3:6], demo.object_state[:, :3])
     np.testing.assert_array_equal(demo.joints, q)  # default joints: the first message's, in its order
     assert demo.meta["joint_names"] == NAMES
 
@@ -130,3 +132,20 @@ def test_cli_import_then_promp_fit(tmp_path: Path, capsys: pytest.CaptureFixture
     assert [d.joints.shape for d in demos] == [(80, 3)] * 3
     assert [d.object_state[2] for d in demos] == pytest.approx([0.0, 0.02, 0.04])
     assert main(["promp", "fit", str(out), "--out", str(tmp_path / "model.npz")]) == 0
+
+
+def test_point_topic_gives_three_context_dims_before_seven_joints(tmp_path: Path,
+                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    bags = []
+    for i in range(3):
+        t, q = _recording(seed=20 + i, n=60)
+        bags.append(write_demo_bag(_bag_path(tmp_path, "mcap", f"p{i}"), t, NAMES, q, fmt="mcap",
+                                   object_type="geometry_msgs/msg/PointStamped", object_t_s=np.zeros(1),
+                                   object_values=np.array([[0.5 + 0.05 * i, -0.1, 0.02]])))
+    out, model = tmp_path / "demos.npz", tmp_path / "model.npz"
+    assert main(["demos", "import", *map(str, bags), "--object-topic", "/object", "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["promp", "fit", str(out), "--out", str(model)]) == 0
+    fitted = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert fitted["n_dims"] == 10
+    assert fitted["dim_names"] == ["x", "y", "z", *NAMES]

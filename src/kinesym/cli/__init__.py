@@ -57,8 +57,18 @@ if _is_console_entry():
 def _parser_class() -> type:
     import argparse
 
+    from kinesym.cli._common import NEGATIVE_NUMBER
+
     class OneLineErrorParser(argparse.ArgumentParser):
-        """An ``ArgumentParser`` whose usage errors are one line on stderr and exit code 2."""
+        """An ``ArgumentParser`` whose usage errors are one line on stderr and exit code 2.
+
+        A token that starts like a negative number (``-0.19``, ``-0.19,0.0``) is a value, never
+        an option (no kinesym option looks like a number; subparsers inherit this class).
+        """
+
+        def __init__(self, *args: Any, **kwargs: Any) -> None:
+            super().__init__(*args, **kwargs)
+            self._negative_number_matcher = NEGATIVE_NUMBER
 
         def error(self, message: str) -> NoReturn:
             self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see --help)\n")

@@ -43,15 +43,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     csv_opts.add_argument("--joint-columns", nargs="+", default=None, metavar="PATTERN",
                           help="joint columns by name or glob, in order (default: all but time and object)")
     csv_opts.add_argument("--object-columns", nargs="+", default=None, metavar="PATTERN",
-                          help="3, 6 or 9 object columns by name or glob (centroid / two grasp points / both)")
+                          help="context columns by name or glob (object or task parameters; any number, named by their header)")
     bag = imp.add_argument_group("ROS bags")
     bag.add_argument("--joints-topic", default="/joint_states", metavar="TOPIC",
                      help="sensor_msgs/msg/JointState topic (default /joint_states)")
     bag.add_argument("--joint-names", nargs="+", default=None, metavar="NAME",
                      help="joints to keep, in this order (commas or spaces; default: those of the first message)")
     bag.add_argument("--object-topic", default=None, metavar="TOPIC",
-                     help="geometry_msgs/msg/PointStamped or PoseStamped (3 numbers) or "
-                          "std_msgs/msg/Float64MultiArray (3, 6 or 9 numbers)")
+                     help="geometry_msgs/msg/PointStamped or PoseStamped (3 context dims x, y, z) or "
+                          "std_msgs/msg/Float64MultiArray (k context dims obj_0 .. obj_k-1)")
     imp.add_argument("--object-series", action="store_true",
                      help="keep the object state as a time series aligned with the joints "
                           "(default: its state at the start of the demonstration)")
@@ -74,15 +74,17 @@ def _run_import(args: argparse.Namespace) -> int:
         task = bar.add_task("importing", total=len(args.inputs))
         demos = import_demonstrations(args.inputs, csv_options=csv_options, bag_options=bag_options,
                                       progress=lambda done, total: bar.update(task, completed=done))
-    joint_names = demos[0].meta["joint_names"]
-    save_demonstrations(args.out, demos, meta={"source": "import", "joint_names": list(joint_names)})
+    joint_names, context_names = list(demos[0].joint_names), list(demos[0].context_names)
+    save_demonstrations(args.out, demos, meta={"source": "import"})
     durations = [d.duration for d in demos]
     rates = [(d.t.size - 1) / d.duration for d in demos if d.duration > 0]
-    console.print(f"demos import: {len(demos)} demonstrations, {len(joint_names)} joints "
+    context = f"{len(context_names)} context ({', '.join(context_names)}), " if context_names else "no context, "
+    console.print(f"demos import: {len(demos)} demonstrations, {context}{len(joint_names)} trajectory dims "
                   f"({', '.join(joint_names)}), {min(durations):.2f}-{max(durations):.2f} s, "
                   f"~{np.median(rates):.0f} Hz → {args.out}")
     if args.json:
-        emit_json({"out": str(args.out), "n_demos": len(demos), "joint_names": list(joint_names),
+        emit_json({"out": str(args.out), "n_demos": len(demos), "joint_names": joint_names,
+                   "context_names": context_names,
                    "durations_s": durations, "n_samples": [int(d.t.size) for d in demos],
                    "object_series": bool(args.object_series),
                    "sources": [d.meta["source"] for d in demos]})

@@ -2,7 +2,7 @@
 
     kinesym promp fit DEMOS.npz --out MODEL.npz [--n-basis K] [--components N|auto]
         [--context-dims 0,...,8] [--seed S] [--plot PNG]
-    kinesym promp condition MODEL.npz --dims 0,1,2 --values 0.6 -0.1 0.0 [--phases 0]
+    kinesym promp condition MODEL.npz --dims x y z --values 0.6 -0.1 0.0 [--phases 0]
         [--noise 1e-6] [--context] --out TRAJ.csv [--plot PNG] [--demos DEMOS.npz]
 
 Without ``--components`` ``fit`` writes a single ProMP; with it a :class:`ProMPMixture`
@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from kinesym.cli._common import console, emit_json
+from kinesym.cli._common import add_number_list, console, emit_json
 from kinesym.errors import ConditioningError, InvalidParameterError
 from kinesym.io import atomic_write_text
 from kinesym.promp import DEFAULT_NOISE, ProMP, ProMPMixture, load_demonstrations, load_motion_model
@@ -51,10 +51,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     cond.add_argument("model", metavar="MODEL.npz")
     cond.add_argument("--dims", nargs="+", required=True,
                       help="observed dims: indices or names, space- or comma-separated")
-    cond.add_argument("--values", nargs="+", type=float, required=True,
-                      help="observed values: len(dims) numbers, or len(phases)*len(dims) phase-major")
-    cond.add_argument("--phases", nargs="+", type=float, default=[0.0],
-                      help="phases in [0, 1] of the observations (default 0)")
+    add_number_list(cond, "--values", required=True, metavar="V",
+                    help="observed values: len(dims) numbers, or len(phases)*len(dims) phase-major "
+                         "(space- or comma-separated; negative numbers welcome: --values -0.19 0.0)")
+    add_number_list(cond, "--phases", default=[0.0], metavar="Z",
+                    help="phases in [0, 1] of the observations, space- or comma-separated (default 0)")
     cond.add_argument("--noise", type=float, default=DEFAULT_NOISE,
                       help=f"observation noise variance, units² (default {DEFAULT_NOISE:g})")
     cond.add_argument("--context", action="store_true",

@@ -1,7 +1,7 @@
 """Demonstrations recorded outside kinesym: CSV files and ROS bags → the demonstrations file.
 
 One file (or bag) is one demonstration. :func:`import_demonstrations` reads several, checks
-they agree on their joints, and the result goes to
+they agree on their channels (names of the context and trajectory dims), and the result goes to
 :func:`kinesym.promp.save_demonstrations` (what ``kinesym promp fit`` reads).
 """
 
@@ -39,7 +39,8 @@ def import_demonstrations(
     Raises
     ------
     RecordingError
-        If a path is neither, or the demonstrations disagree on their joint names.
+        If a path is neither, or the demonstrations disagree on their channel names
+        (context and trajectory dims).
     """
     if not paths:
         raise RecordingError("no recordings given")
@@ -52,9 +53,9 @@ def import_demonstrations(
             demo = import_bag(path, **(bag_options or {}))
         else:
             raise RecordingError(f"{str(path)!r}: not a .csv file or a ROS bag (.bag, .db3, .mcap, bag directory)")
-        if demos and demo.meta["joint_names"] != demos[0].meta["joint_names"]:
-            raise RecordingError(f"{str(path)!r} has joints {demo.meta['joint_names']}, "
-                                 f"{demos[0].meta['source']!r} has {demos[0].meta['joint_names']}")
+        if demos and demo.dim_names != demos[0].dim_names:
+            raise RecordingError(f"{str(path)!r} has channels {list(demo.dim_names)}, "
+                                 f"{demos[0].meta['source']!r} has {list(demos[0].dim_names)}")
         demos.append(demo)
         if progress:
             progress(i + 1, len(paths))

@@ -1,4 +1,4 @@
-"""What every importer shares: the object state's 9-D layout, time checks, alignment."""
+"""What every importer shares: object value checks, time checks, alignment."""
 
 from __future__ import annotations
 
@@ -6,31 +6,20 @@ import numpy as np
 
 from kinesym.errors import RecordingError
 
-#: How k recorded object numbers fill the paper's 9-D object state (centroid, grasp point 1,
-#: grasp point 2; eq. 4): a point is the centroid and both grasp points; two points are the
-#: grasp points, their midpoint the centroid; nine are the full state.
-OBJECT_LAYOUTS = {3: "centroid (grasp points = centroid)", 6: "grasp points (centroid = midpoint)", 9: "full state"}
 
-
-def object_state9(values: np.ndarray, where: str) -> np.ndarray:
-    """Map recorded object values (..., k) with k in {3, 6, 9} to the 9-D object state (..., 9).
+def object_values(values: np.ndarray, where: str) -> np.ndarray:
+    """Recorded object (context) values (..., k), k >= 1, as float; every value must be finite.
 
     Raises
     ------
     RecordingError
-        If k is another size or a value is not finite.
+        If there are no values or a value is not finite.
     """
     values = np.asarray(values, dtype=float)
-    k = values.shape[-1]
-    if k not in OBJECT_LAYOUTS:
-        raise RecordingError(f"{where}: the object has {k} numbers; expected 3 (a point), 6 (two grasp points) "
-                             "or 9 (centroid + two grasp points)")
+    if values.ndim == 0 or values.shape[-1] == 0:
+        raise RecordingError(f"{where}: the object has no numbers")
     if not np.all(np.isfinite(values)):
         raise RecordingError(f"{where}: the object values are not all finite")
-    if k == 3:
-        return np.concatenate([values, values, values], axis=-1)
-    if k == 6:
-        return np.concatenate([0.5 * (values[..., :3] + values[..., 3:]), values], axis=-1)
     return values
 
 

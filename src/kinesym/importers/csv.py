@@ -3,8 +3,9 @@
 Columns are chosen by name or shell-style glob (``q*``, ``panda_joint[1-7]``): each pattern
 adds its matches in file order, in the order the patterns are given. The time column (seconds,
 times ``time_scale``) must be strictly increasing; ``t`` is taken relative to its first value.
-Object columns (3, 6 or 9 of them, :func:`kinesym.importers.common.object_state9`) give the
-object state on the first row, or on every row with ``object_series``. The delimiter (comma,
+Object columns (any number k >= 1) are the demonstration's k context dims, named by their
+columns: their values on the first row, or on every row with ``object_series``. The other
+chosen columns are its trajectory dims, named by their columns too. The delimiter (comma,
 semicolon, tab) is detected from the header line.
 """
 
@@ -21,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from kinesym.errors import RecordingError
-from kinesym.importers.common import OBJECT_LAYOUTS, check_increasing, object_state9
+from kinesym.importers.common import check_increasing, object_values
 from kinesym.types import Demonstration
 
 #: Time column names tried when none is given.
@@ -102,7 +103,7 @@ def import_csv(
     joint_columns : sequence of str, optional
         Names or globs; default every column that is neither time nor object.
     object_columns : sequence of str, optional
-        Names or globs selecting 3, 6 or 9 columns; without them the object state is zeros.
+        Names or globs of the context columns; without them the demonstration has no context.
     time_scale : float
         Seconds per time unit (1e-9 for nanosecond stamps).
 
@@ -110,7 +111,7 @@ def import_csv(
     ------
     RecordingError
         Naming the file (and line/column): missing, empty, ragged or non-numeric, a pattern
-        that matches nothing, non-finite joints, unsorted times, a bad number of object columns.
+        that matches nothing, non-finite joints or object values, unsorted times.
     """
     path = Path(path)
     where = f"CSV {str(path)!r}"
@@ -144,10 +145,10 @@ def import_csv(
         raise RecordingError(f"{where}, line {row + 2}: joint values are not finite")
     meta: dict[str, Any] = {"source": str(path), "format": "csv", "time_column": time_column,
                             "joint_names": joint_cols}
-    state = np.zeros(9)
+    state = np.zeros(0)
     if obj_cols:
-        obj = object_state9(values[:, [col[c] for c in obj_cols]], f"{where}, object columns {', '.join(obj_cols)}")
+        obj = object_values(values[:, [col[c] for c in obj_cols]], f"{where}, object columns {', '.join(obj_cols)}")
         state = obj if object_series else obj[0]
-        meta.update(object_columns=obj_cols, object_layout=OBJECT_LAYOUTS[len(obj_cols)],
-                    object_series=bool(object_series))
-    return Demonstration(t=t - t[0], object_state=state, joints=joints, meta=meta)
+        meta.update(object_columns=obj_cols, object_series=bool(object_series))
+    return Demonstration(t=t - t[0], object_state=state, joints=joints, meta=meta,
+                         context_names=tuple(obj_cols), joint_names=tuple(joint_cols))

@@ -6,9 +6,9 @@ Formats: ROS 1 ``.bag`` files; ROS 2 bag directories (``metadata.yaml`` + ``.db3
 * Joints: a ``sensor_msgs/msg/JointState`` topic; ``joint_names`` selects and orders the
   joints (default: those of the first message). Messages lacking any of them (say, a
   gripper's JointState on the same topic) are skipped and counted in ``meta``.
-* Object (optional): ``geometry_msgs/msg/PointStamped`` or ``PoseStamped`` (the position, 3
-  numbers) or ``std_msgs/msg/Float64MultiArray`` (k numbers), mapped to the 9-D object state
-  by :func:`kinesym.importers.common.object_state9`. Its state at the start of the
+* Object (optional): the demonstration's context dims. ``geometry_msgs/msg/PointStamped`` or
+  ``PoseStamped`` give the position, 3 dims named ``x, y, z``; ``std_msgs/msg/Float64MultiArray``
+  gives its k numbers, named ``obj_0 .. obj_{k-1}``. Its state at the start of the
   demonstration (the latest message at or before the first joint state, else the first), or
   with ``object_series`` a time series linearly interpolated at the joint stamps.
 * Time: header stamps (``Float64MultiArray`` has no header: its bag receive time is used; if
@@ -26,13 +26,15 @@ from typing import Any
 import numpy as np
 
 from kinesym.errors import RecordingError
-from kinesym.importers.common import OBJECT_LAYOUTS, check_increasing, object_at, object_state9
+from kinesym.importers.common import check_increasing, object_at, object_values
 from kinesym.importers.jointstate import decode_joint_states, select_joints
 from kinesym.types import Demonstration
 
 JOINT_STATE = "sensor_msgs/msg/JointState"
 POINT_TYPES = ("geometry_msgs/msg/PointStamped", "geometry_msgs/msg/PoseStamped")
 ARRAY_TYPE = "std_msgs/msg/Float64MultiArray"
+#: Context names of a point or pose topic's position.
+POINT_FIELDS = ("x", "y", "z")
 BAG_SUFFIXES = (".bag", ".db3", ".mcap")
 
 
@@ -107,8 +109,9 @@ def import_bag(
     -------
     Demonstration
         ``t`` (T,) s from the first kept joint state; ``joints`` (T, J) radians in the order of
-        ``joint_names``; ``object_state`` (9,) or, with ``object_series``, (T, 9) (zeros without
-        an object topic); ``meta`` names the source, topics, joints and time sources.
+        ``joint_names`` (also its ``joint_names``); ``object_state`` (k,) or, with
+        ``object_series``, (T, k), k = 0 without an object topic; ``context_names`` as in the
+        module docstring; ``meta`` names the source, topics, joints and time sources.
 
     Raises
     ------
@@ -147,17 +150,19 @@ def import_bag(
             "joint_names": list(names), "time_source": time_source, "start_stamp_ns": int(stamp_ns[0]),
             "n_messages": len(records), "n_skipped": int(len(records) - q.shape[0]),
         }
-        state = np.zeros(9)
+        state, context_names = np.zeros(0), ()
         if object_topic is not None:
             owhere = f"bag {str(bag)!r}, topic {object_topic!r}"
             oconns = _topic(reader, bag, object_topic, (*POINT_TYPES, ARRAY_TYPE))
             t_obj_ns, values, osource = _object_series(reader, oconns, owhere)
-            values9 = object_state9(values, owhere)
-            state, offset = object_at((t_obj_ns - stamp_ns[0]).astype(float) * 1e-9, values9, t_abs,
+            values = object_values(values, owhere)
+            state, offset = object_at((t_obj_ns - stamp_ns[0]).astype(float) * 1e-9, values, t_abs,
                                       series=object_series)
+            context_names = (POINT_FIELDS if oconns[0].msgtype in POINT_TYPES
+                             else tuple(f"obj_{i}" for i in range(values.shape[1])))
             meta.update(object_topic=object_topic, object_type=oconns[0].msgtype, object_time_source=osource,
-                        object_layout=OBJECT_LAYOUTS[values.shape[1]], object_series=bool(object_series),
-                        object_offset_s=offset)
+                        object_series=bool(object_series), object_offset_s=offset)
     finally:
         reader.close()
-    return Demonstration(t=t_abs, object_state=state, joints=q, meta=meta)
+    return Demonstration(t=t_abs, object_state=state, joints=q, meta=meta, context_names=context_names,
+                         joint_names=tuple(names))

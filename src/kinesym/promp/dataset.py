@@ -4,16 +4,20 @@ Format (``kinesym.io`` kind ``"demonstrations"``, version 1). Ragged demos are c
 along time; ``offsets`` (N+1,) delimits them (demo i is rows ``offsets[i]:offsets[i+1]``):
 
     t              (sum T_i,)       seconds, each demo's own clock
-    joints         (sum T_i, J)     radians
-    object_state   (sum T_i, 9)     per step; demos recorded with a constant (9,) state are
-                                    flagged in ``object_constant`` and restored as (9,)
+    joints         (sum T_i, J)     the n trajectory dims (radians for joints)
+    object_state   (sum T_i, k)     the k >= 0 context dims per step; demos recorded with a
+                                    constant (k,) context are flagged in ``object_constant``
+                                    and restored as (k,)
     object_constant (N,) bool
     offsets        (N+1,) int64
     extra__<key>   (sum T_i, k)     one array per key of ``Demonstration.extra`` (every demo
                                     must carry the same keys)
 
-Metadata: ``{"n_demos", "dim_names", "extra_keys", "demo_meta": [per-demo meta dicts], ...}``
-plus whatever the caller passes as ``meta``.
+Metadata: ``{"n_demos", "dim_names", "context_names", "joint_names", "extra_keys",
+"demo_meta": [per-demo meta dicts], ...}`` plus whatever the caller passes as ``meta``;
+``dim_names`` is ``context_names + joint_names``. Files without ``context_names`` (written
+before contexts had their own size) hold the paper's 9-D grasp state: k = 9 and the names are
+``dim_names[:9]`` and ``dim_names[9:]``.
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ import numpy as np
 
 from kinesym.errors import DemonstrationError
 from kinesym.io import save_npz
-from kinesym.types import Demonstration
+from kinesym.types import GRASP_STATE_NAMES, Demonstration
 from kinesym.validate import Array, Int, ListOf, MapOf, Opt, Schema, Str, Struct
 from kinesym.validate.schema import Context
 
@@ -35,10 +39,9 @@ KIND = "demonstrations"
 VERSION = 1
 
 #: Names of the paper's 16-D object–robot state (eq. 4): centroid, grasp point 1, grasp point 2, 7 joints.
-OBJECT_ROBOT_DIM_NAMES: tuple[str, ...] = (
-    *(f"obj_{part}_{axis}" for part in ("c", "g1", "g2") for axis in "xyz"),
-    *(f"q{j}" for j in range(1, 8)),
-)
+OBJECT_ROBOT_DIM_NAMES: tuple[str, ...] = (*GRASP_STATE_NAMES, *(f"q{j}" for j in range(1, 8)))
+#: The context size of files that do not name their context (the paper's grasp state).
+LEGACY_CONTEXT_DIMS = len(GRASP_STATE_NAMES)
 
 
 def default_dim_names(n_dims: int) -> tuple[str, ...]:
@@ -56,19 +59,20 @@ def save_demonstrations(
     Raises
     ------
     DemonstrationError
-        If ``demos`` is empty, holds non-Demonstration items, or the demos disagree on the
-        number of joints or on the keys of ``extra``.
+        If ``demos`` is empty, holds non-Demonstration items, or the demos disagree on their
+        channel names (and so on the number of context and trajectory dims) or on the keys of
+        ``extra``.
     """
     if len(demos) == 0:
         raise DemonstrationError("no demonstrations to save")
     for i, demo in enumerate(demos):
         if not isinstance(demo, Demonstration):
             raise DemonstrationError(f"demo {i} is a {type(demo).__name__}, not a Demonstration")
-    n_joints = demos[0].joints.shape[1]
-    keys = sorted(demos[0].extra)
+    first = demos[0]
+    keys = sorted(first.extra)
     for i, demo in enumerate(demos):
-        if demo.joints.shape[1] != n_joints:
-            raise DemonstrationError(f"demo {i} has {demo.joints.shape[1]} joints, demo 0 has {n_joints}")
+        if demo.context_names != first.context_names or demo.joint_names != first.joint_names:
+            raise DemonstrationError(f"demo {i} has channels {list(demo.dim_names)}, demo 0 has {list(first.dim_names)}")
         if sorted(demo.extra) != keys:
             raise DemonstrationError(f"demo {i} has extra keys {sorted(demo.extra)}, demo 0 has {keys}")
     lengths = [d.t.shape[0] for d in demos]
@@ -76,7 +80,7 @@ def save_demonstrations(
         "t": np.concatenate([d.t for d in demos]),
         "joints": np.concatenate([d.joints for d in demos]),
         "object_state": np.concatenate(
-            [np.broadcast_to(d.object_state, (d.t.shape[0], 9)) for d in demos]
+            [np.broadcast_to(d.object_state, (d.t.shape[0], first.n_context)) for d in demos]
         ),
         "object_constant": np.array([d.object_state.ndim == 1 for d in demos]),
         "offsets": np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64),
@@ -93,11 +97,21 @@ def save_demonstrations(
     header = {
         **dict(meta or {}),
         "n_demos": len(demos),
-        "dim_names": list(default_dim_names(9 + n_joints)),
+        "dim_names": list(first.dim_names),
+        "context_names": list(first.context_names),
+        "joint_names": list(first.joint_names),
         "extra_keys": keys,
         "demo_meta": [dict(d.meta) for d in demos],
     }
     return save_npz(path, KIND, arrays, header, version=VERSION)
+
+
+def _channel_names(meta: dict[str, Any]) -> tuple[list[str], list[str]]:
+    """(context names, joint names) of a file's metadata; legacy files: the first 9 dim names."""
+    names = list(meta["dim_names"])
+    if "context_names" not in meta:
+        return names[:LEGACY_CONTEXT_DIMS], names[LEGACY_CONTEXT_DIMS:]
+    return list(meta["context_names"]), list(meta.get("joint_names") or names[len(meta["context_names"]):])
 
 
 def _check_demos(arrays: dict[str, np.ndarray], meta: dict[str, Any], ctx: Context) -> None:
@@ -107,8 +121,15 @@ def _check_demos(arrays: dict[str, np.ndarray], meta: dict[str, Any], ctx: Conte
         ctx.fail("offsets", f"must run from 0 to the {total} stored steps, got {offsets[0]}..{offsets[-1]}")
     if meta["n_demos"] != n:
         ctx.fail("n_demos", f"is {meta['n_demos']} but the arrays hold {n} demonstrations")
-    if len(meta["dim_names"]) != 9 + ctx.symbols["J"]:
-        ctx.fail("dim_names", f"has {len(meta['dim_names'])} names for 9 + {ctx.symbols['J']} dims")
+    k, n_joints = ctx.symbols["k"], ctx.symbols["J"]
+    context, joints = _channel_names(meta)
+    if len(context) != k:
+        ctx.fail("context_names" if "context_names" in meta else "object_state",
+                 f"{len(context)} context names for {k} context dims")
+    if len(joints) != n_joints:
+        ctx.fail("joint_names", f"has {len(joints)} names for {n_joints} trajectory dims")
+    if list(meta["dim_names"]) != [*context, *joints]:
+        ctx.fail("dim_names", "must be context_names followed by joint_names")
     if meta.get("demo_meta") is not None and len(meta["demo_meta"]) != n:
         ctx.fail("demo_meta", f"has {len(meta['demo_meta'])} entries for {n} demonstrations")
     t = arrays["t"]
@@ -127,13 +148,15 @@ SCHEMA = Schema(
     meta=Struct({
         "n_demos": Int(ge=1),
         "dim_names": ListOf(Str(nonempty=True), unique=True),
+        "context_names": Opt(ListOf(Str(nonempty=True), unique=True)),
+        "joint_names": Opt(ListOf(Str(nonempty=True), unique=True, min_len=1)),
         "extra_keys": Opt(ListOf(Str(pattern=r"[A-Za-z0-9_.-]+"), unique=True)),
         "demo_meta": Opt(ListOf(MapOf())),
     }),
     arrays={
         "t": Array("real", shape=("T",)),
         "joints": Array("real", shape=("T", "J")),
-        "object_state": Array("real", shape=("T", 9)),
+        "object_state": Array("real", shape=("T", "k")),
         "object_constant": Array("bool", shape=("N",)),
         "offsets": Array("integer", shape=("N+1",), increasing=True),
     },
@@ -155,6 +178,7 @@ def load_demonstrations(path: str | os.PathLike[str]) -> list[Demonstration]:
     offsets, constant = arrays["offsets"], arrays["object_constant"]
     extra_keys = list(meta.get("extra_keys") or [])
     extras = {key: arrays[f"extra__{key}"] for key in extra_keys}
+    context_names, joint_names = _channel_names(meta)
     n = constant.shape[0]
     demo_meta = list(meta.get("demo_meta") or [{}] * n)
     demos = []
@@ -168,6 +192,8 @@ def load_demonstrations(path: str | os.PathLike[str]) -> list[Demonstration]:
                 joints=joints[lo:hi],
                 extra={key: v[lo:hi] for key, v in extras.items()},
                 meta=dict(demo_meta[i]),
+                context_names=tuple(context_names),
+                joint_names=tuple(joint_names),
             )
         )
     return demos

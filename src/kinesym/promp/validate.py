@@ -68,6 +68,23 @@ def check_trajectories(trajectories: Any) -> tuple[list[np.ndarray], list[np.nda
     return arrays, (times if all_demos else None)
 
 
+def demo_dim_names(trajectories: Sequence[Any]) -> tuple[str, ...] | None:
+    """The channel names shared by every item when all are Demonstrations, else None.
+
+    Raises
+    ------
+    DemonstrationError
+        If the Demonstrations name their channels differently.
+    """
+    if isinstance(trajectories, np.ndarray) or not len(trajectories) or not all(isinstance(item, Demonstration) for item in trajectories):
+        return None
+    names = trajectories[0].dim_names
+    for i, demo in enumerate(trajectories):
+        if demo.dim_names != names:
+            raise DemonstrationError(f"demo {i} has channels {list(demo.dim_names)}, demo 0 has {list(names)}")
+    return names
+
+
 def check_dims(dims: Any, names: Sequence[str]) -> np.ndarray:
     """Observed DOFs as unique int indices, shape (q,); names are looked up in ``names``."""
     n = len(names)
@@ -109,10 +126,15 @@ def check_values(values: Any, n_phases: int, n_dims: int) -> np.ndarray:
 
     For a single observed DOF a (n_phases,) vector is read as one value per phase.
     """
-    try:
-        v = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        raise ConditioningError("values must be numeric") from None
+    if type(values) is np.ndarray and values.dtype == np.float64:
+        v = values  # fast path: a float array needs no conversion
+    else:
+        if np.iscomplexobj(values):
+            raise ConditioningError("values must be real numbers, got complex ones")
+        try:
+            v = np.asarray(values, dtype=float)
+        except (TypeError, ValueError):
+            raise ConditioningError("values must be numeric") from None
     if n_dims == 1 and n_phases > 1 and v.shape == (n_phases,):  # one DOF observed at n phases
         v = v.reshape(n_phases, 1)
     elif v.shape == (n_dims,) or (v.ndim == 0 and n_dims == 1):
@@ -124,7 +146,7 @@ def check_values(values: Any, n_phases: int, n_dims: int) -> np.ndarray:
             f"values must have shape ({n_dims},) or ({n_phases}, {n_dims}) for "
             f"{n_phases} phase(s) and {n_dims} dim(s), got {v.shape}"
         )
-    if not np.all(np.isfinite(v)):
+    if not np.isfinite(v).all():
         raise ConditioningError("values contain NaN or inf")
     return v
 
