@@ -21,12 +21,15 @@ a solve whose size no longer grows with n.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.linalg import lapack
 
 from kinesym.blas import small_blas
 from kinesym.errors import ConditioningError
 
+_LOG_2PI = math.log(2.0 * math.pi)
 _potrf = lapack.dpotrf
 _trtrs = lapack.dtrtrs
 
@@ -45,7 +48,8 @@ def gaussian_update(
     """Posterior of ``w ~ N(mean, cov)`` after observing ``A_dof w_d`` for each DOF d in ``dims``.
 
     The observation matrix is ``H = blockdiag_{d in dims}(A_dof)`` placed in the dim-major
-    weight blocks of the observed DOFs; it is never formed.
+    weight blocks of the observed DOFs; it is never formed. Equal to :func:`factor_update`
+    followed by :func:`apply_update` (what a cached repeated conditioning runs).
 
     Parameters
     ----------
@@ -73,7 +77,41 @@ def gaussian_update(
     log_evidence : float
         Only with ``with_evidence``.
     """
-    p = mean.shape[0]
+    chol, gain_t, cov_post, log_det = factor_update(cov, dims, A_dof, noise)
+    mean_post, white = apply_update(mean, dims, A_dof, chol, gain_t, y)
+    if not with_evidence:
+        return mean_post, cov_post
+    return mean_post, cov_post, log_evidence(white, log_det)
+
+
+@small_blas
+def factor_update(
+    cov: np.ndarray, dims: np.ndarray, A_dof: np.ndarray, noise: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """The part of the update that does not depend on the observed values (nor on the mean).
+
+    Parameters
+    ----------
+    cov, dims, A_dof, noise
+        As in :func:`gaussian_update`.
+
+    Returns
+    -------
+    chol : ndarray, shape (m, m)
+        Lower Cholesky factor L of ``S = H Sigma H^T + R``, m = q*r.
+    gain_t : ndarray, shape (m, D*K)
+        ``P = L^-1 H Sigma``.
+    cov_post : ndarray, shape (D*K, D*K)
+        ``Sigma - P^T P``.
+    log_det : float
+        ``log det S``.
+
+    Raises
+    ------
+    ConditioningError
+        If S is not positive definite (the noise is too small for this covariance).
+    """
+    p = cov.shape[0]
     r, k = A_dof.shape
     q = dims.shape[0]
     n_dims = p // k
@@ -94,23 +132,46 @@ def gaussian_update(
             "the observations' covariance H Sigma H^T + noise is not positive definite; "
             "increase noise"
         )
-    innovation = y - np.matmul(mean.reshape(n_dims, k)[dims], A_dof.T).reshape(q * r)
-    rhs = np.concatenate([h_sigma, innovation[:, None]], axis=1)
-    solved, info = _trtrs(chol, rhs, lower=1)
+    gain_t, info = _trtrs(chol, h_sigma, lower=1)
     if info != 0:  # pragma: no cover - potrf succeeded, so the factor is non-singular
         raise ConditioningError("triangular solve failed in conditioning")
-    gain_t = np.ascontiguousarray(solved[:, :p])  # L^-1 H Sigma
-    white = solved[:, p]  # L^-1 (y - H mu)
+    gain_t = np.ascontiguousarray(gain_t)  # L^-1 H Sigma
     downdate = gain_t.T @ gain_t  # numpy evaluates G^T G as a SYRK: exactly symmetric
-    post = mean + white @ gain_t, np.subtract(cov, downdate, out=downdate)
-    if not with_evidence:
-        return post
-    m = q * r
     log_det = 2.0 * float(np.sum(np.log(np.diag(chol))))
-    return (*post, -0.5 * (m * np.log(2.0 * np.pi) + log_det + float(white @ white)))
+    return chol, gain_t, np.subtract(cov, downdate, out=downdate), log_det
 
 
-@small_blas
+def apply_update(
+    mean: np.ndarray, dims: np.ndarray, A_dof: np.ndarray, chol: np.ndarray, gain_t: np.ndarray, y: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The value-dependent part: ``mu' = mu + P^T L^-1 (y - H mu)`` (module docstring).
+
+    Parameters
+    ----------
+    mean : ndarray, shape (D*K,)
+    dims, A_dof, y
+        As in :func:`gaussian_update`.
+    chol, gain_t
+        From :func:`factor_update` for the same ``dims``, ``A_dof`` and noise.
+
+    Returns
+    -------
+    mean_post : ndarray, shape (D*K,)
+    white : ndarray, shape (m,)
+        The whitened innovation ``L^-1 (y - H mu)``.
+    """
+    r, k = A_dof.shape
+    q = dims.shape[0]
+    innovation = y - np.matmul(mean.reshape(-1, k)[dims], A_dof.T).reshape(q * r)
+    white, _ = _trtrs(chol, innovation, lower=1)
+    return mean + white @ gain_t, white
+
+
+def log_evidence(white: np.ndarray, log_det: float) -> float:
+    """``log N(y | H mu, S) = -(m log 2 pi + log det S + |L^-1 (y - H mu)|^2) / 2``, nats."""
+    return -0.5 * (white.shape[0] * _LOG_2PI + log_det + float(white @ white))
+
+
 def compress_observations(phi: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Information-form compression of observations at many phases (module docstring).
 
@@ -128,14 +189,27 @@ def compress_observations(phi: np.ndarray, values: np.ndarray) -> tuple[np.ndarr
     y : ndarray, shape (r, q)
         Compressed observations; noise on them keeps the original per-DOF variance.
     """
+    A, C = compression(phi)
+    return A, C @ values
+
+
+@small_blas
+def compression(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The value-independent part of :func:`compress_observations`.
+
+    Returns
+    -------
+    A : ndarray, shape (r, K)
+        ``E^1/2 V^T``.
+    C : ndarray, shape (r, n)
+        ``E^-1/2 V^T Phi^T``: the compressed observations are ``C @ values``.
+    """
     gram = phi.T @ phi
     e, v = np.linalg.eigh(gram)
     keep = e > 1e-12 * max(float(e[-1]), 1e-300)
     e, v = e[keep], v[:, keep]
     root = np.sqrt(e)
-    A = root[:, None] * v.T
-    y = (v.T @ (phi.T @ values)) / root[:, None]
-    return A, y
+    return root[:, None] * v.T, (v.T @ phi.T) / root[:, None]
 
 
 def stack_observations(y_dof: np.ndarray, noise_dof: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

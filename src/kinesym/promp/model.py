@@ -1,6 +1,7 @@
 """The (Interaction) ProMP: a Gaussian over basis weights of all DOFs, conditioned on any subset.
 
-The paper's eq. 4–6: the state ``y_t`` stacks 9 object dims and 7 joints; each DOF d follows
+The paper's eq. 4–6: the state ``y_t`` stacks k context dims (the paper: 9 object dims) and n
+trajectory dims (7 joints); each DOF d follows
 ``y_d(z) = phi(z)^T w_d`` and the stacked weights ``w = [w_1; ...; w_D]`` (dim-major, DOF d in
 ``[d*K, (d+1)*K)``) are Gaussian, ``N(mu_w, Sigma_w)``, with a *full* covariance whose
 object–joint blocks carry the interaction. Conditioning on the object's dims (eq. 5–6 of
@@ -38,13 +39,19 @@ from kinesym.errors import (
     InvalidParameterError,
     ModelNotFittedError,
 )
-from kinesym.promp import condition as _cond
 from kinesym.promp import fit as _fit
 from kinesym.promp import trajectory as _traj
 from kinesym.promp.basis import RBFBasis, as_phases
 from kinesym.promp.dataset import default_dim_names
 from kinesym.promp.phase import normalize_demonstrations
-from kinesym.promp.validate import check_dims, check_noise, check_trajectories, check_values
+from kinesym.promp.update_cache import UpdateCache, build_update
+from kinesym.promp.validate import (
+    check_dims,
+    check_noise,
+    check_trajectories,
+    check_values,
+    demo_dim_names,
+)
 
 if TYPE_CHECKING:
     from kinesym.promp.phase_estimation import PhaseEstimate
@@ -68,7 +75,9 @@ class ProMP:
         The default 2 gave ±2σ leave-one-out coverage closest to nominal on synthetic
         reach-to-grasp data (1 is sharper: lower NLL, coverage ~0.92; 4 is wider, ~0.96).
     dim_names : sequence of str, optional
-        One name per DOF; default from :func:`~kinesym.promp.dataset.default_dim_names`.
+        One name per DOF; default: the Demonstrations' channel names
+        (:attr:`~kinesym.types.Demonstration.dim_names`), else
+        :func:`~kinesym.promp.dataset.default_dim_names`.
     """
 
     def __init__(
@@ -131,7 +140,7 @@ class ProMP:
             times = demo_times
         phases, dur = normalize_demonstrations([a.shape[0] for a in arrays], durations, times)
         n_dims = arrays[0].shape[1]
-        names = self.dim_names or default_dim_names(n_dims)
+        names = self.dim_names or demo_dim_names(trajectories) or default_dim_names(n_dims)
         if len(names) != n_dims:
             raise DemonstrationError(f"dim_names has {len(names)} names for {n_dims} dims")
         return _fit.standardized_weights(self._basis, arrays, phases, self.ridge, dur, tuple(names))
@@ -176,7 +185,15 @@ class ProMP:
         new.__dict__.update(self.__dict__)
         new.weight_mean, new.weight_cov = mean, cov
         new.conditioned_on = [*self.conditioned_on, record]
+        new._update_cache = None
         return new
+
+    def _updates(self) -> UpdateCache:
+        """This model's cache of conditioning factors (:mod:`kinesym.promp.update_cache`)."""
+        cache = self.__dict__.get("_update_cache")
+        if cache is None:
+            cache = self._update_cache = UpdateCache()
+        return cache
 
     # ------------------------------------------------------------------ conditioning
     def condition(
@@ -216,17 +233,12 @@ class ProMP:
         z = check_phases_in_range(phases)
         vals = check_values(values, z.shape[0], idx.shape[0])
         var = check_noise(noise, idx.shape[0])
-        phi = self._basis(z)
-        if z.shape[0] > self.n_basis:
-            a_dof, y_dof = _cond.compress_observations(phi, vals)
-        else:
-            a_dof, y_dof = phi, vals
-        y, r = _cond.stack_observations(y_dof, var)
-        mean, cov, evidence = _cond.gaussian_update(
-            self.weight_mean, self.weight_cov, idx, a_dof, y, r, with_evidence=True
-        )
+        key = ("trajectory", idx.tobytes(), z.tobytes(), var.tobytes())
+        update = self._updates().get(self.weight_mean, self.weight_cov, key, lambda: build_update(
+            self.weight_mean, self.weight_cov, idx, self._basis(z), var, compress=z.shape[0] > self.n_basis))
+        mean, evidence = update.apply(vals)
         record = {"mode": "trajectory", "dims": idx.tolist(), "n_phases": int(z.shape[0])}
-        return self._copy_with(mean, cov, record), evidence
+        return self._copy_with(mean, update.cov_post, record), evidence
 
     def condition_context(self, values: Any, dims: Any = range(9), noise: Any = DEFAULT_NOISE) -> ProMP:
         """Static-context conditioning: each observed DOF as one number, not a trajectory.
@@ -255,12 +267,12 @@ class ProMP:
         idx = check_dims(dims, self.dim_names_)
         vals = check_values(values, 1, idx.shape[0])
         var = check_noise(noise, idx.shape[0])
-        a_dof = self._basis.mean_activation()[None, :]
-        y, r = _cond.stack_observations(vals, var)
-        mean, cov, evidence = _cond.gaussian_update(
-            self.weight_mean, self.weight_cov, idx, a_dof, y, r, with_evidence=True
-        )
-        return self._copy_with(mean, cov, {"mode": "context", "dims": idx.tolist(), "n_phases": 0}), evidence
+        key = ("context", idx.tobytes(), var.tobytes())
+        update = self._updates().get(self.weight_mean, self.weight_cov, key, lambda: build_update(
+            self.weight_mean, self.weight_cov, idx, self._basis.mean_activation()[None, :], var, compress=False))
+        mean, evidence = update.apply(vals)
+        record = {"mode": "context", "dims": idx.tolist(), "n_phases": 0}
+        return self._copy_with(mean, update.cov_post, record), evidence
 
     def estimate_phase(self, dims: Any, times_s: Any, values: Any, **kwargs: Any) -> PhaseEstimate:
         """Speed factor and phase of a partially observed movement.
