@@ -21,6 +21,7 @@ from kinesym.errors import (
 from kinesym.io import load_npz, save_npz
 from kinesym.promp import ProMP, ProMPMixture, load_motion_model, save_demonstrations
 from kinesym.promp.mixture_store import KIND
+from kinesym.promp.store import MAX_DURATION_S
 
 Z = np.linspace(0.0, 1.0, 30)
 CURVES = (  # three well-separated 2-DOF movement classes
@@ -188,9 +189,10 @@ def test_corrupt_files_raise_model_file_error(mixture, tmp_path):
         "n_components": 7,
         "weight_means": lambda a, m: a["weight_means"][:, :-1],
         "noise_var": lambda a, m: -a["noise_var"],
+        "durations": lambda a, m: a["durations"] + MAX_DURATION_S,  # longer than a day, as a ProMP file
     }
     for key, value in bad.items():
-        with pytest.raises(ModelFileError):
+        with pytest.raises(ModelFileError, match=key):
             ProMPMixture.load(_tampered(tmp_path, mixture, key, **{key: value}))
     truncated = tmp_path / "cut.npz"
     truncated.write_bytes(mixture.save(tmp_path / "whole.npz").read_bytes()[:200])

@@ -1,10 +1,12 @@
 """Mixture model files: ``kinesym.io`` ``.npz`` of kind ``"promp-mixture"``, version 1.
 
 Arrays: ``gating`` (M,), ``weight_means`` (M, D*K), ``weight_covs`` (M, D*K, D*K) (each
-symmetric PSD), ``noise_var`` (D,), ``durations`` (N,). Metadata: ``n_basis``, ``width``,
-``ridge``, ``prior_strength``, ``dim_names``, ``n_demos``, ``n_components`` (M),
-``conditioned_on``, and the fit settings ``requested_components`` (an int or ``"auto"``),
-``context_dims``, ``pooling``, ``selection`` (the scores of ``"auto"``). Loading goes through
+symmetric PSD), ``noise_var`` (D,), ``durations`` (N,). The header a ProMP file has too
+(:data:`kinesym.promp.store.FIT_META_FIELDS`, the same bounds on ``noise_var`` and
+``durations``): ``n_basis``, ``width``, ``ridge``, ``prior_strength``, ``dim_names``,
+``n_demos``, ``conditioned_on``; then ``n_components`` (M) and the fit settings
+``requested_components`` (an int or ``"auto"``), ``context_dims``, ``pooling``, ``selection``
+(the scores of ``"auto"``). Loading goes through
 :data:`SCHEMA` (:mod:`kinesym.validate`); every defect raises
 :class:`~kinesym.errors.ModelFileError` naming the field. :func:`load_motion_model` reads
 either a ``promp`` or a ``promp-mixture`` file.
@@ -21,20 +23,8 @@ import numpy as np
 
 from kinesym.errors import KinesymError, ModelFileError
 from kinesym.io import file_kind, save_npz
-from kinesym.promp.store import fit_meta
-from kinesym.validate import (
-    LIMITS,
-    Anything,
-    Array,
-    Int,
-    ListOf,
-    MapOf,
-    Opt,
-    Real,
-    Schema,
-    Str,
-    Struct,
-)
+from kinesym.promp.store import FIT_ARRAYS, FIT_META_FIELDS, durations_match_demos, fit_meta
+from kinesym.validate import Anything, Array, Int, ListOf, MapOf, Opt, Real, Schema, Struct
 from kinesym.validate.fields import check_symmetric_psd
 from kinesym.validate.schema import Context
 
@@ -67,8 +57,7 @@ def save_mixture(model: ProMPMixture, path: str | os.PathLike[str]) -> Path:
 
 
 def _consistent(arrays: dict, meta: dict, ctx: Context) -> None:
-    if meta["n_demos"] != ctx.symbols["N"]:
-        ctx.fail("n_demos", f"is {meta['n_demos']} but durations has {ctx.symbols['N']} entries")
+    durations_match_demos(arrays, meta, ctx)
     if meta["n_components"] != ctx.symbols["M"]:
         ctx.fail("n_components", f"is {meta['n_components']} but gating has {ctx.symbols['M']} entries")
     if abs(float(arrays["gating"].sum()) - 1.0) > 1e-6:
@@ -82,25 +71,18 @@ SCHEMA = Schema(
     kind=KIND,
     versions=(VERSION,),
     meta=Struct({
-        "n_basis": Int(ge=1, le=LIMITS.max_basis, bind="K"),
-        "width": Real(gt=0),
-        "ridge": Real(ge=0),
-        "prior_strength": Real(gt=0),
-        "dim_names": ListOf(Str(nonempty=True), min_len=1, unique=True, bind="D"),
-        "n_demos": Int(ge=1),
+        **FIT_META_FIELDS,
         "n_components": Int(ge=1),
         "requested_components": Opt(Anything()),
         "context_dims": Opt(ListOf(Int(ge=0, index_of="D"), unique=True)),
         "pooling": Opt(Real(ge=0)),
-        "conditioned_on": Opt(ListOf(MapOf())),
         "selection": Opt(MapOf()),
     }),
     arrays={
         "gating": Array("real", shape=("M",), ge=0, le=1),
         "weight_means": Array("real", shape=("M", "D*K")),
         "weight_covs": Array("real", shape=("M", "D*K", "D*K")),
-        "noise_var": Array("real", shape=("D",), gt=0),
-        "durations": Array("real", shape=("N",), gt=0),
+        **FIT_ARRAYS,
     },
     checks=(_consistent,),
 )

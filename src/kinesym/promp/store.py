@@ -56,7 +56,26 @@ def save_model(model: ProMP, path: str | os.PathLike[str]) -> Path:
     return save_npz(path, KIND, arrays, meta, version=VERSION)
 
 
-def _durations_match_demos(arrays: dict, meta: dict, ctx: Context) -> None:
+#: The metadata fields :func:`fit_meta` writes, as a ProMP and a mixture file both check them
+#: (``K`` basis functions, ``D`` named dims).
+FIT_META_FIELDS = {
+    "n_basis": Int(ge=1, le=LIMITS.max_basis, bind="K"),
+    "width": Real(gt=0),
+    "ridge": Real(ge=0),
+    "prior_strength": Real(gt=0),
+    "dim_names": ListOf(Str(nonempty=True), min_len=1, unique=True, bind="D"),
+    "n_demos": Int(ge=1),
+    "conditioned_on": Opt(ListOf(MapOf())),
+}
+#: The arrays both files share: per-dim observation noise and the ``N`` demonstrations' durations.
+FIT_ARRAYS = {
+    "noise_var": Array("real", shape=("D",), gt=0),
+    "durations": Array("real", shape=("N",), gt=0, le=MAX_DURATION_S),
+}
+
+
+def durations_match_demos(arrays: dict, meta: dict, ctx: Context) -> None:
+    """A :class:`~kinesym.validate.Schema` check: ``n_demos`` equals the number of durations."""
     if meta["n_demos"] != ctx.symbols["N"]:
         ctx.fail("n_demos", f"is {meta['n_demos']} but durations has {ctx.symbols['N']} entries")
 
@@ -65,22 +84,13 @@ def _durations_match_demos(arrays: dict, meta: dict, ctx: Context) -> None:
 SCHEMA = Schema(
     kind=KIND,
     versions=(VERSION,),
-    meta=Struct({
-        "n_basis": Int(ge=1, le=LIMITS.max_basis, bind="K"),
-        "width": Real(gt=0),
-        "ridge": Real(ge=0),
-        "prior_strength": Real(gt=0),
-        "dim_names": ListOf(Str(nonempty=True), min_len=1, unique=True, bind="D"),
-        "n_demos": Int(ge=1),
-        "conditioned_on": Opt(ListOf(MapOf())),
-    }),
+    meta=Struct(FIT_META_FIELDS),
     arrays={
         "weight_mean": Array("real", shape=("D*K",)),
         "weight_cov": Array("real", shape=("D*K", "D*K"), symmetric_psd=True),
-        "noise_var": Array("real", shape=("D",), gt=0),
-        "durations": Array("real", shape=("N",), gt=0, le=MAX_DURATION_S),
+        **FIT_ARRAYS,
     },
-    checks=(_durations_match_demos,),
+    checks=(durations_match_demos,),
 )
 
 
