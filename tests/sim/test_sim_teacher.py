@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinesym.sim.teacher import min_jerk, reach_path
+from kinesym.sim.min_jerk import min_jerk
+from kinesym.sim.teacher import reach_path
 
 
 def test_min_jerk_starts_and_ends_at_rest():

@@ -32,7 +32,8 @@ below accepts either that flat form or a proper (4, 4) row-major array.
 * :func:`T_world_camera_from_view_matrix` / :func:`view_matrix_from_T_world_camera` — the
   view matrix maps world points to OpenGL eye coordinates (x right, y up, z backward); the
   optical frame is the eye frame turned by π about x, so
-  ``T_world_camera = (diag(1, −1, −1, 1) · V)⁻¹``.
+  ``T_world_camera = (diag(1, −1, −1, 1) · V)⁻¹``; :func:`camera_to_world` maps optical-frame
+  points with it.
 """
 
 from __future__ import annotations
@@ -182,6 +183,25 @@ def view_matrix_from_T_world_camera(T_world_camera: np.ndarray) -> list[float]:
     T_cam_world[:3, :3] = R.T
     T_cam_world[:3, 3] = -R.T @ t
     return list((_GL_TO_OPTICAL @ T_cam_world).ravel(order="F"))
+
+
+def camera_to_world(T_world_camera: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Map optical-frame points to the world: ``X_world = R X + t`` with ``T_world_camera = [R t; 0 1]``.
+
+    Parameters
+    ----------
+    T_world_camera : array, shape (4, 4)
+        Pose of the optical frame in the world.
+    points : array, shape (..., 3)
+        Points in the optical frame (m); one point or any stack of them.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        The same points in the world frame (m).
+    """
+    T = np.asarray(T_world_camera, dtype=float)
+    return np.asarray(points, dtype=float) @ T[:3, :3].T + T[:3, 3]
 
 
 def valid_depth(depth: np.ndarray) -> np.ndarray:

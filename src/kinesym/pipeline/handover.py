@@ -30,12 +30,13 @@ import numpy as np
 
 from kinesym.errors import ObjectNotFound, UnreachableTarget
 from kinesym.perception import locate
+from kinesym.perception.camera import camera_to_world
 from kinesym.promp import ProMP
 from kinesym.promp.online import blend_trajectory, condition_on_estimate
 from kinesym.promp.phase_estimation import PhaseEstimate, estimate_phase
-from kinesym.sim.hand_motion import min_jerk
 from kinesym.sim.handover_teacher import OnsetDetector, cartesian_path
 from kinesym.sim.human import GLOVE_COLOR
+from kinesym.sim.min_jerk import min_jerk
 from kinesym.types import RGBDFrame
 
 #: The ProMP's human dims (glove xyz) and robot dims (7 joints).
@@ -60,9 +61,7 @@ def locate_glove(frame: RGBDFrame) -> np.ndarray:
     ObjectNotFound
         No glove-coloured blob (or no depth on it) in the frame.
     """
-    obs = locate(frame, GLOVE_COLOR, plan=False)
-    T = np.asarray(frame.T_world_camera, float)
-    return T[:3, :3] @ np.asarray(obs.centroid, float) + T[:3, 3]
+    return camera_to_world(frame.T_world_camera, locate(frame, GLOVE_COLOR, plan=False).centroid)
 
 
 def nominal_estimate(promp: ProMP, times_s: np.ndarray, values: np.ndarray) -> PhaseEstimate:

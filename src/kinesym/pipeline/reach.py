@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 
 from kinesym.errors import InvalidParameterError
+from kinesym.sim.min_jerk import min_jerk
 from kinesym.sim.robot import Robot
-from kinesym.sim.teacher import min_jerk
 from kinesym.sim.world import World
 
 #: Conditioning noise variance of each perceived object coordinate (m²): (1 mm)²; leave-one-out on

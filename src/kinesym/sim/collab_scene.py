@@ -44,6 +44,7 @@ from kinesym.sim.collab_layout import (  # noqa: F401  (re-exported: the scene's
     Region,
     in_reach,
 )
+from kinesym.sim.contacts import finger_contacts
 from kinesym.sim.world import COLORS, TABLE_TOP_Z, World
 from kinesym.types import RGBDFrame
 
@@ -315,12 +316,8 @@ class CollabScene:
         return next((n for n, r in self.regions.items() if r.contains(pos)), None)
 
     def finger_contacts(self, color: str) -> tuple[bool, bool]:
-        """Whether the left and right finger touch the ``color`` object."""
-        robot, touching = self.world.robot, set()
-        for cp in p.getContactPoints(bodyA=robot.body, bodyB=self.body(color), physicsClientId=self.world.client):
-            touching.add(cp[3])
-        left, right = robot.finger_link_sets
-        return bool(touching & left), bool(touching & right)
+        """Whether the left and right finger touch the ``color`` object (:func:`~kinesym.sim.contacts.finger_contacts`)."""
+        return finger_contacts(self.world.robot, self.body(color))
 
     def robot_squeezes(self, color: str) -> bool:
         """Both fingers touch the object and the gripper is commanded closed (from joint states)."""

@@ -13,17 +13,16 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
-import pybullet as p
 
 from kinesym.errors import InvalidParameterError, UnreachableTarget
-from kinesym.perception.camera import backproject
+from kinesym.perception.camera import backproject, camera_to_world
+from kinesym.sim.contacts import finger_contacts, hold_failure
+from kinesym.sim.min_jerk import min_jerk
 from kinesym.sim.robot import quaternion_from_matrix
 from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
 from kinesym.sim.world import TABLE_TOP_Z, World
 from kinesym.types import RGBDFrame
 
-#: Finger-joint tolerance beyond the (widened) limits before the grasp counts as wedged (m).
-LIMIT_TOL_M = 0.001
 #: Gap kept between the palm and the top of the grasped object (m).
 PALM_CLEARANCE_M = 0.01
 
@@ -157,7 +156,7 @@ def perceived_top_z(frame: RGBDFrame, centre: np.ndarray, radius_m: float, *, ta
     v, u = np.nonzero(np.isfinite(depth) & (depth > 0))
     if u.size == 0:
         return None
-    pts = backproject(u, v, depth[v, u], frame.K) @ frame.T_world_camera[:3, :3].T + frame.T_world_camera[:3, 3]
+    pts = camera_to_world(frame.T_world_camera, backproject(u, v, depth[v, u], frame.K))
     c = np.asarray(centre, dtype=float)
     near = (np.hypot(pts[:, 0] - c[0], pts[:, 1] - c[1]) <= radius_m) & (pts[:, 2] > table_z + min_rise_m)
     return float(pts[near, 2].max()) if near.any() else None
@@ -185,14 +184,6 @@ def grasp_target(frame: RGBDFrame, points: np.ndarray, centroid: np.ndarray, *,
     return grasp_pose_from_points(pts, centroid=centroid, eye=eye, table_z=table_z, robot=robot, top_z=top)
 
 
-def finger_contacts(world: World, body: int) -> tuple[bool, bool]:
-    """Whether the left and the right finger (finger or tip link) touch ``body``."""
-    robot = world.robot
-    touching = {c[3] for c in p.getContactPoints(bodyA=robot.body, bodyB=body, physicsClientId=world.client)}
-    left, right = robot.finger_link_sets
-    return bool(touching & left), bool(touching & right)
-
-
 def close_gripper(world: World, *, seconds: float = 0.6) -> None:
     """Drive both fingers towards closed with their force limit for ``seconds``."""
     world.robot.command_gripper(0.0)
@@ -213,7 +204,7 @@ def lift(world: World, *, height_m: float = 0.10, seconds: float = 1.0, n_waypoi
     q = robot.joint_positions()
     path = [q]
     for s in np.linspace(0.0, 1.0, n_waypoints)[1:]:
-        path.append(robot.ik(pos + np.array([0.0, 0.0, height_m * _min_jerk(s)]), orn, seed=path[-1], tol_m=2e-3))
+        path.append(robot.ik(pos + np.array([0.0, 0.0, height_m * min_jerk(s)]), orn, seed=path[-1], tol_m=2e-3))
     t = np.linspace(0.0, seconds, n_waypoints)
     robot.track(t, np.array(path), world.step, world.dt)
 
@@ -234,22 +225,16 @@ def judge_hold(world: World, body: int, rest_z: float, *, min_lift_m: float = 0.
         Checks spread evenly over the hold (the last at its end).
     """
     robot = world.robot
-    limits = robot.spec.finger_limits
     steps = max(1, int(round(hold_s / world.dt / n_checks)))
     reason = ""
     rise, contacts, fq = 0.0, (False, False), robot.finger_positions()
     for _ in range(n_checks):
         world.step(steps)
         rise = float(world.object_pose(body)[0][2] - rest_z)
-        contacts = finger_contacts(world, body)
+        contacts = finger_contacts(robot, body)
         fq = robot.finger_positions()
         if not reason:
-            if not all(lo - LIMIT_TOL_M <= q <= hi + LIMIT_TOL_M for q, (lo, hi) in zip(fq, limits, strict=True)):
-                reason = "finger past limit"
-            elif rise < min_lift_m:
-                reason = "dropped" if any(contacts) or rise > 0.01 else "not lifted"
-            elif not all(contacts):
-                reason = "one finger" if any(contacts) else "no contact"
+            reason = hold_failure(robot.spec, fq, contacts, height_m=rise, min_height_m=min_lift_m, moved_m=0.01)
     return GraspResult(success=not reason, reason=reason, lift_m=rise, contacts=contacts,
                        finger_q=(float(fq[0]), float(fq[1])))
 
@@ -266,10 +251,7 @@ def grasp_lift_hold(world: World, body: int, *, lift_m: float = 0.10, min_lift_m
         lift(world, height_m=lift_m)
     except UnreachableTarget:
         fq = world.robot.finger_positions()
-        return GraspResult(False, "lift unreachable", 0.0, finger_contacts(world, body), (float(fq[0]), float(fq[1])))
+        return GraspResult(False, "lift unreachable", 0.0, finger_contacts(world.robot, body),
+                           (float(fq[0]), float(fq[1])))
     return judge_hold(world, body, rest_z, min_lift_m=min_lift_m, hold_s=hold_s)
 
-
-def _min_jerk(s: float | np.ndarray) -> float | np.ndarray:
-    """Minimum-jerk time scaling ``10 s³ − 15 s⁴ + 6 s⁵`` (Flash & Hogan 1985), s in [0, 1]."""
-    return 10 * s**3 - 15 * s**4 + 6 * s**5

@@ -22,18 +22,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from kinesym.errors import InvalidParameterError
+from kinesym.sim.min_jerk import min_jerk
 
 #: Allowed speed factors relative to the nominal duration.
 SPEED_RANGE = (0.6, 1.6)
 #: Nominal duration of a handover reach (s) at speed factor 1.
 NOMINAL_S = 1.6
 _N_PATH = 200
-
-
-def min_jerk(tau: np.ndarray | float) -> np.ndarray:
-    """Minimum-jerk time scaling ``10τ³ − 15τ⁴ + 6τ⁵`` for τ clipped to [0, 1] (Flash & Hogan 1985)."""
-    tau = np.clip(np.asarray(tau, dtype=float), 0.0, 1.0)
-    return 10 * tau**3 - 15 * tau**4 + 6 * tau**5
 
 
 def _vec3(value: object, name: str) -> np.ndarray:

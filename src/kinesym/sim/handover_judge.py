@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
-from kinesym.sim.grasp_exec import LIMIT_TOL_M, finger_contacts
+from kinesym.sim.contacts import finger_contacts, fingers_within_limits
 from kinesym.sim.hand_motion import HandMotion
 from kinesym.sim.human import TOUCH_M, Human
 from kinesym.sim.world import TABLE_TOP_Z, World
@@ -68,7 +68,7 @@ class EpisodeLog:
     def sample(self, world: World, robot: Any, human: Human, body: int, t: float, *, distance: bool = True) -> None:
         """Record object height, who holds it, robot–human contacts and (if ``distance``) their distance."""
         z = float(p.getBasePositionAndOrientation(body, physicsClientId=world.client)[0][2])
-        by_robot = all(finger_contacts(world, body))
+        by_robot = all(finger_contacts(world.robot, body))
         by_human = human.holding == body
         contacts = human.contacts_with(robot.body)
         dist = human.min_distance(robot.body, max_m=DISTANCE_RANGE_M) if distance else np.inf
@@ -111,11 +111,8 @@ def judge(log: EpisodeLog, world: World, robot: Any, human: Human, body: int) ->
         sel = (sp[:, 0] >= motion.onset_s) & (sp[:, 0] < action)
         log.robot_idle_s = float(np.sum(sp[sel, 1] < IDLE_RAD_S) * world.dt)
     bottom = s[:, 1] - HANDOVER_OBJECT.length / 2 if s.size else np.zeros(0)
-    fingers = robot.finger_positions()
-    lo, hi = zip(*robot.spec.finger_limits, strict=True) if hasattr(robot, "spec") else ((0, -robot.finger_limit_m),
-                                                                                          (robot.finger_limit_m, 0))
-    in_limits = all(a - LIMIT_TOL_M <= f <= b + LIMIT_TOL_M for f, a, b in zip(fingers, lo, hi, strict=True))
-    left, right = finger_contacts(world, body)
+    in_limits = fingers_within_limits(robot.spec, robot.finger_positions())
+    left, right = finger_contacts(world.robot, body)
     glove = human.distance_to(body, max_m=0.05)
     reason = ""
     if contacts.any():

@@ -30,10 +30,11 @@ import pybullet as p
 
 from kinesym.errors import InvalidParameterError, ObjectNotFound
 from kinesym.sim.camera import ChestCamera
-from kinesym.sim.grasp_exec import finger_contacts
-from kinesym.sim.hand_motion import HandMotion, min_jerk
+from kinesym.sim.contacts import finger_contacts
+from kinesym.sim.hand_motion import HandMotion
 from kinesym.sim.handover_judge import EpisodeLog, judge
 from kinesym.sim.human import Human
+from kinesym.sim.min_jerk import min_jerk
 from kinesym.sim.robot import top_down_quaternion
 from kinesym.sim.world import READY_YAW, ObjectSpec, Placement, World
 from kinesym.types import RGBDFrame
@@ -301,7 +302,7 @@ class HandoverScene:
                     if close_t is None and controller.in_place(t):
                         robot.command_gripper(0.0)
                         close_t = log.close_s = t
-                    if close_t is not None and t - close_t > 0.15 and all(finger_contacts(world, self.body)):
+                    if close_t is not None and t - close_t > 0.15 and all(finger_contacts(world.robot, self.body)):
                         human.release()
                         exchange_t = t
                 if exchange_t is not None:

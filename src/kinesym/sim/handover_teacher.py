@@ -21,8 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from kinesym.errors import DemonstrationError, UnreachableTarget
-from kinesym.sim.hand_motion import HandMotion, min_jerk
+from kinesym.sim.hand_motion import HandMotion
 from kinesym.sim.handover_judge import EpisodeLog
+from kinesym.sim.min_jerk import min_jerk
 
 #: Glove displacement (m) from its first perceived position that marks the motion's onset.
 ONSET_M = 0.02

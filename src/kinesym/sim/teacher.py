@@ -22,8 +22,9 @@ for the human variant the target is the perceived hand marker, approached from a
 The Cartesian path becomes a joint path by IK seeded with the previous solution, is
 executed on the simulated arm, and the *measured* joint angles are recorded with the
 object state perceived on the chest camera before the reach (the paper's eq. 4,
-``y_t = [y^O_1..9, y^R_1..n]`` with the robot's ``n_joints`` joints). Perception is injected as a callable so this module does
-not depend on :mod:`kinesym.perception`.
+``y_t = [y^O_1..9, y^R_1..n]`` with the robot's ``n_joints`` joints). Perception is injected
+as a callable, so of :mod:`kinesym.perception` this module uses only the camera maths
+(:func:`~kinesym.perception.camera.camera_to_world`).
 """
 
 from __future__ import annotations
@@ -35,8 +36,10 @@ import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError, UnreachableTarget
+from kinesym.perception.camera import camera_to_world
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_target
+from kinesym.sim.min_jerk import min_jerk
 from kinesym.sim.robot import Robot, quaternion_from_matrix
 from kinesym.sim.world import TABLE_TOP_Z, ObjectSpec, Placement, World
 from kinesym.types import Demonstration, RGBDFrame
@@ -77,12 +80,6 @@ class TeacherConfig:
     record_every: int = 4
     settle_s: float = 0.25
     max_joint_step_rad: float = 0.35
-
-
-def min_jerk(tau: np.ndarray) -> np.ndarray:
-    """Minimum-jerk time scaling ``10τ³ − 15τ⁴ + 6τ⁵`` for τ in [0, 1] (Flash & Hogan 1985)."""
-    tau = np.clip(np.asarray(tau, float), 0.0, 1.0)
-    return 10 * tau**3 - 15 * tau**4 + 6 * tau**5
 
 
 def reach_path(start: np.ndarray, target: np.ndarray, approach_axis: np.ndarray, *, approach_m: float,
@@ -199,9 +196,9 @@ class Teacher:
         body = world.add_object(spec, placement)
         world.settle(0.2)
         state, frame = self.perceive_state()
-        T = frame.T_world_camera
-        points = state[3:].reshape(2, 3) @ T[:3, :3].T + T[:3, 3]
-        target, yaw = grasp_target(frame, points, T[:3, :3] @ state[:3] + T[:3, 3], robot=world.robot.spec)
+        points = camera_to_world(frame.T_world_camera, state[3:].reshape(2, 3))
+        centroid = camera_to_world(frame.T_world_camera, state[:3])
+        target, yaw = grasp_target(frame, points, centroid, robot=world.robot.spec)
         demo = self._reach(state, target, world.robot.top_down(yaw), np.array([0.0, 0.0, -1.0]),
                            meta={"task": "object", "index": index, "seed": self.seed, "object": spec.__dict__,
                                  "placement": placement.to_dict(), "target": target.tolist(), "yaw": yaw})
@@ -224,8 +221,7 @@ class Teacher:
         if marker:
             world.add_marker(np.asarray(hand_position, float), color=color)
         state, frame = self.perceive_state()
-        T = frame.T_world_camera
-        target = T[:3, :3] @ state[:3] + T[:3, 3]
+        target = camera_to_world(frame.T_world_camera, state[:3])
         return self._reach(state, target, world.robot.top_down(world.robot.spec.ready_yaw), np.array([0.0, 0.0, -1.0]),
                            meta={"task": "human", "index": index, "seed": self.seed,
                                  "hand_position": np.asarray(hand_position, float).tolist(), "target": target.tolist()})

@@ -40,6 +40,7 @@ from kinesym.sim.collab_scene import (
     CollabScene,
     in_reach,
 )
+from kinesym.sim.contacts import hold_failure
 from kinesym.sim.world import READY_YAW, TABLE_TOP_Z
 from kinesym.skills.motion import Grip, Move
 from kinesym.skills.percepts import (
@@ -147,19 +148,12 @@ class SkillKind:
 
 
 def _held_ok(scene: CollabScene, color: str, min_z: float) -> str:
-    """``""`` if the robot holds ``color`` above ``min_z`` with both fingers within limits, else why not."""
+    """``""`` if the robot holds ``color`` above ``min_z`` (world z, m) with both fingers within the robot
+    spec's limits, else why not (:func:`~kinesym.sim.contacts.hold_failure`)."""
     robot = scene.world.robot
-    lim, tol = robot.finger_limit_m, 0.001
-    fq = robot.finger_positions()
-    contacts = scene.finger_contacts(color)
-    z = scene.object_position(color)[2]
-    if not (-tol <= fq[0] <= lim + tol and -lim - tol <= fq[1] <= tol):
-        return "finger past limit"
-    if z < min_z:
-        return "dropped" if any(contacts) or z > TABLE_TOP_Z + OBJECT_HEIGHT_M / 2 + 0.01 else "not lifted"
-    if not all(contacts):
-        return "one finger" if any(contacts) else "slipped"
-    return ""
+    return hold_failure(robot.spec, robot.finger_positions(), scene.finger_contacts(color),
+                        height_m=float(scene.object_position(color)[2]), min_height_m=min_z,
+                        moved_m=TABLE_TOP_Z + OBJECT_HEIGHT_M / 2 + 0.01, no_contact="slipped")
 
 
 class Pick(SkillKind):

@@ -25,7 +25,7 @@ import numpy as np
 from kinesym import io as kio
 from kinesym.blas import single_threaded_blas, small_blas
 from kinesym.errors import DemonstrationError, InvalidParameterError, KinesymError, ModelFileError
-from kinesym.promp import ProMP
+from kinesym.promp import ProMP, ProMPMixture, load_motion_model
 from kinesym.sim.world import READY_POSITION
 from kinesym.skills.kinds import KINDS, NotStarted
 from kinesym.skills.motion import script_to_joints, track
@@ -198,7 +198,7 @@ class SkillLibrary:
             if not isinstance(e, dict) or e.get("name") not in KINDS or not isinstance(e.get("file"), str):
                 raise ModelFileError(f"{root / 'skills.json'}: bad skill entry {e!r}")
             file = root / Path(e["file"]).name
-            model = _load_model(file)
+            model = load_motion_model(file)  # a ProMP or a mixture file
             try:
                 skill = Skill(e["name"], model)
             except InvalidParameterError as exc:
@@ -217,17 +217,10 @@ def _fit_model(motion: str, name: str, demos: list[tuple[np.ndarray, np.ndarray]
     names = (*KINDS[name].context_names, *JOINT_NAMES, "gripper")
     arrays, times = [d[0] for d in demos], [d[1] for d in demos]
     if motion == "mixture":
-        from kinesym.promp import ProMPMixture
-
         c = len(KINDS[name].context_names)
         return ProMPMixture("auto", n_basis=n_basis, context_dims=range(c), seed=seed, dim_names=names).fit(
             arrays, times=times)
     return ProMP(n_basis, dim_names=names).fit(arrays, times=times)
-
-
-def _load_model(file: Path):
-    loader = getattr(__import__("kinesym.promp", fromlist=["load_motion_model"]), "load_motion_model", None)
-    return loader(file) if loader is not None else ProMP.load(file)
 
 
 def _teacher_run(scene, kind, target, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray] | None:

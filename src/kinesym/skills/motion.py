@@ -18,8 +18,8 @@ import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError, UnreachableTarget
+from kinesym.sim.min_jerk import min_jerk
 from kinesym.sim.robot import Baxter, quaternion_from_matrix
-from kinesym.sim.teacher import min_jerk
 
 #: Rate at which :func:`track` records the measured joints by default (Hz).
 RECORD_HZ = 60.0
