@@ -41,13 +41,13 @@ def main() -> None:
             cfg = DemoConfig(n_demos=args.demos, n_trials=args.trials, seed=args.seed, spec=BOX, robot=args.robot,
                              workspace=args.workspace, recognize=recognize)
             report = run_demo(cfg, Path(tmp) / name)
-            out[name] = {"reach_mode": report["reach_mode"], "n_demos": report["n_demos"],
-                         "n_trials": report["n_trials"], "success_rate": report["success_rate"],
-                         "median_grasp_error_m": report["median_grasp_error_m"],
-                         "teacher_grasp_success_rate": report["teacher"]["grasp_success_rate"],
-                         "by_orientation": report["by_orientation"], "recognition": report["recognition"],
-                         "failures": [t["reason"] for t in report["trials"] if not t["success"]],
-                         "seconds": round(report["seconds"], 1)}
+            out[name] = {"reach_mode": report.reach_mode, "n_demos": report.n_demos,
+                         "n_trials": report.n_trials, "success_rate": report.success_rate,
+                         "median_grasp_error_m": report.median_grasp_error_m,
+                         "teacher_grasp_success_rate": report.teacher.grasp_success_rate,
+                         "by_orientation": report.by_orientation, "recognition": report.recognition,
+                         "failures": [t.failure_reason or "" for t in report.trials if not t.success],
+                         "seconds": round(report.seconds, 1)}
     d, r = out["default"], out["recognize"]
     rec = r["recognition"] or {}
     out["success_ratio"] = (r["success_rate"] / d["success_rate"]) if d["success_rate"] else None

@@ -9,6 +9,7 @@ import pytest
 
 from kinesym.cli import main
 from kinesym.errors import InvalidParameterError
+from kinesym.io import to_json
 from kinesym.pipeline import (
     DEFINITIONS,
     DemoConfig,
@@ -34,8 +35,13 @@ def test_success_rate_and_trial_success_are_those_of_the_executed_mode(ik):
     # pure ProMP and corrected disagree on purpose, so a headline from the wrong mode would show
     rows = [_trial(True, False if ik else None, mode), _trial(False, True if ik else None, mode),
             _trial(False, True if ik else None, mode, "outside"), _trial(True, True if ik else None, mode, "outside")]
-    report = summarize(cfg, [], rows, 1.0)
-    assert report["reach_mode"] == mode == ("promp+ik" if ik else "promp")
+    summary = summarize(cfg, [], rows, 1.0)
+    assert summary.reach_mode == mode == ("promp+ik" if ik else "promp") and summary.trials == rows
+    report = json.loads(to_json(summary.to_dict()))  # what report.json holds
+    assert list(report)[:12] == ["target", "workspace", "reach_mode", "n_demos", "n_demos_requested", "n_trials",
+                                 "success_rate", "success_rate_pure_promp", "correction", "median_grasp_error_m",
+                                 "median_grasp_error_m_pure_promp", "seconds"]
+    assert report["median_midpoint_error_m"] == (0.021 if ik else 0.02)  # every task here measured midpoints
     key = "corrected" if ik else "pure_promp"
     for row in report["trials"]:
         assert row["reach_mode"] == mode
@@ -52,7 +58,7 @@ def test_success_rate_and_trial_success_are_those_of_the_executed_mode(ik):
         assert report["median_grasp_error_m"] == report["median_grasp_error_m_pure_promp"]
     assert report["by_region"] == ({"inside": 0.5, "outside": 1.0} if ik else {"inside": 0.5, "outside": 0.5})
     for name in ("reach_mode", "success_rate", "pure_promp", "corrected"):
-        assert name in report["definitions"] and report["definitions"] is DEFINITIONS
+        assert name in report["definitions"] and summary.definitions is DEFINITIONS
 
 
 def test_a_trial_that_never_executed_fails_with_its_reason():

@@ -14,12 +14,15 @@ from __future__ import annotations
 import argparse
 import math
 import os
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.table import Table
 
 from kinesym.cli._common import add_seed, console, emit_json, progress
 from kinesym.errors import InvalidParameterError
+
+if TYPE_CHECKING:
+    from kinesym.pipeline.demo_report import DemoReport
 
 #: The objects of ``--object``: ObjectSpec arguments (shape, size m, colour); PyBullet loads lazily.
 OBJECTS = {"cylinder": ("cylinder", (0.02, 0.10), "green"), "box": ("box", (0.04, 0.04, 0.10), "blue")}
@@ -61,17 +64,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=_run)
 
 
-def _summary(report: dict[str, Any]) -> dict[str, Any]:
+def _summary(report: DemoReport, out: str) -> dict[str, Any]:
+    """The ``--json`` line: the headline keys of report.json and the output directory."""
     keys = ("target", "workspace", "reach_mode", "model", "n_demos", "n_trials", "success_rate",
             "success_rate_pure_promp", "success_rate_promp_ik", "median_grasp_error_m",
             "median_grasp_error_m_pure_promp", "median_grasp_error_m_promp_ik", "by_region", "by_orientation",
-            "trial_span_m", "teacher", "recognition", "seconds", "out")
-    return {k: report[k] for k in keys if k in report}
+            "trial_span_m", "teacher", "recognition", "seconds")
+    doc = report.to_dict()
+    return {**{k: doc[k] for k in keys if k in doc}, "out": out}
 
 
-def _table(report: dict[str, Any]) -> Table:
-    corrected = report.get("correction", False)
-    table = Table(title=f"kinesym demo: {report['target']} trials ({report.get('workspace', 'paper')} workspace)",
+def _table(report: DemoReport) -> Table:
+    from kinesym.pipeline.results import MODE_KEYS
+
+    corrected = report.correction
+    table = Table(title=f"kinesym demo: {report.target} trials ({report.workspace} workspace)",
                   show_lines=False, pad_edge=False)
     for col in ("#", "x,y,z (m)", "kind", "yaw°", "where", "ProMP", "mm"):
         table.add_column(col, justify="right" if col in ("#", "yaw°", "mm") else "left", no_wrap=True)
@@ -86,35 +93,35 @@ def _table(report: dict[str, Any]) -> Table:
     def mm(v: float | None) -> str:
         return "-" if v is None else f"{1000 * v:.1f}"
 
-    for i, row in enumerate(report["trials"]):
-        pure = row.get("pure_promp", {})
-        cells = [str(i), ",".join(f"{v:.2f}" for v in row["position"]), row["orientation"][:4],
-                 f"{math.degrees(row['yaw']):.0f}", row["region"][:3], verdict(pure.get("success")),
-                 mm(pure.get("grasp_error_m"))]
+    for i, row in enumerate(report.trials):
+        pure = row.modes.get(MODE_KEYS["promp"])
+        cells = [str(i), ",".join(f"{v:.2f}" for v in row.position), row.orientation[:4],
+                 f"{math.degrees(row.yaw):.0f}", row.region[:3], verdict(pure.success if pure else None),
+                 mm(pure.grasp_error_m if pure else None)]
         if corrected:
-            corr = row.get("corrected", {})
-            cells += [verdict(corr.get("success")), mm(corr.get("grasp_error_m"))]
-        reason = row.get("reason", "")
-        if not reason and pure.get("reason"):
-            reason = f"ProMP only: {pure['reason']}"
+            corr = row.modes.get(MODE_KEYS["promp+ik"])
+            cells += [verdict(corr.success if corr else None), mm(corr.grasp_error_m if corr else None)]
+        reason = row.failure_reason or ""
+        if not reason and pure is not None and pure.reason:
+            reason = f"ProMP only: {pure.reason}"
         cells.append(reason)
         table.add_row(*cells)
     return table
 
 
-def _headline(report: dict[str, Any], out: str) -> str:
+def _headline(report: DemoReport, out: str) -> str:
     """One line: the executed mode's success and median error, then the other mode's, labelled."""
     def mm(v: float | None) -> str:
         return "-" if v is None else f"{1000 * v:.1f} mm"
 
-    mode = report["reach_mode"]
-    model = (report.get("model") or {}).get("kind", "promp")
-    line = (f"[bold]{mode}: success {100 * report['success_rate']:.0f} %[/] of {report['n_trials']} trials, "
-            f"median grasp-point error {mm(report.get('median_grasp_error_m'))} ({model} model)")
+    mode = report.reach_mode
+    model = report.model.kind if report.model else "promp"
+    line = (f"[bold]{mode}: success {100 * report.success_rate:.0f} %[/] of {report.n_trials} trials, "
+            f"median grasp-point error {mm(report.median_grasp_error_m)} ({model} model)")
     if mode == "promp+ik":
-        line += (f"; pure ProMP alone: {100 * (report.get('success_rate_pure_promp') or 0):.0f} %, "
-                 f"{mm(report.get('median_grasp_error_m_pure_promp'))}")
-    return f"{line}; {report['seconds']:.0f} s → {out}"
+        line += (f"; pure ProMP alone: {100 * (report.success_rate_pure_promp or 0):.0f} %, "
+                 f"{mm(report.median_grasp_error_m_pure_promp)}")
+    return f"{line}; {report.seconds:.0f} s → {out}"
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -135,9 +142,8 @@ def _run(args: argparse.Namespace) -> int:
             bar.update(tasks[stage], completed=done, total=total)
 
         report = run_demo(cfg, args.out, update)
-    report["out"] = str(args.out)
     console.print(_table(report))
     console.print(_headline(report, str(args.out)))
     if args.json:
-        emit_json(_summary(report))
+        emit_json(_summary(report, str(args.out)))
     return 0

@@ -12,12 +12,15 @@ from __future__ import annotations
 
 import argparse
 import os
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.table import Table
 
 from kinesym.cli._common import add_seed, console, emit_json, progress
 from kinesym.errors import InvalidParameterError
+
+if TYPE_CHECKING:
+    from kinesym.pipeline.handover_report import HandoverReport
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -38,7 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=_run)
 
 
-def _table(report: dict[str, Any]) -> Table:
+def _table(report: HandoverReport) -> Table:
     table = Table(title="kinesym handover: mean over trials", pad_edge=False)
     for col in ("direction", "mode", "success", "human idle s", "robot idle s", "handover s", "phase err"):
         table.add_column(col, justify="left" if col in ("direction", "mode") else "right", no_wrap=True)
@@ -46,10 +49,10 @@ def _table(report: dict[str, Any]) -> Table:
     def num(v: float | None, fmt: str = "{:.2f}") -> str:
         return "-" if v is None else fmt.format(v)
 
-    for direction, modes in report["by_direction"].items():
+    for direction, modes in report.by_direction.items():
         for mode, s in modes.items():
-            table.add_row(direction, mode, num(s["success_rate"], "{:.0%}"), num(s["human_idle_s"]),
-                          num(s["robot_idle_s"]), num(s["handover_s"]), num(s.get("median_phase_error"), "{:.3f}"))
+            table.add_row(direction, mode, num(s.success_rate, "{:.0%}"), num(s.human_idle_s),
+                          num(s.robot_idle_s), num(s.handover_s), num(s.median_phase_error, "{:.3f}"))
     return table
 
 
@@ -73,11 +76,11 @@ def _run(args: argparse.Namespace) -> int:
 
         report = run_handover(cfg, args.out, update)
     console.print(_table(report))
-    console.print(f"[bold]{report['reach_mode']}: success {100 * report['success_rate']:.0f} %[/] of "
-                  f"{len(report['trials'])} trials, median phase error {report['median_phase_error']}, "
-                  f"{report['seconds']:.0f} s -> {args.out}")
+    console.print(f"[bold]{report.reach_mode}: success {100 * report.success_rate:.0f} %[/] of "
+                  f"{len(report.trials)} trials, median phase error {report.median_phase_error}, "
+                  f"{report.seconds:.0f} s -> {args.out}")
     if args.json:
-        emit_json({k: report[k] for k in ("mode", "reach_mode", "n_demos", "success_rate", "success_rate_by_direction",
-                                          "median_phase_error", "human_idle_s", "handover_s", "baselines",
-                                          "seconds")})
+        doc = report.to_dict()
+        emit_json({k: doc[k] for k in ("mode", "reach_mode", "n_demos", "success_rate", "success_rate_by_direction",
+                                       "median_phase_error", "human_idle_s", "handover_s", "baselines", "seconds")})
     return 0

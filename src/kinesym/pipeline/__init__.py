@@ -7,11 +7,13 @@
 * :mod:`~kinesym.pipeline.context` — the features of a perceived object the ProMP is conditioned on.
 * :func:`plan_reach` / :func:`execute_reach` — conditioned ProMP (+ the opt-in IK correction) →
   executed joint trajectory.
-* :class:`DemoConfig`, :class:`Experiment`, :func:`run_demo` — the ``kinesym demo`` experiment.
+* :class:`DemoConfig`, :class:`Experiment`, :func:`run_demo` — the ``kinesym demo`` experiment;
+  :class:`DemoReport` (:mod:`~kinesym.pipeline.demo_report`) its report.json as a dataclass.
 """
 
 from kinesym.pipeline.context import CONTEXTS, ContextFeatures
-from kinesym.pipeline.experiment import DEFINITIONS, Experiment, run_demo, summarize
+from kinesym.pipeline.demo_report import DEFINITIONS, DemoReport, summarize
+from kinesym.pipeline.experiment import Experiment, run_demo
 from kinesym.pipeline.job import (
     MODELS,
     REACH_MODES,
@@ -48,6 +50,7 @@ __all__ = [
     "WORKSPACES",
     "ContextFeatures",
     "DemoConfig",
+    "DemoReport",
     "Experiment",
     "HandReachTask",
     "ModeResult",

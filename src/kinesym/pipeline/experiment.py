@@ -4,6 +4,7 @@ one trial, all trials, the report."""
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -11,50 +12,16 @@ import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError, KinesymError, UnreachableTarget
+from kinesym.pipeline.demo_report import DemoReport, summarize
 from kinesym.pipeline.job import DemoConfig, Progress
 from kinesym.pipeline.motion import MotionModelInfo, fit_motion_model, loo_end_errors
 from kinesym.pipeline.reach import OBJECT_NOISE_VAR, execute_reach, plan_reach
-from kinesym.pipeline.recognition import recognition_summary
 from kinesym.pipeline.tasks import MODE_KEYS, Task, TrialResult, make_task
 from kinesym.promp import ProMP, save_demonstrations
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.teacher import Teacher
 from kinesym.sim.world import ObjectSpec, Placement, World
 from kinesym.types import Demonstration, ObjectObservation, RGBDFrame
-
-#: What the report's numbers mean (written into report.json).
-DEFINITIONS = {
-    "reach_mode": "what was executed and judged: 'promp' = the conditioned ProMP's mean joint trajectory alone "
-                  "(clipped to the joint limits; no IK anywhere in the reach), 'promp+ik' = the same with the IK "
-                  "solution of the perceived grasp pose faded in over the second half (--ik-correction)",
-    "success_rate": "fraction of trials whose executed reach (reach_mode) succeeded; trials[].success is the same "
-                    "judgement per trial",
-    "success": "physics judge: object lifted >= 5 cm and held 1 s, both fingers touching it and within their "
-               "joint limits (human target: grasp point within hand_tolerance_m of the perceived hand)",
-    "grasp_error_m": "distance from the hand's grasp point (between the fingertips) at the end of the reach to the "
-                     "grasp target derived from the perception (perceived grasp points + centroid, "
-                     "kinesym.sim.grasp_pose_from_points; for the human target: the perceived hand centroid)",
-    "midpoint_error_m": "distance to the raw midpoint of the two perceived grasp points; these are points of the "
-                        "visible surface, ~2 cm in front of / above the object's centre, so this is not a miss",
-    "pure_promp": "figures of the reach mode 'promp' (always executed; the headline unless reach_mode is 'promp+ik')",
-    "corrected": "figures of the reach mode 'promp+ik' (executed only with --ik-correction)",
-    "region": "paper workspace: inside the demonstrated region or in the band up to margin_m outside it; "
-              "table workspace: 'between' neighbouring demonstrated positions or 'anywhere' on it",
-    "recognition": "boxes: medians over the trials of the perceived closing direction's yaw error against the "
-                   "true box (modulo its symmetry) for the colour-mask grasp (mask_) and, with --recognize, for the "
-                   "pose found by correspondence grouping of the box model (recognized_, also its full rotation "
-                   "error up to the box's symmetries and its centre error), all on the same frames",
-    "model": "the motion model the reaches were conditioned on (a ProMP or a mixture of ProMPs) and why",
-    "context": "the perceived numbers the motion model is conditioned on (kinesym.pipeline.context)",
-    "context_loo_median_end_error_m": "per candidate context: median leave-one-out distance of the forward "
-                                      "kinematics of the conditioned final joints from the held-out demonstration's "
-                                      "grasp target; the smallest is used",
-}
-
-
-def _median(values: list[float | None]) -> float | None:
-    finite = [v for v in values if v is not None and np.isfinite(v)]
-    return float(np.median(finite)) if finite else None
 
 
 class Experiment:
@@ -245,74 +212,7 @@ class Experiment:
         return rows
 
 
-def _rate(results: list[TrialResult], key: str | None = None) -> float | None:
-    """Success rate of ``results``: of the executed mode, or of mode ``key`` (trials where it ran)."""
-    if key is None:
-        return float(np.mean([r.success for r in results])) if results else None
-    ran = [r.modes[key].success if key in r.modes else False for r in results]
-    return float(np.mean(ran)) if ran else None
-
-
-def _span(rows: list[TrialResult]) -> dict[str, float] | None:
-    if not rows:
-        return None
-    xy = np.array([r.position[:2] for r in rows])
-    return {"x_m": float(np.ptp(xy[:, 0])), "y_m": float(np.ptp(xy[:, 1]))}
-
-
-def summarize(cfg: DemoConfig, demos: list[Demonstration], rows: list[TrialResult], seconds: float, *,
-              model_info: MotionModelInfo | None = None, context_names: tuple[str, ...] = (),
-              context_scores: dict[str, float] | None = None) -> dict[str, Any]:
-    """The report: headline figures of the executed reach mode, per-mode figures and breakdowns."""
-    pure, corr = MODE_KEYS["promp"], MODE_KEYS["promp+ik"]
-
-    def errors(key: str, name: str = "grasp_error_m") -> list[float | None]:
-        return [getattr(r.modes[key], name) for r in rows if key in r.modes]
-
-    executed = MODE_KEYS[cfg.reach_mode]
-    report: dict[str, Any] = {
-        "target": cfg.target,
-        "workspace": cfg.workspace,
-        "reach_mode": cfg.reach_mode,
-        "n_demos": len(demos),
-        "n_demos_requested": cfg.n_demos,
-        "n_trials": len(rows),
-        "success_rate": _rate(rows),
-        "success_rate_pure_promp": _rate(rows, pure) if rows else None,
-        "correction": cfg.ik_correction,
-        "median_grasp_error_m": _median(errors(executed)),
-        "median_grasp_error_m_pure_promp": _median(errors(pure)),
-        "seconds": seconds,
-        "by_region": {g: _rate([r for r in rows if r.region == g]) for g in sorted({r.region for r in rows})},
-        "by_orientation": {g: _rate([r for r in rows if r.orientation == g])
-                           for g in sorted({r.orientation for r in rows})},
-        "trial_span_m": _span(rows),
-        "model": model_info.to_dict() if model_info else None,
-        "context": list(context_names),
-        "recognize": cfg.recognize,
-        "recognition": recognition_summary([r.perception for r in rows]),
-        "context_loo_median_end_error_m": context_scores,
-        "teacher": {"grasp_success_rate": _rate_of([d.meta["grasp"]["success"] for d in demos if "grasp" in d.meta]),
-                    "median_reach_error_m": _median([d.meta.get("reach_error_m") for d in demos])},
-        "config": cfg.to_dict(),
-        "definitions": DEFINITIONS,
-        "trials": [r.to_dict() for r in rows],
-    }
-    if cfg.ik_correction:
-        report["success_rate_promp_ik"] = _rate(rows, corr)
-        report["median_grasp_error_m_promp_ik"] = _median(errors(corr))
-    midpoints = errors(executed, "midpoint_error_m")
-    if any(m is not None for m in midpoints):
-        report["median_midpoint_error_m"] = _median(midpoints)
-        report["median_midpoint_error_m_pure_promp"] = _median(errors(pure, "midpoint_error_m"))
-    return report
-
-
-def _rate_of(flags: list[bool]) -> float | None:
-    return float(np.mean(flags)) if flags else None
-
-
-def run_demo(cfg: DemoConfig, out: str | Path, progress: Progress | None = None) -> dict[str, Any]:
+def run_demo(cfg: DemoConfig, out: str | Path, progress: Progress | None = None) -> DemoReport:
     """Teach, fit, reproduce and write ``report.json``, ``demos.npz``, ``promp.npz`` and figures to ``out``."""
     from kinesym.io import save_json
     from kinesym.plots.demo import plot_frame_strip, plot_trials
@@ -353,20 +253,21 @@ def run_demo(cfg: DemoConfig, out: str | Path, progress: Progress | None = None)
     plot_trials(report, out / "trials.png", demo_region=(cfg.x_range, cfg.y_range), demo_positions=shown)
     if exp.strip:
         plot_frame_strip(exp.strip, out / "frames.png")
-    report["seconds"] = time.perf_counter() - start
-    save_json(out / "report.json", "demo-report", report)
-    from kinesym.report import headline_from, write_html_report
-
-    mode = report.get("reach_mode") or ("corrected" if report["correction"] else "pure_promp")
-    from kinesym.report import frames_to_gif
+    report = replace(report, seconds=time.perf_counter() - start)
+    doc = report.to_dict()
+    save_json(out / "report.json", "demo-report", doc)
+    from kinesym.report import frames_to_gif, headline_from, write_html_report
 
     video = frames_to_gif([rgb for _, rgb in exp.strip], out / "trial.gif", fps=2) if exp.strip else None
-    write_html_report(out, title=f"kinesym demo: {cfg.target} target, reach mode {mode}", headline=headline_from(report, [
-        ("success_rate", "success_rate" if "success_rate" in DEFINITIONS else "success"),
-        ("success_rate_pure_promp", "pure_promp"), ("median_grasp_error_m", "grasp_error_m"),
-        ("n_trials", "novel placements reproduced"), ("n_demos", "demonstrations the ProMP was fitted on"),
+    headline = headline_from(doc, [
+        ("success_rate", "success_rate"), ("success_rate_pure_promp", "pure_promp"),
+        ("median_grasp_error_m", "grasp_error_m"), ("n_trials", "novel placements reproduced"),
+        ("n_demos", "demonstrations the ProMP was fitted on"),
         *((f"recognition.median_{k}", "recognition") for k in ("mask_yaw_error_deg", "recognized_yaw_error_deg",
-                                                                "recognized_rotation_error_deg"))]),
-        figures=[out / f for f in ("trials.png", "demos.png", "grasp.png", "frames.png") if (out / f).exists()],
-        trials=report["trials"], video=video, extra={"config": report["config"]})
+                                                                "recognized_rotation_error_deg"))])
+    write_html_report(out, title=f"kinesym demo: {cfg.target} target, reach mode {report.reach_mode}",
+                      headline=headline,
+                      figures=[out / f for f in ("trials.png", "demos.png", "grasp.png", "frames.png")
+                               if (out / f).exists()],
+                      trials=doc["trials"], video=video, extra={"config": doc["config"]})
     return report

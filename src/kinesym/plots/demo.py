@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.patches import Rectangle
@@ -12,8 +12,11 @@ from matplotlib.patches import Rectangle
 from kinesym.errors import InvalidParameterError
 from kinesym.plots._common import new_figure, save_figure
 
+if TYPE_CHECKING:
+    from kinesym.pipeline.demo_report import DemoReport
 
-def plot_trials(report: dict[str, Any], path: str | os.PathLike[str], *,
+
+def plot_trials(report: DemoReport, path: str | os.PathLike[str], *,
                 demo_region: tuple[tuple[float, float], tuple[float, float]] | None = None,
                 demo_positions: Sequence[Sequence[float]] = ()) -> None:
     """Top view of the placements: green = grasp held, red = failed; grey = demonstrated.
@@ -23,8 +26,9 @@ def plot_trials(report: dict[str, Any], path: str | os.PathLike[str], *,
 
     Parameters
     ----------
-    report : dict
-        The demo report (uses ``trials`` with ``position``, ``orientation``, ``yaw``, ``success``).
+    report : DemoReport
+        The demo report (its ``trials``' ``position``, ``orientation``, ``yaw`` and ``success``, the
+        ``target``, ``reach_mode`` and ``success_rate``).
     path : path-like
     demo_region : ((x_min, x_max), (y_min, y_max)), optional
         The demonstrated region, drawn dashed.
@@ -38,11 +42,11 @@ def plot_trials(report: dict[str, Any], path: str | os.PathLike[str], *,
     if len(demo_positions):
         d = np.asarray(demo_positions, float)
         ax.plot(-d[:, 1], d[:, 0], "x", color="0.5", ms=6, label="demonstrations")
-    for i, trial in enumerate(report.get("trials", [])):
-        x, y = trial["position"][:2]
-        color = "tab:green" if trial["success"] else "tab:red"
-        if trial["orientation"] == "horizontal":
-            dx, dy = 0.05 * np.cos(trial["yaw"]), 0.05 * np.sin(trial["yaw"])
+    for i, trial in enumerate(report.trials):
+        x, y = trial.position[:2]
+        color = "tab:green" if trial.success else "tab:red"
+        if trial.orientation == "horizontal":
+            dx, dy = 0.05 * np.cos(trial.yaw), 0.05 * np.sin(trial.yaw)
             ax.plot([-(y - dy), -(y + dy)], [x - dx, x + dx], color=color, lw=4, solid_capstyle="round")
         else:
             ax.plot(-y, x, "o", color=color, ms=9, mec="k", mew=0.5)
@@ -52,9 +56,8 @@ def plot_trials(report: dict[str, Any], path: str | os.PathLike[str], *,
     ax.set_xlabel("−y (m, robot's right →)")
     ax.set_ylabel("x (m, away from the robot)")
     ax.set_aspect("equal")
-    rate = report.get("success_rate")
-    mode = f", reach {report['reach_mode']}" if "reach_mode" in report else ""
-    ax.set_title(f"{report.get('target', 'object')} trials{mode}: success {100 * rate:.0f} %" if rate is not None
+    rate = report.success_rate
+    ax.set_title(f"{report.target} trials, reach {report.reach_mode}: success {100 * rate:.0f} %" if rate is not None
                  else "trials")
     ax.legend(fontsize=7, loc="best", framealpha=0.7)
     ax.grid(alpha=0.3)

@@ -5,11 +5,14 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from kinesym.plots._common import new_figure, save_figure
+
+if TYPE_CHECKING:
+    from kinesym.pipeline.handover_report import ModeSummary, PairedFluency
 
 MODE_LABELS = {"interaction_promp": "Interaction ProMP + phase estimation",
                "no_phase_estimation": "no phase estimation (nominal speed)",
@@ -70,13 +73,14 @@ def plot_trajectories(examples: Sequence[tuple[str, Any, Any]], path: str | os.P
     return Path(path)
 
 
-def plot_fluency(summary: dict[str, dict[str, dict[str, Any]]], path: str | os.PathLike[str], *,
-                 paired: dict[str, dict[str, Any]] | None = None) -> Path:
+def plot_fluency(summary: dict[str, dict[str, ModeSummary]], path: str | os.PathLike[str], *,
+                 paired: dict[str, PairedFluency] | None = None) -> Path:
     """Bars of mean human idle, robot idle and handover time per mode and direction.
 
-    ``summary[direction][mode]`` holds ``human_idle_s``, ``robot_idle_s``, ``handover_s`` and
-    ``success_rate``. With ``paired[direction]`` (``n_trials`` and per-mode means over the motions
-    every mode handed over) the bars show those paired means.
+    ``summary[direction][mode]`` is the mode's :class:`~kinesym.pipeline.handover_report.ModeSummary`
+    (``human_idle_s``, ``robot_idle_s``, ``handover_s``, ``success_rate``). With
+    ``paired[direction]`` (a :class:`~kinesym.pipeline.handover_report.PairedFluency`: per-mode means
+    over the motions every mode handed over) the bars show those paired means.
     """
     metrics = ("human_idle_s", "robot_idle_s", "handover_s")
     fig, axes = new_figure(1, len(summary), figsize=(5.5 * len(summary), 4), squeeze=False)
@@ -84,15 +88,18 @@ def plot_fluency(summary: dict[str, dict[str, dict[str, Any]]], path: str | os.P
         names = [m for m in MODE_LABELS if m in modes]
         x = np.arange(len(metrics))
         w = 0.8 / max(len(names), 1)
-        source = paired[direction] if paired and paired.get(direction, {}).get("n_trials") else modes
+        pair = paired.get(direction) if paired else None
+        use_pair = pair is not None and pair.n_trials > 0
         for k, mode in enumerate(names):
-            vals = [source.get(mode, {}).get(m) or 0.0 for m in metrics]
-            rate = modes[mode].get("success_rate")
+            if use_pair:
+                vals = [pair.means.get(mode, {}).get(m) or 0.0 for m in metrics]
+            else:
+                vals = [getattr(modes[mode], m) or 0.0 for m in metrics]
+            rate = modes[mode].success_rate
             ax.bar(x + k * w, vals, w, label=f"{MODE_LABELS[mode]} ({100 * (rate or 0):.0f} % success)")
         ax.set_xticks(x + w * (len(names) - 1) / 2, ["human idle", "robot idle", "handover"])
         ax.set_ylabel("mean seconds")
-        ax.set_title(direction if source is modes else f"{direction}: {paired[direction]['n_trials']} motions "
-                     "every mode handed over")
+        ax.set_title(f"{direction}: {pair.n_trials} motions every mode handed over" if use_pair else direction)
         ax.legend(fontsize=7)
     fig.suptitle("fluency (Hoffman 2019): lower is better")
     save_figure(fig, path)
