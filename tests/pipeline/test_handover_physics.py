@@ -37,9 +37,9 @@ def test_taught_handover_succeeds_by_physics(scene, direction):
     log = scene.run(direction, motion, TeacherController(motion), locate_glove)
     assert log.success, log.reason
     assert log.exchange_s is not None and log.min_human_distance_m > 0.0
-    holder = [row[3] for row in log.samples] if direction == "give" else [row[2] for row in log.samples]
+    holder = [row.by_human for row in log.samples] if direction == "give" else [row.by_robot for row in log.samples]
     assert holder[-1] and not holder[0]  # the receiver holds it at the end, not at the start
-    assert min(row[1] for row in log.samples) > -0.2  # never below the table top
+    assert min(row.z for row in log.samples) > -0.2  # never below the table top
 
 
 @pytest.mark.parametrize("direction", ["give", "take"])

@@ -34,6 +34,8 @@ def test_pick_lifts_the_named_object(scene, library, seed):
         if other != color:
             assert np.linalg.norm(scene.object_position(other) - rest[other]) < 0.02
     assert scene.carry is not None and scene.carry.color == color
+    assert out.color == color and len(out.context) == len(library["pick"].context_names)
+    assert out.cpu_s is not None and out.cpu_s > 0.0 and out.wall_s > 0.0
 
 
 def _handed_over(scene, seed: int, k: int) -> str:
@@ -54,6 +56,7 @@ def test_place_puts_the_held_object_in_the_region(scene, library, seed, region):
     assert pos[2] < TABLE_TOP_Z + OBJECT_HEIGHT_M  # resting on the table, not in the air
     assert not any(scene.finger_contacts(color))
     assert scene.carry is None
+    assert (out.color, out.region) == (color, region)
 
 
 @pytest.mark.parametrize("seed", (31, 32))

@@ -29,6 +29,7 @@ from kinesym.pipeline.job import DemoConfig, demo_placements, hand_positions, tr
 from kinesym.pipeline.perceive import perceive_hand, perceive_object, to_world
 from kinesym.pipeline.recognition import perceive_recognized, perception_errors
 from kinesym.pipeline.results import MODE_KEYS, ModeResult, Percept, Scene, TrialResult
+from kinesym.registry import Registry
 from kinesym.sim.grasp_exec import grasp_lift_hold, grasp_pose_from_points, grasp_target
 from kinesym.sim.robot_spec import get_robot_spec
 from kinesym.sim.teacher import Teacher, check_reachable
@@ -329,9 +330,15 @@ def _state9(demo: Demonstration) -> np.ndarray:
 
 
 #: ``DemoConfig.target`` → task class.
-TASKS: dict[str, type[Task]] = {ObjectGraspTask.name: ObjectGraspTask, HumanPartnerTask.name: HumanPartnerTask}
+TASKS: Registry[type[Task]] = Registry("demo target", {t.name: t for t in (ObjectGraspTask, HumanPartnerTask)})
 
 
 def make_task(cfg: DemoConfig, T_world_camera: np.ndarray, **kwargs: Any) -> Task:
-    """The task of ``cfg.target`` (keyword arguments go to its constructor)."""
+    """The task of ``cfg.target`` (keyword arguments go to its constructor).
+
+    Raises
+    ------
+    InvalidParameterError
+        ``cfg.target`` names no task of :data:`TASKS`.
+    """
     return TASKS[cfg.target](cfg, T_world_camera, **kwargs)

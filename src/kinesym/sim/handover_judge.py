@@ -40,6 +40,33 @@ IDLE_RAD_S = 0.02
 DISTANCE_RANGE_M = 0.3
 
 
+@dataclass(frozen=True)
+class Sample:
+    """One physics sample of a handover episode.
+
+    Attributes
+    ----------
+    t : float
+        Episode time (s).
+    z : float
+        The object's centre height (world m).
+    by_robot, by_human : bool
+        Both fingers touch the object; the human's grasp constraint holds it.
+    contacts : int
+        Contact points between the robot and the human's body.
+    distance_m : float
+        Smallest robot–human distance (m; ``inf`` when not measured, capped at
+        :data:`DISTANCE_RANGE_M`).
+    """
+
+    t: float
+    z: float
+    by_robot: bool
+    by_human: bool
+    contacts: int
+    distance_m: float
+
+
 @dataclass
 class EpisodeLog:
     """Everything recorded during one episode, then the judgement.
@@ -52,7 +79,7 @@ class EpisodeLog:
     frames: list[tuple[float, np.ndarray | None]] = field(default_factory=list)
     images: list[tuple[float, np.ndarray]] = field(default_factory=list)
     robot_speed: list[tuple[float, float]] = field(default_factory=list)
-    samples: list[tuple[float, float, bool, bool, int, float]] = field(default_factory=list)
+    samples: list[Sample] = field(default_factory=list)
     hand_closed_s: float | None = None
     close_s: float | None = None
     exchange_s: float | None = None
@@ -72,12 +99,7 @@ class EpisodeLog:
         by_human = human.holding == body
         contacts = human.contacts_with(robot.body)
         dist = human.min_distance(robot.body, max_m=DISTANCE_RANGE_M) if distance else np.inf
-        self.samples.append((t, z, by_robot, by_human, contacts, dist))
-
-    def metrics(self) -> dict[str, Any]:
-        return {"success": self.success, "reason": self.reason, "handover_s": self.handover_s,
-                "human_idle_s": self.human_idle_s, "robot_idle_s": self.robot_idle_s,
-                "min_human_distance_m": self.min_human_distance_m}
+        self.samples.append(Sample(t, z, by_robot, by_human, contacts, dist))
 
 
 def _free_run(times: np.ndarray, free: np.ndarray) -> float:
@@ -98,10 +120,10 @@ def judge(log: EpisodeLog, world: World, robot: Any, human: Human, body: int) ->
     from kinesym.sim.handover_sim import HANDOVER_OBJECT
 
     motion = log.motion
-    s = np.array([row[:2] for row in log.samples]) if log.samples else np.zeros((0, 2))
-    held = np.array([row[2] or row[3] for row in log.samples], dtype=bool)
-    contacts = np.array([row[4] for row in log.samples], dtype=int)
-    dists = np.array([row[5] for row in log.samples], dtype=float)
+    s = np.array([(row.t, row.z) for row in log.samples]) if log.samples else np.zeros((0, 2))
+    held = np.array([row.by_robot or row.by_human for row in log.samples], dtype=bool)
+    contacts = np.array([row.contacts for row in log.samples], dtype=int)
+    dists = np.array([row.distance_m for row in log.samples], dtype=float)
     log.min_human_distance_m = float(dists.min()) if dists.size else float("inf")
     if log.exchange_s is not None:
         log.handover_s = float(log.exchange_s - motion.onset_s)

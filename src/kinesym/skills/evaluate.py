@@ -54,8 +54,8 @@ def evaluate(library: SkillLibrary, scene: CollabScene, seeds: Iterable[int],
 
 def summarize(outcomes: list[SkillOutcome]) -> dict:
     """Success rate, failure reasons and times of a list of outcomes."""
-    wall = [o.info.get("wall_s", np.nan) for o in outcomes]
-    cpu = [o.info.get("cpu_s", np.nan) for o in outcomes]
+    wall = [o.wall_s for o in outcomes]
+    cpu = [np.nan if o.cpu_s is None else o.cpu_s for o in outcomes]
     return {
         "n": len(outcomes),
         "success_rate": float(np.mean([o.success for o in outcomes])),

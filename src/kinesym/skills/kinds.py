@@ -21,7 +21,7 @@ Judges read the physics only (contacts, positions, the hand's constraint), never
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -82,14 +82,24 @@ class Target:
         Grasp-point target of the teacher (world, m).
     yaw : float
         Gripper yaw at the target (rad).
-    info : dict
-        What the judge and the bookkeeping need (colour, region, grasp height, ...).
+    color : str
+        The object acted on (picked, placed, given or taken).
+    region : str or None
+        Where a place puts it (place only).
+    grasp_height_m : float or None
+        Perceived grasp point above the object's base (m; pick and take: what the robot then carries).
+    rest_z : float or None
+        The object's true centre height before the skill (world m; pick and take) — for the
+        physics judge only, never an input of the motion.
     """
 
     context: np.ndarray
     position: np.ndarray
     yaw: float
-    info: dict[str, Any] = field(default_factory=dict)
+    color: str
+    region: str | None = None
+    grasp_height_m: float | None = None
+    rest_z: float | None = None
 
 
 class NotStarted(KinesymError):
@@ -177,7 +187,7 @@ class Pick(SkillKind):
             raise NotStarted("target out of reach")
         rest_z = float(scene.object_position(color)[2])  # for the judge only
         return Target(np.concatenate([o.state9, polar_features(scene, o.grasp_target)]), o.grasp_target, o.yaw,
-                      {"color": color, "grasp_height_m": float(o.grasp_target[2] - o.bottom_z), "rest_z": rest_z})
+                      color, grasp_height_m=float(o.grasp_target[2] - o.bottom_z), rest_z=rest_z)
 
     def script(self, scene, target, speed, rng):
         a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
@@ -193,11 +203,11 @@ class Pick(SkillKind):
         return {"color": color}
 
     def judge(self, scene, target, aborted):
-        return _held_ok(scene, target.info["color"], target.info["rest_z"] + 0.05)
+        return _held_ok(scene, target.color, target.rest_z + 0.05)
 
     def finish(self, scene, target, reason):
         if not reason:
-            scene.carry = Carry(target.info["color"], target.info["grasp_height_m"])
+            scene.carry = Carry(target.color, target.grasp_height_m)
 
 
 class Place(SkillKind):
@@ -226,7 +236,7 @@ class Place(SkillKind):
         pos = np.array([spot[0], spot[1], TABLE_TOP_Z + scene.carry.grasp_height_m + RELEASE_DROP_M])
         hand = _hand_start(scene)
         return Target(np.concatenate([pos, polar_features(scene, pos), hand]), pos, READY_YAW,
-                      {"color": scene.carry.color, "region": region.name})
+                      scene.carry.color, region=region.name)
 
     def script(self, scene, target, speed, rng):
         a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
@@ -242,16 +252,16 @@ class Place(SkillKind):
         return {"region": name, "spot": tuple(spot)}
 
     def judge(self, scene, target, aborted):
-        color = target.info["color"]
+        color = target.color
         if any(scene.finger_contacts(color)):
             return "still held"
         where = scene.region_of(color)
-        if where == target.info["region"]:
+        if where == target.region:
             return ""
         return f"landed in {where}" if where else "outside the region"
 
     def finish(self, scene, target, reason):
-        if not any(scene.finger_contacts(target.info["color"])):
+        if not any(scene.finger_contacts(target.color)):
             scene.carry = None
 
 
@@ -268,7 +278,7 @@ class Give(SkillKind):
         _, point = perceive_glove(frame)
         hand = _hand_start(scene)
         return Target(np.concatenate([point, polar_features(scene, point), hand]), point, READY_YAW,
-                      {"color": scene.carry.color})
+                      scene.carry.color)
 
     def script(self, scene, target, speed, rng):
         a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
@@ -281,11 +291,11 @@ class Give(SkillKind):
         return {}
 
     def gate(self, scene, target):
-        color = target.info["color"]
+        color = target.color
         return lambda: scene.hand.holding == color
 
     def judge(self, scene, target, aborted):
-        color = target.info["color"]
+        color = target.color
         if aborted:
             return "hand did not close"
         if scene.hand.holding != color:
@@ -295,7 +305,7 @@ class Give(SkillKind):
         return ""
 
     def finish(self, scene, target, reason):
-        if not any(scene.finger_contacts(target.info["color"])):
+        if not any(scene.finger_contacts(target.color)):
             scene.carry = None
 
 
@@ -321,8 +331,8 @@ class Take(SkillKind):
         if np.linalg.norm(o.centroid - point) > 0.10:
             raise NotStarted(f"the {color} object is not in the hand")
         return Target(np.concatenate([o.state9, polar_features(scene, o.grasp_target)]), o.grasp_target, o.yaw,
-                      {"color": color, "grasp_height_m": float(o.grasp_target[2] - o.bottom_z),
-                       "rest_z": float(scene.object_position(color)[2])})
+                      color, grasp_height_m=float(o.grasp_target[2] - o.bottom_z),
+                      rest_z=float(scene.object_position(color)[2]))
 
     @staticmethod
     def _offered(scene, frame, point) -> str:
@@ -348,14 +358,14 @@ class Take(SkillKind):
         return {"color": color}
 
     def judge(self, scene, target, aborted):
-        color = target.info["color"]
+        color = target.color
         if scene.hand.holding == color:
             return "partner did not let go"
         return _held_ok(scene, color, TABLE_TOP_Z + OBJECT_HEIGHT_M / 2 + 0.05)
 
     def finish(self, scene, target, reason):
         if not reason:
-            scene.carry = Carry(target.info["color"], target.info["grasp_height_m"])
+            scene.carry = Carry(target.color, target.grasp_height_m)
 
 
 KINDS: dict[str, SkillKind] = {k.name: k for k in (Pick(), Place(), Give(), Take())}

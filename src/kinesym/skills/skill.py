@@ -11,7 +11,7 @@ physics judge decide.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -40,15 +40,23 @@ class SkillOutcome:
         ``"target out of reach"``, ``"nothing held"``, ``"hand did not close"``, ...).
     duration_s : float
         Simulated time the skill took (0 if it did not start).
-    info : dict
-        Colour, region, the context, the wall-clock and CPU time of the execution (``wall_s``,
-        ``cpu_s``; on a busy machine the wall time grows, the CPU time does not).
+    wall_s, cpu_s : float
+        Wall-clock and CPU time of the execution (s; on a busy machine the wall time grows, the CPU
+        time does not); ``cpu_s`` is None when the skill did not start.
+    color, region : str or None
+        The object acted on and a place's region (as perceived, or as asked when it did not start).
+    context : tuple of float or None
+        The perceived context the motion was conditioned on (None when it did not start).
     """
 
     success: bool
     reason: str
     duration_s: float
-    info: dict[str, Any] = field(default_factory=dict)
+    wall_s: float = 0.0
+    cpu_s: float | None = None
+    color: str | None = None
+    region: str | None = None
+    context: tuple[float, ...] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -123,22 +131,27 @@ class Skill:
         wall, cpu = time.perf_counter(), time.process_time()
         t0 = scene.world.time_s
         args = self.kind.check_args(args)
+
+        def not_started(reason: str) -> SkillOutcome:
+            return SkillOutcome(False, reason, 0.0, wall_s=time.perf_counter() - wall, color=args.get("color"),
+                                region=args.get("region"))
+
         try:
             target = self.kind.target(scene, scene.render(), args)
         except NotStarted as exc:
-            return SkillOutcome(False, str(exc), 0.0, {"wall_s": time.perf_counter() - wall, **args})
+            return not_started(str(exc))
         except ObjectNotFound as exc:
-            return SkillOutcome(False, f"not visible: {exc}", 0.0, {"wall_s": time.perf_counter() - wall, **args})
+            return not_started(f"not visible: {exc}")
         except KinesymError as exc:
             if isinstance(exc, InvalidParameterError):
                 raise
-            return SkillOutcome(False, f"not perceived: {exc}", 0.0, {"wall_s": time.perf_counter() - wall, **args})
+            return not_started(f"not perceived: {exc}")
         t, q, grip = self.plan(target)
         robot = scene.world.robot
         q = np.clip(q, robot.lower, robot.upper)
         tracked = track(scene, t, q, grip, gate=self.kind.gate(scene, target))
         reason = self.kind.judge(scene, target, tracked.aborted)
         self.kind.finish(scene, target, reason)
-        info = {**target.info, "context": target.context.tolist(), "wall_s": time.perf_counter() - wall,
-                "cpu_s": time.process_time() - cpu}
-        return SkillOutcome(not reason, reason, float(scene.world.time_s - t0), info)
+        return SkillOutcome(not reason, reason, float(scene.world.time_s - t0), wall_s=time.perf_counter() - wall,
+                            cpu_s=time.process_time() - cpu, color=target.color, region=target.region,
+                            context=tuple(float(v) for v in target.context))
