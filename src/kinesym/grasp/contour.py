@@ -101,39 +101,64 @@ def as_contour(contour: object, *, name: str = "contour") -> np.ndarray:
         raise ContourError(
             f"{name} encloses zero net area ({area:.3g}): degenerate or a self-intersecting figure-eight"
         )
-    for a, b in self_crossings(pts):
-        i, j = int(a), int(b)
-        if _crosses_robustly(pts, i, j, DEGENERACY_RTOL * extent**2) and _loop_share(pts, i, j, area) > LOOP_RTOL:
+    pairs = self_crossings(pts)
+    if pairs.shape[0]:
+        robust = _crosses_robustly(pts, pairs, DEGENERACY_RTOL * extent**2)
+        refused = pairs[robust][_loop_share(pts, pairs[robust], area) > LOOP_RTOL]
+        if refused.shape[0]:
+            i, j = (int(v) for v in refused[0])
             raise ContourError(f"{name} is self-intersecting: edges {i} and {j} cross")
     return pts
 
 
-def _loop_share(points: np.ndarray, i: int, j: int, area: float) -> float:
-    """Area of the smaller loop that crossing edges i < j cut off, as a share of ``|area|``.
+def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """z of the 2-D cross product ``u x v`` row by row, shape (...,)."""
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def _loop_share(points: np.ndarray, pairs: np.ndarray, area: float) -> np.ndarray:
+    """Area of the smaller loop each crossing edge pair i < j cuts off, as a share of ``|area|``.
 
     The loops are the polygons from the crossing point X along the contour to X again:
-    ``X, p[i+1] .. p[j]`` and ``X, p[j+1] .. p[i]``.
+    ``X, p[i+1] .. p[j]`` and ``X, p[j+1] .. p[i]``. Their shoelace sums come from prefix
+    sums ``C[k] = sum_{m<k} p_m x p_{m+1}`` of the contour's own terms: the inner loop is
+    ``X x p[i+1] + C[j] - C[i+1] + p[j] x X``, the outer one the rest of ``C[n]`` closed
+    through X (coordinates centred first, so the sums stay well conditioned).
+
+    Parameters
+    ----------
+    points : ndarray, shape (N, 2)
+    pairs : ndarray of int, shape (P, 2)
+        Crossing edges (edge i runs from point i to i+1).
+    area : float
+        Signed area of the whole contour.
+
+    Returns
+    -------
+    ndarray, shape (P,)
     """
+    p = points - points.mean(axis=0)
+    n = p.shape[0]
+    nxt = np.roll(p, -1, axis=0)
+    c = np.concatenate([[0.0], np.cumsum(_cross(p, nxt))])
+    i, j = pairs[:, 0], pairs[:, 1]
+    a, b, s_a, d = p[i], nxt[i], p[j], nxt[j]
+    r, s = b - a, d - s_a
+    t = _cross(s_a - a, s) / _cross(r, s)
+    x = a + t[:, None] * r
+    inner = _cross(x, b) + c[j] - c[i + 1] + _cross(s_a, x)
+    outer = _cross(x, d) + c[n] - c[j + 1] + c[i] + _cross(a, x)
+    return 0.5 * np.minimum(np.abs(inner), np.abs(outer)) / abs(area)
+
+
+def _crosses_robustly(points: np.ndarray, pairs: np.ndarray, tol: float) -> np.ndarray:
+    """Which edge pairs cross with every orientation value beyond ``tol`` (not a touch blurred
+    by round-off), shape (P,) bool."""
     n = points.shape[0]
+    i, j = pairs[:, 0], pairs[:, 1]
     a, b, c, d = points[i], points[(i + 1) % n], points[j], points[(j + 1) % n]
-    r, s = b - a, d - c
-    t = ((c[0] - a[0]) * s[1] - (c[1] - a[1]) * s[0]) / (r[0] * s[1] - r[1] * s[0])
-    x = (a + t * r)[None, :]
-    inner = abs(signed_area(np.vstack([x, points[i + 1:j + 1]])))
-    outer = abs(signed_area(np.vstack([x, points[j + 1:], points[:i + 1]])))
-    return min(inner, outer) / abs(area)
-
-
-def _crosses_robustly(points: np.ndarray, i: int, j: int, tol: float) -> bool:
-    """Edges i and j cross with every orientation value beyond ``tol`` (not a touch blurred by round-off)."""
-    n = points.shape[0]
-    a, b, c, d = points[i], points[(i + 1) % n], points[j], points[(j + 1) % n]
-
-    def cross(o: np.ndarray, p: np.ndarray, q: np.ndarray) -> float:
-        return float((p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0]))
-
-    sides = (cross(a, b, c), cross(a, b, d), cross(c, d, a), cross(c, d, b))
-    return sides[0] * sides[1] < 0 and sides[2] * sides[3] < 0 and min(map(abs, sides)) > tol
+    sides = np.stack([_cross(b - a, c - a), _cross(b - a, d - a), _cross(d - c, a - c), _cross(d - c, b - c)])
+    return (sides[0] * sides[1] < 0) & (sides[2] * sides[3] < 0) & (np.abs(sides).min(axis=0) > tol)
 
 
 def signed_area(points: np.ndarray) -> float:
@@ -146,7 +171,7 @@ def signed_area(points: np.ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
-def self_crossings(points: np.ndarray, *, chunk: int = 512) -> np.ndarray:
+def self_crossings(points: np.ndarray, *, chunk: int = 32) -> np.ndarray:
     """Proper crossings between non-adjacent edges of the closed polyline through ``points``.
 
     Vectorized orientation test: edges ``(p_i, p_{i+1})`` and ``(p_j, p_{j+1})`` cross when
@@ -184,7 +209,12 @@ def self_crossings(points: np.ndarray, *, chunk: int = 512) -> np.ndarray:
     last = np.searchsorted(x_lo, hi[order, 0], side="right")
     counts = np.maximum(last - np.arange(n) - 1, 0)
     cum = np.cumsum(counts)
-    perp = np.column_stack([-d[:, 1], d[:, 0]])
+    # side of point p relative to edge e's line: perp(d_e) · p − perp(d_e) · a_e (1-D columns:
+    # gathers of single columns are much cheaper than of (K, 2) rows)
+    px, py = -d[:, 1], d[:, 0]
+    off = px * a[:, 0] + py * a[:, 1]
+    ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
+    lo_y, hi_y = lo[:, 1], hi[:, 1]
     found = []
     batch, k0 = 1 << 20, 0
     while k0 < n:
@@ -195,11 +225,11 @@ def self_crossings(points: np.ndarray, *, chunk: int = 512) -> np.ndarray:
         k_rep = np.repeat(ks, reps)
         partner = k_rep + 1 + np.arange(k_rep.shape[0]) - np.repeat(np.cumsum(reps) - reps, reps)
         i, j = np.minimum(order[k_rep], order[partner]), np.maximum(order[k_rep], order[partner])
-        keep = (lo[i, 1] <= hi[j, 1]) & (lo[j, 1] <= hi[i, 1]) & (j >= i + 2) & ~((i == 0) & (j == n - 1))
+        keep = (lo_y[i] <= hi_y[j]) & (lo_y[j] <= hi_y[i]) & (j >= i + 2) & ~((i == 0) & (j == n - 1))
         i, j = i[keep], j[keep]
-        off_i, off_j = np.sum(perp[i] * a[i], axis=1), np.sum(perp[j] * a[j], axis=1)
-        j_straddles_i = (np.sum(perp[i] * a[j], axis=1) - off_i) * (np.sum(perp[i] * b[j], axis=1) - off_i) < 0
-        i_straddles_j = (np.sum(perp[j] * a[i], axis=1) - off_j) * (np.sum(perp[j] * b[i], axis=1) - off_j) < 0
+        pxi, pyi, pxj, pyj, off_i, off_j = px[i], py[i], px[j], py[j], off[i], off[j]
+        j_straddles_i = (pxi * ax[j] + pyi * ay[j] - off_i) * (pxi * bx[j] + pyi * by[j] - off_i) < 0
+        i_straddles_j = (pxj * ax[i] + pyj * ay[i] - off_j) * (pxj * bx[i] + pyj * by[i] - off_j) < 0
         hit = j_straddles_i & i_straddles_j
         found.append(np.column_stack([i[hit], j[hit]]))
         k0 = k1

@@ -147,44 +147,86 @@ def plan_grasp(
     valid &= ~_loop_samples(p, pts)
 
     # --- every pair at once: (M, M) arrays, row i = first contact, column j = second.
-    # With G[i, j] = n_i · q_j:  (−n_i) · (q_j − q_i) = G_ii − G_ij  and  n_j · (q_j − q_i) = G_jj − G_ji.
+    # With G[i, j] = n_i · q_j:  (−n_i) · (q_j − q_i) = G_ii − G_ij  and  n_j · (q_j − q_i) = G_jj − G_ji,
+    # so D = diag(G) − G holds width · cos θ1 at (i, j) and width · cos θ2 at (j, i).
     q = p - model.locus  # centred, so the Gram-matrix width below does not cancel digits
-    gram = q @ q.T
-    sq = np.diag(gram)
-    width = np.sqrt(np.maximum(sq[:, None] + sq[None, :] - 2.0 * gram, 0.0))
-    g = normals @ q.T
-    gd = np.diag(g)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        # clipped to [−1, 1]: rounding past 1 would fake θ < atan 0 = 0, i.e. frictionless closure
-        cos1 = np.clip((gd[:, None] - g) / width, -1.0, 1.0)  # cos θ1, θ1 = ∠(−n_i, u_ij)
-        cos2 = np.clip((gd[None, :] - g.T) / width, -1.0, 1.0)  # cos θ2, θ2 = ∠(−n_j, −u_ij)
+    width = _pair_widths(q)
+    dots = _dot_table(normals, q)
     upper = math.inf if max_width is None else max_width
-    pair_ok = np.triu(valid[:, None] & valid[None, :], k=1) & (width > 0)
-    # β <= threshold needs both θ <= √threshold, force closure both θ < atan μ: prune on the
-    # cosines, so that arccos runs only for the survivors
-    max_angle = min(math.sqrt(threshold), math.pi)
     cos_cone = math.cos(math.atan(friction))  # force closure: both θ < atan μ (Nguyen 1988)
-    ok = pair_ok & (width >= min_width) & (width <= upper) & (np.minimum(cos1, cos2) >= math.cos(max_angle))
+    cos_beta = math.cos(min(math.sqrt(threshold), math.pi))  # β <= threshold needs both θ <= √threshold
+    rows, cols = _candidate_pairs(dots, width, valid, cos_cone if require_force_closure else -math.inf, cos_beta)
+    w_ok = width[rows, cols]
+    keep = (w_ok >= min_width) & (w_ok <= upper)
+    rows, cols, w_ok = rows[keep], cols[keep], w_ok[keep]
+    # clipped to [−1, 1]: rounding past 1 would fake θ < atan 0 = 0, i.e. frictionless closure
+    cos1 = np.clip(dots[rows, cols] / w_ok, -1.0, 1.0)  # cos θ1, θ1 = ∠(−n_i, u_ij)
+    cos2 = np.clip(dots[cols, rows] / w_ok, -1.0, 1.0)  # cos θ2, θ2 = ∠(−n_j, −u_ij)
+    keep = np.minimum(cos1, cos2) >= cos_beta
     if require_force_closure:
-        ok &= np.minimum(cos1, cos2) > cos_cone
-    rows, cols = np.nonzero(ok)
-    beta = _angle(cos1[rows, cols]) ** 2 + _angle(cos2[rows, cols]) ** 2  # β = A² + (π − B)², Alg. 1 l. 10
-    rows, cols, beta = rows[beta <= threshold], cols[beta <= threshold], beta[beta <= threshold]
+        keep &= np.minimum(cos1, cos2) > cos_cone
+    rows, cols, cos1, cos2 = rows[keep], cols[keep], cos1[keep], cos2[keep]
+    beta = _angle(cos1) ** 2 + _angle(cos2) ** 2  # β = A² + (π − B)², Alg. 1 l. 10
+    below = beta <= threshold
+    rows, cols, cos1, cos2, beta = rows[below], cols[below], cos1[below], cos2[below], beta[below]
     if rows.size == 0:
+        pair_ok = np.triu(valid[:, None] & valid[None, :], k=1) & (width > 0)
         raise NoGraspFound(_no_grasp_message(friction, require_force_closure, min_width, upper, threshold, pair_ok))
 
     if ranking == "curvature":
         k = int(np.argmax(kappa[rows] + kappa[cols]))  # descending α = κ1 + κ2: Algorithm 1 lines 1–5
     else:
-        k = _rank_by_width(rows, cols, beta, width, q, normals, tangents, model, width_tolerance)
+        k = _rank_by_width(rows, cols, beta, width, dots, q, normals, tangents, model, width_tolerance)
     i, j = int(rows[k]), int(cols[k])
-    margin = math.atan(friction) - float(_angle(min(cos1[i, j], cos2[i, j])))  # Nguyen 1988 margin
+    worst = min(float(cos1[k]), float(cos2[k]))
+    margin = math.atan(friction) - float(_angle(worst))  # Nguyen 1988 margin
     return GraspPair(
         i=i, j=j, p1=p[i].copy(), p2=p[j].copy(), n1=normals[i].copy(), n2=normals[j].copy(),
         t1=float(t[i]), t2=float(t[j]), curvature1=float(kappa[i]), curvature2=float(kappa[j]),
-        score=float(beta[k]), force_closure=bool(min(cos1[i, j], cos2[i, j]) > cos_cone),
+        score=float(beta[k]), force_closure=bool(worst > cos_cone),
         margin_rad=margin, width=float(width[i, j]),
     )
+
+
+def _pair_widths(q: np.ndarray) -> np.ndarray:
+    """Distances ``|q_i − q_j|`` of every pair of points (M, 2) from the Gram matrix, shape (M, M)."""
+    w = q @ q.T
+    sq = w.diagonal().copy()
+    w *= -2.0
+    w += sq[:, None]
+    w += sq[None, :]
+    np.maximum(w, 0.0, out=w)
+    return np.sqrt(w, out=w)
+
+
+def _dot_table(normals: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``D[i, j] = n_i · (q_i − q_j) = G_ii − G_ij`` with ``G = normals @ q.T``, shape (M, M)."""
+    d = normals @ q.T
+    gd = d.diagonal().copy()
+    return np.subtract(gd[:, None], d, out=d)
+
+
+def _candidate_pairs(dots: np.ndarray, width: np.ndarray, valid: np.ndarray, cos_cone: float,
+                     cos_beta: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs i < j of valid samples, apart, whose both cosines may pass the cone and β tests.
+
+    A prefilter on ``width · cos`` over the whole grid (no division there): both cosines of
+    (i, j) are ``D_ij / w`` and ``D_ji / w``, so one comparison table and its transpose
+    decide. The exact (clipped) tests run afterwards on the survivors only.
+    """
+    bound = max(cos_cone, cos_beta)
+    if bound >= 1.0:  # frictionless contacts are never force-closure
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    if bound > -1.0:
+        ok = dots > bound * width if bound == cos_cone else dots >= bound * width
+        ok &= ok.T
+        rows, cols = np.nonzero(ok)
+    else:
+        rows, cols = np.nonzero(np.ones_like(width, dtype=bool))
+    keep = (rows < cols) & valid[rows] & valid[cols]
+    rows, cols = rows[keep], cols[keep]
+    keep = width[rows, cols] > 0
+    return rows[keep], cols[keep]
 
 
 def _angle(cos: np.ndarray) -> np.ndarray:
@@ -193,12 +235,13 @@ def _angle(cos: np.ndarray) -> np.ndarray:
 
 
 def _rank_by_width(
-    rows: np.ndarray, cols: np.ndarray, beta: np.ndarray, width: np.ndarray, q: np.ndarray,
+    rows: np.ndarray, cols: np.ndarray, beta: np.ndarray, width: np.ndarray, dots: np.ndarray, q: np.ndarray,
     normals: np.ndarray, tangents: np.ndarray, model: EFD, width_tolerance: float,
 ) -> int:
     """Index into (rows, cols) of the ``ranking="width"`` choice (steps 1–3 of the module notes).
 
-    ``beta`` holds β of the qualifying pairs (rows, cols); ``width`` is the full (M, M) table.
+    ``beta`` holds β of the qualifying pairs (rows, cols); ``width`` is the full (M, M) table
+    and ``dots`` the (M, M) table of :func:`_dot_table` for the model's normals.
     """
     m = width.shape[0]
     h = max(1, math.ceil(m / (2 * model.order)))  # half a wavelength of the top harmonic, samples
@@ -206,7 +249,7 @@ def _rank_by_width(
     #    normals averaged over one top-harmonic wavelength, so ripple on pixel steps cannot fake them
     smooth = _unit(_circular_sum(normals, h))
     r9, c9 = _neighbour_index(rows, cols, 1, m)
-    beta_s = _beta(q, smooth, width, r9, c9)  # (9, K); row 4 is the pair itself
+    beta_s = _beta(_dot_table(smooth, q), width, r9, c9)  # (9, K); row 4 is the pair itself
     minimum = (beta_s[4] <= beta_s.min(axis=0)) | (beta_s[4] <= ANTIPODAL_TOL)
     pool = minimum if minimum.any() else np.ones_like(minimum)
     # 2. Algorithm 1's phases by the sign of the regional summed curvature
@@ -217,7 +260,7 @@ def _rank_by_width(
     w = width[rows, cols]
     band = pool & (w <= w[pool].min() * (1.0 + width_tolerance))
     slip = np.full(beta.shape, np.inf)
-    slip[band] = _beta(q, normals, width, r9[:, band], c9[:, band]).max(axis=0)
+    slip[band] = _beta(dots, width, r9[:, band], c9[:, band]).max(axis=0)
     return int(np.argmin(slip))
 
 
@@ -228,14 +271,28 @@ def _neighbour_index(rows: np.ndarray, cols: np.ndarray, h: int, m: int) -> tupl
     return (rows[None, :] + di.reshape(-1, 1)) % m, (cols[None, :] + dj.reshape(-1, 1)) % m
 
 
-def _beta(q: np.ndarray, normals: np.ndarray, width: np.ndarray, r: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """β = θ1² + θ2² for contacts (r, c) with the given normals; +inf where r = c."""
-    d = q[c] - q[r]
+def _beta(dots: np.ndarray, width: np.ndarray, r: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """β = θ1² + θ2² for contacts (r, c), any equal shapes; +inf where r = c.
+
+    ``dots`` is the (M, M) table of :func:`_dot_table` for the normals used: ``cos θ1 =
+    D_rc / w``, ``cos θ2 = D_cr / w``. Neighbourhoods of candidate pairs overlap, so β is
+    evaluated once per distinct pair and read back through flat indices into the (M, M) grid.
+    """
+    m = dots.shape[0]
+    rc = r * m + c
+    seen = np.zeros(m * m, dtype=bool)
+    seen[rc.ravel()] = True
+    u = np.flatnonzero(seen)
+    ur, uc = np.divmod(u, m)
+    flat = dots.ravel()
+    w = width.ravel().take(u)
     with np.errstate(invalid="ignore", divide="ignore"):
-        cos1 = -np.sum(normals[r] * d, axis=-1) / width[r, c]
-        cos2 = np.sum(normals[c] * d, axis=-1) / width[r, c]
+        cos1 = flat.take(u) / w
+        cos2 = flat.take(uc * m + ur) / w
     beta = _angle(cos1) ** 2 + _angle(cos2) ** 2
-    return np.where(np.isnan(beta), np.inf, beta)
+    grid = np.empty(m * m)
+    grid[u] = np.where(np.isnan(beta), np.inf, beta)
+    return grid.take(rc)
 
 
 def _circular_sum(values: np.ndarray, h: int) -> np.ndarray:
