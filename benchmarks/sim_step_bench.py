@@ -1,7 +1,8 @@
 """Collaborative skills at coarser physics: same outcomes, fewer CPU seconds per simulated second?
 
 For each physics setting (time step, solver iterations) the skills are taught in a scene with that
-setting (as ``kinesym collab`` would) and run over the same unseen layouts with the protocol of
+setting (as ``kinesym collab`` would; or one library, ``--skills DIR``, is run at every setting: then
+only the physics judgement changes) and run over the same unseen layouts with the protocol of
 :func:`kinesym.skills.evaluate.evaluate`. Prints ONE JSON line: per setting the success of each
 skill, the CPU seconds per execution and per simulated second, the physics steps and renders, and
 ``agreement`` — the share of executions whose outcome (success or failure) equals the reference
@@ -17,10 +18,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import time
 
 
-def _run(hz: float, iters: int, layouts: int, seed: int) -> dict:
+def _run(hz: float, iters: int, layouts: int, seed: int, skills: str | None) -> dict:
     import pybullet as p
 
     from kinesym.sim.collab_scene import CollabScene, Layout
@@ -39,7 +41,7 @@ def _run(hz: float, iters: int, layouts: int, seed: int) -> dict:
     try:
         with CollabScene(Layout.random(0), dt=1.0 / hz, solver_iterations=iters) as scene:
             c0 = time.process_time()
-            lib = SkillLibrary().teach(scene, seed=seed)
+            lib = SkillLibrary.load(skills) if skills else SkillLibrary().teach(scene, seed=seed)
             teach_cpu = time.process_time() - c0
             counts["steps"] = 0
             renders0 = scene.camera.renders
@@ -66,12 +68,14 @@ def main() -> None:
     ap.add_argument("--layouts", type=int, default=12)
     ap.add_argument("--settings", default="240:50,120:20", help="HZ:ITERATIONS,... (the first is the reference)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--skills", default=None, help="run this library at every setting instead of teaching")
     args = ap.parse_args()
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     rows = []
     for item in args.settings.split(","):
         hz, iters = item.split(":")
-        rows.append(_run(float(hz), int(iters), args.layouts, args.seed))
+        rows.append(_run(float(hz), int(iters), args.layouts, args.seed, args.skills))
+        print(json.dumps({k: v for k, v in rows[-1].items() if k != "outcomes"}), file=sys.stderr, flush=True)
     ref = {(s, name): ok for s, name, ok in rows[0]["outcomes"]}
     for row in rows:
         same = [ok == ref.get((s, name)) for s, name, ok in row["outcomes"] if (s, name) in ref]
@@ -79,8 +83,8 @@ def main() -> None:
         row["compared"] = len(same)
         row["cpu_ratio_vs_reference"] = round(row["cpu_s_per_execution"] / rows[0]["cpu_s_per_execution"], 3)
         row.pop("outcomes")
-    print(json.dumps({"bench": "sim_step", "layouts": args.layouts, "load_average": os.getloadavg()[0],
-                      "settings": rows}))
+    print(json.dumps({"bench": "sim_step", "layouts": args.layouts, "skills": "given" if args.skills else "taught",
+                      "load_average": os.getloadavg()[0], "settings": rows}))
 
 
 if __name__ == "__main__":

@@ -72,6 +72,18 @@ def test_no_glove_in_view_raises(scene):
         locate_glove(frame)
 
 
+def test_runs_of_one_motion_share_the_persons_path_and_play_the_same(scene):
+    """The modes compared on one motion reuse the person's planned path; a run with the reused
+    path is the same episode as the run that planned it."""
+    motion = motions(HandoverConfig(seed=7), "take", 1, unseen=True)[0]
+    first = scene.run("take", motion, TeacherController(motion), locate_glove)
+    path = scene._last_path
+    again = scene.run("take", motion, TeacherController(motion), locate_glove)
+    assert scene._last_path is path
+    assert (again.success, again.exchange_s, again.end_s) == (first.success, first.exchange_s, first.end_s)
+    np.testing.assert_array_equal(np.array([f[2] for f in again.frames]), np.array([f[2] for f in first.frames]))
+
+
 @pytest.mark.parametrize("kwargs", [{"n_demos": 2}, {"n_trials": 0}, {"directions": ("juggle",)}, {"frame_hz": 5.0}])
 def test_bad_config_raises(kwargs):
     with pytest.raises(InvalidParameterError):

@@ -113,3 +113,23 @@ def test_place_and_give_need_a_held_object(scene, library):
     assert library.run("place", scene, region="left_tray").reason == "nothing held"
     assert library.run("give", scene).reason == "nothing held"
     assert library.run("take", scene).reason == "the hand holds nothing"
+
+
+def test_an_episode_does_not_remember_the_steps_before_its_reset(scene, library):
+    """A reused world gives the same physics as a fresh one: reset restarts the partner's update
+    phase, so a take (the hand lets go on the robot's squeeze, counted in hand updates) ends the
+    same whatever number of steps ran before. This is what makes parallel collection give the
+    same data whatever the number of workers."""
+
+    def take_after(offset_steps: int) -> tuple:
+        scene.step(offset_steps)  # the end of some earlier episode
+        scene.reset(Layout.random(43, n_far=0))
+        color = _near(scene, 1)
+        scene.hand.hold_at_point(color)
+        scene.step(24)
+        out = library.run("take", scene)
+        steps = round(out.duration_s / scene.world.dt)  # whole steps: the float clock's sum is not physics
+        return out.success, steps, tuple(scene.object_position(color)), tuple(scene.world.robot.joint_positions())
+
+    first = take_after(0)
+    assert take_after(1) == first and take_after(3) == first

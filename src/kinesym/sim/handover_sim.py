@@ -154,6 +154,7 @@ class HandoverScene:
         self.q_start = self.robot.ik(np.array(ROBOT_START), self.orientation, seed=world.ready_q)
         self.body: int | None = None
         self.culled = cull_unseen_links(world, camera, keep_prefixes=("right_", "r_"), hide=[human.body])
+        self._last_path: tuple[bytes, tuple[np.ndarray, np.ndarray]] | None = None
 
     @classmethod
     def create(cls, *, width: int = 160, height: int = 120, seed: int = 0, dt: float = 1.0 / 120.0) -> HandoverScene:
@@ -241,6 +242,18 @@ class HandoverScene:
             qs.append(q)
         return t, np.array(qs)
 
+    def _path_of(self, motion: HandMotion) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`human_path` up to the arrival, computed once for consecutive runs of one motion.
+
+        The path is the human's IK from the pose :meth:`reset` gives for ``motion`` (the robot
+        plays no part in it), so the controllers compared on one motion share it exactly.
+        """
+        key = np.concatenate([motion.start, motion.target, motion.via,
+                              [motion.speed_factor, motion.delay_s, motion.nominal_s]]).tobytes()
+        if self._last_path is None or self._last_path[0] != key:
+            self._last_path = (key, self.human_path(motion, motion.arrival_s))
+        return self._last_path[1]
+
     def run(self, direction: str, motion: HandMotion, controller: Controller, perceive: Perceive, *,
             config: EpisodeConfig | None = None, record: bool = False) -> EpisodeLog:
         """Play one handover; returns the log with the judgement (see module docstring)."""
@@ -250,7 +263,7 @@ class HandoverScene:
         world, robot, human = self.world, self.robot, self.human
         self.reset(direction, motion)
         q_h0 = human.q.copy()
-        th, qh = self.human_path(motion, motion.arrival_s)
+        th, qh = self._path_of(motion)
         human._reset(q_h0)
         log = EpisodeLog(direction=direction, motion=motion)
         controller.start(self, direction, robot.joint_positions())
