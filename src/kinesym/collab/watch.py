@@ -18,6 +18,7 @@ import numpy as np
 from kinesym.errors import InvalidParameterError, KinesymError, ModelFileError, ObjectNotFound
 from kinesym.io import load_npz, save_npz
 from kinesym.perception import locate
+from kinesym.perception.camera import camera_to_world
 from kinesym.sim.collab_layout import OBJECT_COLORS
 from kinesym.sim.human import GLOVE_COLOR
 from kinesym.sim.partner_primitives import PRIMITIVES, PartnerTable, TableTargets, sample_primitive
@@ -26,9 +27,7 @@ from kinesym.types import RGBDFrame
 
 
 def _world_centroid(frame: RGBDFrame, color: str) -> np.ndarray:
-    obs = locate(frame, color, plan=False)
-    T = np.asarray(frame.T_world_camera, float)
-    return T[:3, :3] @ np.asarray(obs.centroid, float) + T[:3, 3]
+    return camera_to_world(frame.T_world_camera, locate(frame, color, plan=False).centroid)
 
 
 def perceive_glove(frame: RGBDFrame) -> np.ndarray:
