@@ -8,6 +8,7 @@ import pytest
 from kinesym.domains import DOMAINS
 from kinesym.errors import PlanningError
 from kinesym.planning import OpenLoopController, evaluate, make_controller, plan
+from kinesym.planning.prediction import predicted_success
 from kinesym.planning.problem_io import load_problem
 from kinesym.symbols import collect, learn_model
 from kinesym.symbols.ppddl import abstraction, write_planning_files
@@ -52,9 +53,13 @@ def test_learned_operators_are_the_corridors(learned):
     door_open = _symbol_for(learned, np.array([0.55, 1.0, 1.0]), 2)
     (open_op,) = [op for op in problem.operators if op.option == "open"]
     assert {key_held, at_door} <= open_op.precondition
-    assert [o.add for o in open_op.outcomes] == [frozenset({door_open})]
-    # the door sticks 20 % of the time: the learned success probability is clearly below 1
-    assert 0.5 < open_op.outcomes[0].probability < 0.95
+    # the door opens with probability 0.8 and otherwise sticks (nothing changes): both
+    # outcomes are learned, with their true probabilities, and no mass is left for failure
+    learned_p = {o.add: o.probability for o in open_op.outcomes}
+    assert set(learned_p) == {frozenset({door_open}), frozenset()}
+    assert learned_p[frozenset({door_open})] == pytest.approx(0.8, abs=0.06)
+    assert learned_p[frozenset()] == pytest.approx(0.2, abs=0.06)
+    assert sum(learned_p.values()) == pytest.approx(1.0, abs=1e-9)
     to_goal = [op for op in problem.operators if op.option == "to_goal"]
     assert all({door_open, at_door} <= op.precondition for op in to_goal)
     assert learned["meta"]["init"]["frequency"] == 1.0  # every start is "home, no key"
@@ -63,7 +68,11 @@ def test_learned_operators_are_the_corridors(learned):
 def test_ppddl_file_has_one_action_per_learned_operator(learned):
     text = learned["paths"]["domain.ppddl"].read_text()
     assert text.count("(:action ") == len(learned["problem"].operators)
-    assert "(probabilistic" in text and "(not (notfailed))" in text
+    assert "(probabilistic" in text
+    # the remainder of an operator's outcome mass is written as an explicit failure outcome
+    incomplete = [op for op in learned["problem"].operators
+                  if sum(o.probability for o in op.outcomes) < 1 - 1e-4]
+    assert ("(not (notfailed))" in text) == bool(incomplete)
 
 
 @pytest.mark.parametrize("planner", ["vi", "fd", "pyperplan"])
@@ -87,6 +96,30 @@ def test_closed_loop_execution_of_the_learned_model_reaches_the_goal(learned, pl
         seed=500,
     )
     assert report.success_rate >= 0.9, report.reasons
+
+
+@pytest.mark.parametrize("planner", ["vi", "fd"])
+def test_predicted_success_matches_closed_loop_execution(learned, planner):
+    problem = learned["problem"]
+    report = evaluate(
+        learned["domain"](), make_controller(problem, planner), learned["abstract"],
+        trials=30, seed=700,
+    )
+    predicted = predicted_success(problem, [e.start for e in report.episodes], planner)
+    # retrying a sticking door is modelled: the model expects (almost) every episode to succeed
+    assert predicted == pytest.approx(report.success_rate, abs=0.10)
+    assert predicted > 0.9
+
+
+def test_predicted_success_of_a_fixed_plan_is_its_open_loop_rate(learned):
+    problem = learned["problem"]
+    ops = [next(op for op in problem.operators if op.name == n) for n in plan(problem, "fd").plan]
+    report = evaluate(
+        learned["domain"](), OpenLoopController(ops), learned["abstract"], trials=40, seed=900
+    )
+    predicted = predicted_success(problem, [e.start for e in report.episodes], plan=ops)
+    assert predicted == pytest.approx(0.8, abs=0.07)  # one door attempt
+    assert predicted == pytest.approx(report.success_rate, abs=0.15)
 
 
 def test_open_loop_is_worse_than_closed_loop_when_the_door_sticks(learned):

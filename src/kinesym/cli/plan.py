@@ -24,6 +24,7 @@ from kinesym.planning.planner import (
     plan,
     plan_success_probability,
 )
+from kinesym.planning.prediction import predicted_success
 from kinesym.planning.problem_io import load_problem
 
 
@@ -134,6 +135,7 @@ def run(args: argparse.Namespace) -> int:
         plan=names,
         plan_length=len(names),
         success_probability=success_p,
+        predicted_success=success_p,
         success_rate=None,
         trials=None,
     )
@@ -155,10 +157,18 @@ def run(args: argparse.Namespace) -> int:
         report = execute.evaluate(
             domain, controller, abstract, args.trials, args.seed, args.max_options, goal_test
         )
-        payload.update(
-            report.to_dict(), closed_loop=not open_loop, seed=args.seed, goal_test=test_name
+        predicted = predicted_success(
+            problem, [e.start for e in report.episodes], args.planner,
+            plan=operators if open_loop else None,
         )
-        console.print(f"executed {args.trials} episodes: success rate {report.success_rate:.2%}")
+        payload.update(
+            report.to_dict(), closed_loop=not open_loop, seed=args.seed, goal_test=test_name,
+            predicted_success=predicted,
+        )
+        console.print(
+            f"executed {args.trials} episodes: success rate {report.success_rate:.2%}"
+            f" (the model predicted {predicted:.2%} from the observed starts)"
+        )
     if args.plot is not None:
         from kinesym.plots.planning import plot_plan_graph
 

@@ -52,6 +52,8 @@ class Episode:
     options: list[str]
     reward: float
     reason: str
+    #: The abstract state observed right after ``reset`` (where the prediction starts).
+    start: frozenset[str] = frozenset()
 
 
 @dataclass(frozen=True)
@@ -111,19 +113,21 @@ def run_episode(
     is_goal = domain.is_goal if goal_test is None else goal_test
     s = domain.reset(seed)
     controller.reset()
+    start = frozenset(abstract(s))
     names = list(domain.options)
     ran: list[str] = []
     total = 0.0
     repeats, last = 0, None
     for _ in range(max_options):
         if is_goal(s):
-            return Episode(seed, True, ran, total, "goal")
+            return Episode(seed, True, ran, total, "goal", start=start)
         op = controller.act(abstract(s))
         if op is None:
-            return Episode(seed, False, ran, total, "no plan from the observed state")
+            return Episode(seed, False, ran, total, "no plan from the observed state", start=start)
         if op.option not in names:
             return Episode(
-                seed, False, ran, total, f"operator {op.name} names unknown option {op.option}"
+                seed, False, ran, total, f"operator {op.name} names unknown option {op.option}",
+                start=start,
             )
         avail = np.asarray(domain.available(s), bool)
         blocks = 0
@@ -131,14 +135,14 @@ def run_episode(
             # the model's precondition is wrong here: tell a closed-loop controller, ask again
             block = getattr(controller, "block", None)
             if block is None or blocks >= max_blocks:
-                return Episode(seed, False, ran, total, f"option unavailable: {op.option}")
+                return Episode(seed, False, ran, total, f"option unavailable: {op.option}", start=start)
             block(abstract(s), op)
             blocks += 1
             op = controller.act(abstract(s))
             if op is None:
-                return Episode(seed, False, ran, total, "no plan avoiding unavailable options")
+                return Episode(seed, False, ran, total, "no plan avoiding unavailable options", start=start)
             if op.option not in names:
-                return Episode(seed, False, ran, total, f"operator {op.name} names unknown option")
+                return Episode(seed, False, ran, total, f"operator {op.name} names unknown option", start=start)
         before = abstract(s)
         s, r, done, _ = domain.step(op.option)
         ran.append(op.option)
@@ -151,11 +155,11 @@ def run_episode(
             controller.block(before, op)
             repeats, last = 0, None
         if is_goal(s):
-            return Episode(seed, True, ran, total, "goal")
+            return Episode(seed, True, ran, total, "goal", start=start)
         if done:
-            return Episode(seed, False, ran, total, "episode ended off the goal")
+            return Episode(seed, False, ran, total, "episode ended off the goal", start=start)
     ok = bool(is_goal(s))
-    return Episode(seed, ok, ran, total, "goal" if ok else "option budget exhausted")
+    return Episode(seed, ok, ran, total, "goal" if ok else "option budget exhausted", start=start)
 
 
 def evaluate(

@@ -11,11 +11,24 @@ Konidaris, Kaelbling & Lozano-Pérez (2018), "From Skills to Symbols", JAIR 61:
   initiation classifier (:mod:`kinesym.symbols.learn`) is fit on their variables.
   Candidate preconditions are the combinations of symbols over those factors that ground
   its observed start states, kept when the classifier's mean probability on samples drawn
-  from the symbols' product reaches ``precondition_threshold`` (default 0.3). Each partition of the option is an outcome: it adds
-  its effect symbols and deletes every other symbol of the factors it changes; its
-  probability is the share of the option's executions *in that abstract state* that
-  ended in it (counts, so they sum to <= 1; the rest is failure). When they sum to at
-  least ``SUCCESS_CERTAIN`` they are renormalized to 1.
+  from the symbols' product reaches ``precondition_threshold`` (default 0.3).
+
+  Outcomes: each partition of the option is an outcome that adds its effect symbols and
+  deletes every other symbol of the factors it changes; its probability is the share of
+  the option's executions *in that abstract state* that ended in it. Our additions, each
+  of which moved probability mass that execution shows is there out of "failure" (the
+  Playroom's model predicted 0.72 for a plan that executed 50/50):
+
+  - every partition of the option counts, not only those of the operator's own group:
+    when the precondition cannot tell two groups' start sets apart their operators apply
+    in the same abstract states, and each saw only part of what the option does there
+    (an operator already made for the same option and precondition is not repeated);
+  - executions there that changed nothing are one more outcome, with no effect
+    (:func:`no_effect_share`), rather than failure;
+  - outcomes with the same effect are one (:func:`merge_same_effects`).
+
+  The shares sum to <= 1; the rest (skipped outliers, unavailability) is failure. When
+  they sum to at least ``SUCCESS_CERTAIN`` they are renormalized to 1.
 """
 
 from __future__ import annotations
@@ -220,6 +233,11 @@ def build_operators(
 ) -> tuple[Operator, ...]:
     """The abstract operators of every probabilistic option (module docstring)."""
     rng = np.random.default_rng(seed)
+    unchanged = ~sample_masks(data.s, data.s_next).any(axis=1)
+    option_parts: dict[int, list[Partition]] = {}
+    for p in result.partitions:
+        option_parts.setdefault(p.option, []).append(p)
+    made: set[tuple[int, frozenset[str]]] = set()
     operators: list[Operator] = []
     factor_symbols = [{s.name for s in model.factor_symbols(f)} for f in range(len(model.factors))]
     for g, parts in sorted(result.groups.items()):
@@ -227,6 +245,7 @@ def build_operators(
         if clf is None or cnt is None:
             continue
         o = parts[0].option
+        executed_o = data.option == o
         availability = cnt.availability()
         k = 0
         for c in np.flatnonzero(cnt.in_group > 0):
@@ -235,8 +254,11 @@ def build_operators(
                 continue
             if cnt.factors and _precondition_probability(model, clf, combo, cnt.factors, rng) < precondition_threshold:
                 continue
+            pre = frozenset(model.symbols[i].name for i in combo)
+            if (o, pre) in made:
+                continue  # another group of the option already accounts for every outcome here
             outcomes = []
-            for p in parts:
+            for p in option_parts[o]:
                 n = int((cnt.key[p.samples] == c).sum())
                 if n == 0:
                     continue
@@ -244,14 +266,52 @@ def build_operators(
                 changed = set().union(*(factor_symbols[f] for f in effects[p.index]))
                 reward = float(data.reward[p.samples].mean())
                 outcomes.append(Outcome(availability[c] * n / cnt.executed[c], add, frozenset(changed - add), reward))
+            if not outcomes:
+                continue
+            stay = no_effect_share(unchanged, executed_o, cnt.key == c)
+            if stay > 0.0:
+                reward = float(data.reward[executed_o & unchanged & (cnt.key == c)].mean())
+                outcomes.append(Outcome(availability[c] * stay, frozenset(), frozenset(), reward))
             total = sum(out.probability for out in outcomes)
             if total >= SUCCESS_CERTAIN:
                 outcomes = [Outcome(out.probability / total, out.add, out.delete, out.reward) for out in outcomes]
-            pre = frozenset(model.symbols[i].name for i in combo)
+            made.add((o, pre))
             operators.append(Operator(f"{data.options[o]}_g{g}_c{k}", data.options[o], pre,
-                                      tuple(_cap_sum(outcomes)), g))
+                                      tuple(_cap_sum(merge_same_effects(outcomes))), g))
             k += 1
     return tuple(operators)
+
+
+def merge_same_effects(outcomes: list[Outcome]) -> list[Outcome]:
+    """Outcomes with equal add and delete sets as one (probabilities summed, rewards weighted)."""
+    merged: dict[tuple[frozenset[str], frozenset[str]], list[Outcome]] = {}
+    for out in outcomes:
+        merged.setdefault((out.add, out.delete), []).append(out)
+    result = []
+    for (add, delete), outs in merged.items():
+        p = sum(o.probability for o in outs)
+        reward = sum(o.probability * o.reward for o in outs) / p if p > 0 else outs[0].reward
+        result.append(Outcome(p, add, delete, reward))
+    return result
+
+
+def no_effect_share(unchanged: np.ndarray, executed: np.ndarray, in_state: np.ndarray) -> float:
+    """Share of an option's executions from one abstract state that changed no variable.
+
+    Parameters
+    ----------
+    unchanged, executed, in_state : ndarray of bool, shape (N,)
+        Per sample: the state did not change (no variable beyond the mask tolerance); the
+        option was the one executed; the start lies in the abstract state.
+
+    Returns
+    -------
+    float
+        ``n(executed, in state, unchanged) / n(executed, in state)`` (0 if never executed there).
+    """
+    here = executed & in_state
+    n = int(here.sum())
+    return float((here & unchanged).sum() / n) if n else 0.0
 
 
 def _cap_sum(outcomes: list[Outcome]) -> list[Outcome]:

@@ -8,7 +8,8 @@ effect on them does not depend on where it started. Steps:
    mask changed nothing and are kept as *null executions* (negatives of the option);
 2. group an option's samples by mask; cluster each group's effects ``s'[mask]`` with
    DBSCAN, then each effect cluster's start values ``s[mask]`` (the same effect reached
-   from separate regions becomes separate partitions);
+   from separate regions becomes separate partitions; start outliers join the nearest
+   region, :func:`join_nearest`);
 3. partitions of one option whose start-state distributions overlap (much of one's
    start states lie where a shallow decision tree cannot tell them from the other's) are
    one *probabilistic* option: they are the outcomes of one operator, weighted by counts.
@@ -165,6 +166,24 @@ def cluster(
     return out
 
 
+def join_nearest(X: np.ndarray, labels: np.ndarray) -> np.ndarray:
+    """``labels`` with every outlier (-1) given the label of its nearest labelled row of ``X``.
+
+    Used for start states (our addition): they are clustered only to split an effect reached
+    from separate regions; a start that lies apart from every region still reached that
+    effect. Dropped, such samples vanish from the option's counts and their share of the
+    outcome mass is read as failure (about 9 % of each Playroom move: starts spread
+    uniformly leave that many DBSCAN outliers).
+    """
+    out = np.asarray(labels).copy()
+    noise = out < 0
+    if not noise.any() or noise.all():
+        return out
+    _, j = NearestNeighbors(n_neighbors=1).fit(X[~noise]).kneighbors(X[noise])
+    out[noise] = out[~noise][j[:, 0]]
+    return out
+
+
 def _dbscan(X: np.ndarray, min_samples: int, rng: np.random.Generator) -> tuple[np.ndarray, float]:
     n = X.shape[0]
     if n < max(2 * min_samples, 4):
@@ -226,7 +245,8 @@ def partition_options(
                              data.episode[members_arr])
             for c in range(effect.max() + 1):
                 in_c = members_arr[effect == c]
-                start = cluster(data.s[np.ix_(in_c, cols)] / scale[cols], min_samples, rng, data.episode[in_c])
+                Zs = data.s[np.ix_(in_c, cols)] / scale[cols]
+                start = join_nearest(Zs, cluster(Zs, min_samples, rng, data.episode[in_c]))
                 for b in range(start.max() + 1):
                     part = in_c[start == b]
                     if part.size < min_samples:

@@ -210,15 +210,19 @@ def ground_goal(
     """Goal symbols (model names) characterizing ``goal_states`` against ``other_states``.
 
     Candidates are symbols holding in at least ``min_fraction`` of the goal states (and,
-    if ``achievable`` is given, among those: a goal no operator can make true is useless);
+    if ``achievable`` is given, among those: a goal no operator can make true is useless —
+    and if such a symbol is what tells the goal states apart, holding in at most
+    ``1 − min_fraction`` of the other abstract states, grounding fails: any goal without it
+    is only a necessary condition, met before the real goal);
     greedily, the candidate that excludes the most still-unexcluded non-goal abstract states
     is added until none is left or no candidate helps (at least one symbol is kept).
 
     Raises
     ------
     PlanningError
-        If there are no goal states, no symbol is common to them, or a variable separating
-        them from ``other_states`` lies in no factor (:func:`unmodelled_goal_variables`).
+        If there are no goal states, no symbol is common to them, a variable separating
+        them from ``other_states`` lies in no factor (:func:`unmodelled_goal_variables`), or
+        the symbol separating them is not ``achievable``.
     """
     hidden = unmodelled_goal_variables(model, goal_states, other_states)
     if hidden:
@@ -232,6 +236,18 @@ def ground_goal(
         raise PlanningError("no goal states to ground the goal from (give one with goal=...)")
     freq = Counter(x for a in goal_abs for x in a)
     ok = None if achievable is None else set(achievable)
+    rest = set(abstract_states(model, other_states))
+    if ok is not None:
+        for x in sorted(freq):
+            common = freq[x] >= min_fraction * len(goal_abs)
+            rare_elsewhere = sum(x in a for a in rest) <= (1.0 - min_fraction) * max(len(rest), 1)
+            if common and rare_elsewhere and x not in ok:
+                raise PlanningError(
+                    f"the goal states are told apart by the symbol {x}, which no learned operator "
+                    f"makes true (the option that reaches it was seen too rarely: {len(goal_states)} "
+                    "goal state(s)); a goal without it would stop short of the real one; collect "
+                    "more samples or give the goal"
+                )
     cands = sorted(
         x for x, c in freq.items() if c >= min_fraction * len(goal_abs) and (ok is None or x in ok)
     )
@@ -239,7 +255,6 @@ def ground_goal(
         raise PlanningError(
             f"no symbol holds in {min_fraction:.0%} of the {len(goal_abs)} goal states"
         )
-    rest = set(abstract_states(model, other_states))
     chosen: list[str] = []
     while True:
         gain = {x: sum(x not in a for a in rest) for x in cands if x not in chosen}
