@@ -11,7 +11,9 @@ per primitive with another seed (2) are held out. Measured in one run:
 - the peer, a nearest-neighbour classifier of our own (DTW-free): each hypothesis (primitive,
   target) is scored by the smallest mean squared distance between the observed frames and a
   training motion of that primitive resampled at the same times since the detected onset and
-  shifted by the difference of the targets; same onset detector, same frames, same answer rule.
+  shifted by the difference of the targets; same onset detector, same frames, same answer rule;
+- the same recogniser with one :func:`~kinesym.promp.estimate_phase` call per hypothesis instead
+  of the batched :func:`~kinesym.promp.phase_batch.estimate_phases` (answers identical; cost ratio).
 
 Watching is the slow part (~0.1 s of CPU a frame); ``--cache DIR`` keeps the watched motions.
 BLAS is pinned to one thread. Prints ONE JSON line.
@@ -34,10 +36,12 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from kinesym.collab import recognition as recognition_module  # noqa: E402
 from kinesym.collab.motion_onset import OnsetDetector, first_movement  # noqa: E402
 from kinesym.collab.recognition import PartnerRecognizer  # noqa: E402
 from kinesym.collab.recognition_eval import evaluate, evaluate_recognizer  # noqa: E402
 from kinesym.collab.watch import load_watched, save_watched, watch_motions  # noqa: E402
+from kinesym.promp import estimate_phase  # noqa: E402
 from kinesym.sim.partner_primitives import NO_TARGET, TARGET_KIND  # noqa: E402
 from kinesym.sim.partner_watch import WatchedMotion, WatchScene  # noqa: E402
 
@@ -106,6 +110,11 @@ class NearestNeighbour:
         return step
 
 
+def one_by_one(models, dims, times, sets, **kwargs):  # noqa: ANN001, ANN201 - estimate_phases' signature
+    """The unbatched search: one estimate_phase per model."""
+    return [estimate_phase(m, dims, times, v, **kwargs) for m, v in zip(models, sets, strict=True)]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--train", type=int, default=12, help="watched motions per primitive to fit on (>= 10)")
@@ -121,6 +130,12 @@ def main() -> None:
     fit_s = time.process_time() - c0
     ours = evaluate_recognizer(rec, test)
     peer = evaluate(NearestNeighbour(train).start, test)
+    batched = recognition_module.estimate_phases
+    recognition_module.estimate_phases = one_by_one
+    try:
+        single = evaluate_recognizer(rec, test)
+    finally:
+        recognition_module.estimate_phases = batched
     print(json.dumps({
         "benchmark": "recognition",
         "motions": {"train_per_primitive": args.train, "test_per_primitive": args.test, "frame_hz": 15,
@@ -135,6 +150,9 @@ def main() -> None:
         "fit_cpu_s": round(fit_s, 3),
         "peer_nearest_neighbour": {"recognition": peer.accuracy, "ms_per_frame": round(peer.ms_per_frame, 3)},
         "ratio_ms_ours_over_peer": round(ours.ms_per_frame / peer.ms_per_frame, 3),
+        "unbatched_phase_search": {"ms_per_frame": round(single.ms_per_frame, 3),
+                                   "same_accuracy": single.accuracy == ours.accuracy,
+                                   "ratio_ms_batched_over_unbatched": round(ours.ms_per_frame / single.ms_per_frame, 3)},
         "accuracy_at_0.5_ours_minus_peer": round(ours.accuracy["0.5"] - peer.accuracy["0.5"], 4),
         "machine": "2 cores shared with 7 other engineers' jobs (loaded)",
     }))

@@ -8,24 +8,28 @@ human–robot collaboration", IJRR 36(13–14), 2017, §3–5, with the partner'
   chest camera sees it, learned from watched motions cut at the detected onset
   (:mod:`kinesym.collab.motion_onset`) up to the hand's arrival. A primitive with a target
   kind (reach → object, place → tray, take → the robot's held-out object) has three more
-  dims, the target's xyz, constant over the motion: the weight covariance then holds how the
-  path depends on where the target is. *Why context dims and not one model per target:* the
-  objects and trays stand somewhere else at every table, so there is no fixed set of targets
-  to learn one model each for; conditioning on the target (``condition(target dims, xyz,
-  phase 0)``, the paper's eq. 5–6) gives a model for any target position, from ten motions.
+  dims, the target's xyz, constant over the motion (``frame="context"``): the weight
+  covariance holds how the path depends on where the target is, and conditioning on a
+  candidate (``condition(target dims, xyz, phase 0)``, the paper's eq. 5–6) gives its model.
+  *Why context dims:* objects and trays stand somewhere else at every table, so there is no
+  fixed set of targets to learn one model each for. The alternative of one model of the
+  glove in the target's frame (``frame="target"``, the path translated by the target) was
+  measured on the same held-out watched motions: 0.80 against 0.92 right at half the motion,
+  reach 0.2 against 0.6 — the translated starts scatter as widely as the targets do.
 * **Hypotheses.** :meth:`PartnerRecognizer.reset` takes the candidate targets
   (:class:`~kinesym.sim.partner_primitives.TableTargets`); every (primitive, target) pair is a
-  hypothesis with its own conditioned ProMP, computed once there (the per-frame cost is then
-  the phase search alone).
-* **Per frame.** While a movement is in progress, each hypothesis' speed and phase come from
-  :func:`~kinesym.promp.estimate_phase` (the likelihood maximized over speeds, eq. 14–16), and
-  the posterior over hypotheses is Bayes' rule on those likelihoods,
+  hypothesis with its own conditioned ProMP, computed once there.
+* **Per frame.** While a movement is in progress, the speed and phase of every hypothesis
+  come from one batched phase search (:func:`~kinesym.promp.phase_batch.estimate_phases`, the
+  likelihood of eq. 14–16 over candidate speeds), and the posterior over hypotheses is Bayes'
+  rule with the speed integrated out under a log-normal prior learned from the motions'
+  durations (:mod:`kinesym.collab.speed_prior`),
 
-      P(p, g | y_1:n) ∝ P(p) P(g | p) max_alpha N(y_1:n | H(alpha) mu_pg, H Sigma_pg H^T + R),
+      P(p, g | y_1:n) ∝ P(p) P(g | p) ∫ N(y_1:n | H(alpha) mu_pg, H Sigma_pg H^T + R) p(alpha | p) d alpha,
 
   with a prior ``P(p)`` over primitives (uniform by default) shared evenly among a
   primitive's targets. The most probable hypothesis is conditioned on the observations at
-  their estimated phases (:func:`~kinesym.promp.online.condition_on_estimate`); its mean at
+  their phases (:func:`~kinesym.promp.online.condition_on_estimate`); its mean at
   ``t + horizon_s`` is the predicted hand position (the safety monitor's look-ahead).
 
 Nothing recognised (no movement yet, or too few frames of it) is a :class:`Recognition` with
@@ -42,14 +46,16 @@ from pathlib import Path
 import numpy as np
 
 from kinesym.collab.motion_onset import ONSET_M, OnsetDetector, first_movement
+from kinesym.collab.speed_prior import phase_at, speed_marginal, speed_prior
 from kinesym.errors import (
     InvalidParameterError,
     KinesymError,
     ModelNotFittedError,
     PhaseEstimationError,
 )
-from kinesym.promp import PhaseEstimate, ProMP, estimate_phase
+from kinesym.promp import PhaseEstimate, ProMP
 from kinesym.promp.online import condition_on_estimate
+from kinesym.promp.phase_batch import estimate_phases
 from kinesym.sim.partner_primitives import NO_TARGET, PRIMITIVES, TARGET_KIND, TableTargets
 from kinesym.sim.partner_watch import WatchedMotion
 
@@ -73,8 +79,6 @@ MIN_MOTIONS = 2
 #: Speed candidates of the phase search: coarse grid and refinement (11/5 matched 21/7 in
 #: :mod:`kinesym.promp.phase_estimation`'s measurements; 17 likelihoods per hypothesis and frame).
 N_GRID, N_REFINE = 11, 5
-#: Floor of the log speed factor's prior std (0.6–1.6x uniform has a log std of 0.28).
-MIN_LOG_SPEED_STD = 0.15
 
 
 @dataclass(frozen=True)
@@ -353,17 +357,19 @@ class PartnerRecognizer:
             return None
         times = np.array(self._t)
         t0 = self._detector.t0_s
+        models = [model for _, _, model, _, _ in self._hyps]
+        sets = np.stack([y - origin for _, _, _, origin, _ in self._hyps])
+        estimates = estimate_phases(models, GLOVE_DIMS, times, sets, noise=self.noise, speeds=self.speeds, t0_s=t0,
+                                    n_grid=self.n_grid, n_refine=self.n_refine)
         scored = []
-        for name, target, model, origin, log_prior in self._hyps:
-            est = estimate_phase(model, GLOVE_DIMS, times, y - origin, noise=self.noise, speeds=self.speeds, t0_s=t0,
-                                 n_grid=self.n_grid, n_refine=self.n_refine)
-            evidence, speed = _speed_marginal(est, *self._speed_prior[name])
+        for (name, target, model, origin, log_prior), est in zip(self._hyps, estimates, strict=True):
+            evidence, speed = speed_marginal(est, *self._speed_prior[name])
             scored.append((name, target, (model, origin), est, speed, log_prior + evidence))
         logp = np.array([s[5] for s in scored])
         post = np.exp(logp - logp.max())
         post /= post.sum()
         order = np.argsort(-post, kind="stable")
-        hyps = tuple(Hypothesis(scored[i][0], scored[i][1], float(post[i]), _phase(scored[i][2][0], scored[i][4], t - t0),
+        hyps = tuple(Hypothesis(scored[i][0], scored[i][1], float(post[i]), phase_at(scored[i][2][0], scored[i][4], t - t0),
                                 scored[i][4], scored[i][3].log_likelihood) for i in order)
         by_prim = {n: 0.0 for n in self.models_}
         for h in hyps:
@@ -403,36 +409,6 @@ class PartnerRecognizer:
 def model_dims(primitive: str, frame: str) -> tuple[str, ...]:
     """DOF names of ``primitive``'s ProMP: glove xyz, plus the target's xyz in the ``"context"`` frame."""
     return GLOVE_DIMS + (TARGET_DIMS if frame == "context" and TARGET_KIND[primitive] is not None else ())
-
-
-def speed_prior(model: ProMP) -> tuple[float, float]:
-    """Log-normal prior of the speed factor from a model's demonstration durations: (mean, std) of log speed.
-
-    The speed factor of demonstration i is ``duration_mean_ / duration_i``; its log's std is
-    floored at :data:`MIN_LOG_SPEED_STD` (few demonstrations underestimate the spread).
-    """
-    log_speed = np.log(model.duration_mean_) - np.log(model.durations_)
-    std = float(np.std(log_speed, ddof=1)) if log_speed.shape[0] > 1 else 0.0
-    return float(np.mean(log_speed)), max(std, MIN_LOG_SPEED_STD)
-
-
-def _speed_marginal(est: PhaseEstimate, mean: float, std: float) -> tuple[float, float]:
-    """Log evidence with the speed integrated out, and the posterior-mode speed.
-
-    ``log ∫ N(y | alpha) p(alpha) d alpha`` by the trapezoid rule over the candidates the phase
-    search evaluated (``p`` log-normal, :func:`speed_prior`); the candidates cover the searched range.
-    """
-    s, ll = est.candidate_speeds, est.candidate_log_likelihoods
-    log_prior = -0.5 * ((np.log(s) - mean) / std) ** 2 - np.log(s * std * np.sqrt(2.0 * np.pi))
-    joint = ll + log_prior
-    top = float(joint.max())
-    widths = np.gradient(s) if s.shape[0] > 1 else np.ones(1)
-    evidence = top + float(np.log(np.sum(np.exp(joint - top) * widths)))
-    return evidence, float(s[int(np.argmax(joint))])
-
-
-def _phase(model: ProMP, speed: float, elapsed_s: float) -> float:
-    return float(np.clip(elapsed_s * speed / model.duration_mean_, 0.0, 1.0))
 
 
 __all__ = ["GLOVE_DIMS", "TARGET_DIMS", "Hypothesis", "PartnerRecognizer", "Recognition"]
