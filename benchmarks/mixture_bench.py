@@ -15,7 +15,11 @@ y in [-0.65, 0.10] m, any yaw; joints an IK-like nonlinear function of the objec
   favourable setting for both), with the EM fit times;
 - leave-one-out joint RMSE and ±2σ coverage of the held-out joints, object observed at phase 0
   (noise variance 1e-6): single ProMP, mixture (auto and fixed M), movement_primitives single
-  ProMP (``condition_position``, on ``--peer-folds`` folds), nearest-demonstration replay.
+  ProMP (``condition_position``, on ``--peer-folds`` folds), nearest-demonstration replay;
+- the same for two posture families (``kinesym.promp.synthetic_families``: the elbow swivel
+  switches sharply across the table, the object height is fixed): what "auto" chooses there
+  and its leave-one-out error beside the single ProMP's (one family, the table demos, must
+  give 1 component; two families at least 2).
 
 BLAS pinned to one thread. Prints ONE JSON line.
 
@@ -43,6 +47,7 @@ from sklearn.mixture import GaussianMixture  # noqa: E402
 from kinesym.promp import ProMP, ProMPMixture  # noqa: E402
 from kinesym.promp import mixture_em as em  # noqa: E402
 from kinesym.promp.fit import prior_target  # noqa: E402
+from kinesym.promp.synthetic_families import two_family_demos  # noqa: E402
 from kinesym.promp.synthetic_table import table_demos  # noqa: E402
 
 K = 10
@@ -187,6 +192,12 @@ def main() -> None:
     peer = peer_loo(demos, peer_folds)
     heldout = heldout_vs_sklearn(demos, args.seed, (1, 2, 3))
 
+    families = two_family_demos(36, seed=args.seed)
+    family_auto = auto().fit(families)
+    family_loo = leave_one_out(families, {"promp": makers["promp"], "mixture_auto": auto,
+                                          "mixture_2": makers["mixture_2"]}, folds)
+    family_single = family_loo["promp"]["joint_rmse_rad"]
+
     single = loo["promp"]["joint_rmse_rad"]
     best_mix = min(("mixture_auto", "mixture_2", "mixture_3"), key=lambda k: loo[k]["joint_rmse_rad"])
     result = {
@@ -205,6 +216,13 @@ def main() -> None:
                                 "our_promp_on_peer_folds": peer_same},
         "sklearn": {"version": _version("scikit-learn")},
         "nearest_demo_replay": nearest_replay(demos),
+        "two_family": {
+            "generator": "kinesym.promp.synthetic_families.two_family_demos", "n_demos": 36,
+            "auto_chose": family_auto.n_components_,
+            "heldout_loglik_per_demo": family_auto.selection_["heldout_loglik_per_demo"],
+            "loo": family_loo,
+            "loo_rmse_ratio_vs_promp": {k: v["joint_rmse_rad"] / family_single for k, v in family_loo.items()},
+        },
     }
     result["targets_met"] = {
         "fit_auto_le_1s": fit_auto <= 1.0,
@@ -216,6 +234,10 @@ def main() -> None:
         "best_mixture_rmse_le_0.7x_promp": loo[best_mix]["joint_rmse_rad"] <= 0.7 * single,
         "auto_mixture_rmse_le_0.7x_promp": loo["mixture_auto"]["joint_rmse_rad"] <= 0.7 * single,
         "auto_coverage_0.85_0.99": 0.85 <= loo["mixture_auto"]["coverage_2sigma"] <= 0.99,
+        "one_family_auto_chooses_1": chosen.n_components_ == 1,
+        "two_family_auto_chooses_2_or_more": family_auto.n_components_ >= 2,
+        "two_family_auto_rmse_le_0.7x_promp": family_loo["mixture_auto"]["joint_rmse_rad"] <= 0.7 * family_single,
+        "two_family_auto_coverage_0.85_0.99": 0.85 <= family_loo["mixture_auto"]["coverage_2sigma"] <= 0.99,
     }
     print(json.dumps(result))
 
