@@ -7,7 +7,8 @@ primitive (seed 1) fit :class:`~kinesym.collab.recognition.PartnerRecognizer`; `
 per primitive with another seed (2) are held out. Measured in one run:
 
 - accuracy (primitive and target both right) per observed fraction 0.1 … 1.0, per primitive;
-- median CPU ms per frame of ``update`` while a movement is in progress (``time.thread_time``);
+- median CPU ms per frame of ``update`` while a movement is in progress (``time.thread_time``),
+  the median of ``--rounds`` interleaved rounds with the unbatched variant below;
 - the peer, a nearest-neighbour classifier of our own (DTW-free): each hypothesis (primitive,
   target) is scored by the smallest mean squared distance between the observed frames and a
   training motion of that primitive resampled at the same times since the detected onset and
@@ -32,6 +33,7 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 import argparse  # noqa: E402
 import json  # noqa: E402
 import time  # noqa: E402
+from dataclasses import replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -40,22 +42,16 @@ from kinesym.collab import recognition as recognition_module  # noqa: E402
 from kinesym.collab.motion_onset import OnsetDetector, first_movement  # noqa: E402
 from kinesym.collab.recognition import PartnerRecognizer  # noqa: E402
 from kinesym.collab.recognition_eval import evaluate, evaluate_recognizer  # noqa: E402
-from kinesym.collab.watch import load_watched, save_watched, watch_motions  # noqa: E402
+from kinesym.collab.watch import cached_watch  # noqa: E402
 from kinesym.promp import estimate_phase  # noqa: E402
 from kinesym.sim.partner_primitives import NO_TARGET, TARGET_KIND  # noqa: E402
-from kinesym.sim.partner_watch import WatchedMotion, WatchScene  # noqa: E402
+from kinesym.sim.partner_watch import WatchedMotion  # noqa: E402
 
 
 def watched(n: int, seed: int, cache: Path | None) -> tuple[list[WatchedMotion], float]:
-    """Watched motions (from the cache if it has them) and the CPU seconds spent watching."""
-    path = None if cache is None else cache / f"watched_seed{seed}_n{n}.npz"
-    if path is not None and path.is_file():
-        return load_watched(path), 0.0
+    """Watched motions (from the cache if it has them) and the CPU seconds spent getting them."""
     c0 = time.process_time()
-    with WatchScene() as scene:
-        motions = watch_motions(scene, n_per_primitive=n, seed=seed)
-    if path is not None:
-        save_watched(path, motions)
+    motions = cached_watch(n, seed, cache)
     return motions, time.process_time() - c0
 
 
@@ -120,28 +116,33 @@ def main() -> None:
     ap.add_argument("--train", type=int, default=12, help="watched motions per primitive to fit on (>= 10)")
     ap.add_argument("--test", type=int, default=10, help="held-out watched motions per primitive")
     ap.add_argument("--cache", type=Path, default=None, help="directory keeping the watched motions")
+    ap.add_argument("--rounds", type=int, default=3, help="interleaved timing rounds (median of their medians)")
     args = ap.parse_args()
-    if args.cache is not None:
-        args.cache.mkdir(parents=True, exist_ok=True)
     train, cpu_train = watched(args.train, 1, args.cache)
     test, cpu_test = watched(args.test, 2, args.cache)
     c0 = time.process_time()
     rec = PartnerRecognizer().fit(train)
     fit_s = time.process_time() - c0
-    ours = evaluate_recognizer(rec, test)
     peer = evaluate(NearestNeighbour(train).start, test)
     batched = recognition_module.estimate_phases
-    recognition_module.estimate_phases = one_by_one
-    try:
-        single = evaluate_recognizer(rec, test)
-    finally:
-        recognition_module.estimate_phases = batched
+    ours_ms, single_ms = [], []
+    for _ in range(args.rounds):  # interleaved, so both variants see the same machine load
+        ours = evaluate_recognizer(rec, test)
+        recognition_module.estimate_phases = one_by_one
+        try:
+            single = evaluate_recognizer(rec, test)
+        finally:
+            recognition_module.estimate_phases = batched
+        ours_ms.append(ours.ms_per_frame)
+        single_ms.append(single.ms_per_frame)
+    ours = replace(ours, ms_per_frame=float(np.median(ours_ms)))
+    single = replace(single, ms_per_frame=float(np.median(single_ms)))
     print(json.dumps({
         "benchmark": "recognition",
         "motions": {"train_per_primitive": args.train, "test_per_primitive": args.test, "frame_hz": 15,
                     "camera_px": [160, 120], "watch_cpu_s_per_frame": round(
                         (cpu_train + cpu_test) / max(1, sum(len(m.t) for m in train + test)), 4)
-                    if cpu_train + cpu_test > 0 else None},
+                    if cpu_train + cpu_test > 1.0 else "cached"},
         "recognition": ours.accuracy,
         "recognition_ms_per_frame": round(ours.ms_per_frame, 3),
         "ms_wall_per_frame": round(ours.ms_wall_per_frame, 3),
@@ -150,7 +151,9 @@ def main() -> None:
         "fit_cpu_s": round(fit_s, 3),
         "peer_nearest_neighbour": {"recognition": peer.accuracy, "ms_per_frame": round(peer.ms_per_frame, 3)},
         "ratio_ms_ours_over_peer": round(ours.ms_per_frame / peer.ms_per_frame, 3),
+        "ms_per_frame_rounds": [round(v, 3) for v in ours_ms],
         "unbatched_phase_search": {"ms_per_frame": round(single.ms_per_frame, 3),
+                                   "ms_per_frame_rounds": [round(v, 3) for v in single_ms],
                                    "same_accuracy": single.accuracy == ours.accuracy,
                                    "ratio_ms_batched_over_unbatched": round(ours.ms_per_frame / single.ms_per_frame, 3)},
         "accuracy_at_0.5_ours_minus_peer": round(ours.accuracy["0.5"] - peer.accuracy["0.5"], 4),

@@ -366,6 +366,8 @@ class PartnerRecognizer:
             evidence, speed = speed_marginal(est, *self._speed_prior[name])
             scored.append((name, target, (model, origin), est, speed, log_prior + evidence))
         logp = np.array([s[5] for s in scored])
+        if not np.isfinite(logp.max()):  # every hypothesis has prior 0 (or no finite evidence)
+            return None
         post = np.exp(logp - logp.max())
         post /= post.sum()
         order = np.argsort(-post, kind="stable")

@@ -84,6 +84,24 @@ def watch_motions(
     return out
 
 
+def cached_watch(n_per_primitive: int, seed: int, cache_dir: str | os.PathLike[str] | None = None,
+                 *, frame_hz: float = 15.0) -> list[WatchedMotion]:
+    """:func:`watch_motions` of every primitive in a new :class:`WatchScene`, kept in ``cache_dir``.
+
+    The file ``watched_seed{seed}_n{n}_{hz}hz.npz`` is read if it exists (watching costs ~0.1 s of
+    CPU a frame) and written otherwise; without ``cache_dir`` nothing is kept.
+    """
+    path = None if cache_dir is None else Path(cache_dir) / f"watched_seed{seed}_n{n_per_primitive}_{frame_hz:g}hz.npz"
+    if path is not None and path.is_file():
+        return load_watched(path)
+    with WatchScene() as scene:
+        motions = watch_motions(scene, n_per_primitive=n_per_primitive, seed=seed, frame_hz=frame_hz)
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        save_watched(path, motions)
+    return motions
+
+
 WATCHED_KIND = "watched_motions"
 
 
@@ -124,4 +142,4 @@ def load_watched(path: str | os.PathLike[str]) -> list[WatchedMotion]:
     return out
 
 
-__all__ = ["load_watched", "perceive_glove", "perceive_objects", "save_watched", "watch_motions"]
+__all__ = ["cached_watch", "load_watched", "perceive_glove", "perceive_objects", "save_watched", "watch_motions"]
