@@ -10,6 +10,7 @@ whole. Both are re-exported by :mod:`kinesym.io`.
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import ctypes
 import os
 import re
@@ -19,8 +20,10 @@ import tempfile
 import threading
 from collections.abc import Iterable, Iterator
 from pathlib import Path
+from typing import Any
 
 from kinesym.errors import OutputError
+from kinesym.ownership import DIR_MARKER, check_owned, list_entries, manifest_text, read_manifest
 
 _TMP_MARK = ".kinesym-tmp-"
 _UMASK_LOCK = threading.Lock()
@@ -43,34 +46,47 @@ def _as_output_error(target: Path, exc: OSError) -> OutputError:
     return OutputError(f"cannot write {target}: {exc.strerror or type(exc).__name__}")
 
 
+def _follow(path: str | os.PathLike[str]) -> Path:
+    """``path`` with a symlink at its end followed (kinesym writes through a link, never over it)."""
+    target = Path(path)
+    return Path(os.path.realpath(target)) if target.is_symlink() else target
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; move it onto ``path`` if the block succeeds.
 
     Use for writers that want a file name (``fig.savefig(tmp)``, ``np.savetxt(tmp, ...)``).
     The temporary keeps ``path``'s suffix so format sniffing by extension still works. On an
-    exception (``KeyboardInterrupt`` included) the temporary is removed and ``path`` is
-    untouched. An unwritable place raises :class:`~kinesym.errors.OutputError`.
+    exception (``KeyboardInterrupt`` and SIGTERM included) the temporary is removed and
+    ``path`` is untouched; signals are held back while the temporary is created, moved or
+    removed, so none is left at any moment. A symlink ``path`` is written through (its
+    target is replaced, the link stays). An unwritable place raises
+    :class:`~kinesym.errors.OutputError`.
     """
-    target = Path(path)
+    target = _follow(path)
+    tmp: Path | None = None
     try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}{_TMP_MARK}", suffix=target.suffix,
-                                        dir=target.parent)
-        os.fchmod(fd, file_mode())  # mkstemp creates 0600
-        os.close(fd)
-    except OSError as exc:
-        raise _as_output_error(target, exc) from None
-    tmp = Path(tmp_name)
-    try:
+        with signals_deferred():
+            try:
+                target.parent.mkdir(parents=True, exist_ok=True)
+                fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}{_TMP_MARK}", suffix=target.suffix,
+                                                dir=target.parent)
+                tmp = Path(tmp_name)
+                os.fchmod(fd, file_mode())  # mkstemp creates 0600
+                os.close(fd)
+            except OSError as exc:
+                raise _as_output_error(target, exc) from None
         yield tmp
-        try:
-            os.replace(tmp, target)
-        except OSError as exc:
-            raise _as_output_error(target, exc) from None
+        with signals_deferred():
+            try:
+                os.replace(tmp, target)
+            except OSError as exc:
+                raise _as_output_error(target, exc) from None
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        if tmp is not None:
+            with signals_deferred():
+                tmp.unlink(missing_ok=True)
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
@@ -120,84 +136,210 @@ def _exchange(a: Path, b: Path) -> bool:
     return rc == 0
 
 
+#: Set by :func:`output_directory` with ``force``: directories written inside it may hold the user's files.
+_FORCE: contextvars.ContextVar[bool] = contextvars.ContextVar("kinesym_force_output", default=False)
+_DEFERRED_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
 @contextlib.contextmanager
-def _signals_deferred() -> Iterator[None]:
-    """Hold SIGINT/SIGTERM back for the few system calls of a swap (main thread only)."""
-    blockable = threading.current_thread() is threading.main_thread() and hasattr(signal, "pthread_sigmask")
-    if blockable:
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+def signals_deferred() -> Iterator[None]:
+    """Hold SIGINT/SIGTERM back for a few system calls, then deliver them (main thread only).
+
+    The Python-level handlers are swapped for one that only records the signal (a blocked
+    signal mask would not help: CPython runs handlers in the main thread whichever thread
+    the kernel delivered to), so a temporary is never created, renamed or removed half-way.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending: list[int] = []
+    old: dict[int, Any] = {}
+    for signum in _DEFERRED_SIGNALS:
+        handler = signal.getsignal(signum)
+        if handler is not None:  # None: installed outside Python, left alone
+            old[signum] = handler
+            signal.signal(signum, lambda n, _frame: pending.append(n))
     try:
         yield
     finally:
-        if blockable:
-            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for signum, handler in old.items():
+            signal.signal(signum, handler)
+        for signum in dict.fromkeys(pending):
+            handler = old[signum]
+            if callable(handler):
+                handler(signum, None)
+            elif handler == signal.SIG_DFL:
+                signal.raise_signal(signum)
 
 
-#: File that marks a directory written by :func:`atomic_directory` (so it may be replaced whole).
-DIR_MARKER = ".kinesym-dir"
+def _write_manifest(directory: Path, entries: Iterable[str]) -> None:
+    marker = directory / DIR_MARKER
+    marker.write_text(manifest_text(entries))
+    os.chmod(marker, file_mode())
 
 
-def _check_replaceable(target: Path, new: Path, owned: frozenset[str]) -> None:
-    """Refuse to replace a directory that holds files the new one lacks, unless kinesym wrote it."""
-    if not target.is_dir() or (target / DIR_MARKER).exists():
-        return
-    lost = sorted({e.name for e in target.iterdir()} - {e.name for e in new.iterdir()} - owned)
-    if lost:
-        raise OutputError(f"refusing to replace {target}: it holds files kinesym did not write "
-                          f"({', '.join(lost[:3])}{', ...' if len(lost) > 3 else ''}); "
-                          "choose a new or empty directory")
+def _drop_stale(directory: Path, stale: set[str]) -> None:
+    """Remove entries an earlier kinesym run listed that this run did not write (deepest first)."""
+    for rel in sorted(stale, key=lambda e: -e.count("/")):
+        entry = directory / rel
+        with contextlib.suppress(OSError):
+            if entry.is_dir() and not entry.is_symlink():
+                entry.rmdir()  # only if empty: a listed directory may now hold the user's files
+            else:
+                entry.unlink(missing_ok=True)
+
+
+def _merge(src: Path, dst: Path) -> None:
+    """Move ``src``'s entries into directory ``dst``, replacing same-named ones, keeping all others."""
+    for entry in src.iterdir():
+        there = dst / entry.name
+        if entry.is_dir() and not entry.is_symlink() and there.is_dir() and not there.is_symlink():
+            _merge(entry, there)
+            continue
+        if there.is_dir() and not there.is_symlink():
+            shutil.rmtree(there)
+        os.replace(entry, there)
 
 
 @contextlib.contextmanager
-def atomic_directory(path: str | os.PathLike[str], *, owned: Iterable[str] = ()) -> Iterator[Path]:
+def atomic_directory(path: str | os.PathLike[str], *, owned: Iterable[str] = (),
+                     force: bool | None = None) -> Iterator[Path]:
     """Write a directory as a unit: yield a sibling temporary directory, then swap it in.
 
     On success the temporary replaces ``path`` as a whole (an atomic exchange of the two
-    names where the OS has one, else two renames with interrupts held back). On any
+    names where the OS has one, else two renames with signals held back). On any
     exception, ``KeyboardInterrupt`` included, the temporary is removed and the old ``path``
     is left exactly as it was. Temporaries of crashed runs are removed on the next call.
-    The new directory holds a marker file :data:`DIR_MARKER`; an existing directory without
-    one is replaced only if it holds nothing the new one lacks (user files are never lost).
+    The new directory holds the manifest :data:`DIR_MARKER` listing its entries; an existing
+    ``path`` is replaced only if it is empty or holds nothing its manifest does not list
+    (:func:`kinesym.ownership.check_owned`; checked before the block runs and again before
+    the swap). With ``force`` the new entries are moved into ``path`` and the user's other
+    files stay. A symlink ``path`` is followed: its target is written, the link stays.
 
     Parameters
     ----------
     path : path-like
         The directory to (re)write. If it exists it must be a directory.
     owned : iterable of str, optional
-        Entry names the writer owns even when this run does not write them (stale outputs of
-        an earlier run, such as a problem file that could not be grounded this time).
+        Entry names a first-format marker's writer owns (stale outputs of earlier versions).
+    force : bool, optional
+        Write even though ``path`` holds files kinesym did not write (default: as the
+        enclosing :func:`output_directory`, else False).
 
     Raises
     ------
     OutputError
         If ``path`` exists and is not a directory, or its parent is not writable, or it holds
-        files that kinesym did not write.
+        files that kinesym did not write (without ``force``).
     """
-    target = Path(path)
+    force = _FORCE.get() if force is None else bool(force)
+    owned = frozenset(owned)
+    target = _follow(path)
     if target.exists() and not target.is_dir():
         raise OutputError(f"cannot write directory {target}: a file of that name exists")
+    check_owned(target, force=force, owned=owned)
+    tmp: Path | None = None
     try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        _remove_stale_siblings(target)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}{_TMP_MARK}{os.getpid()}-", dir=target.parent))
-        os.chmod(tmp, 0o777 & ~current_umask())  # mkdtemp creates 0700
-    except OSError as exc:
-        raise _as_output_error(target, exc) from None
-    try:
+        with signals_deferred():
+            try:
+                target.parent.mkdir(parents=True, exist_ok=True)
+                _remove_stale_siblings(target)
+                tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}{_TMP_MARK}{os.getpid()}-", dir=target.parent))
+                os.chmod(tmp, 0o777 & ~current_umask())  # mkdtemp creates 0700
+            except OSError as exc:
+                raise _as_output_error(target, exc) from None
         yield tmp
-        (tmp / DIR_MARKER).write_text("written by kinesym as a unit; rewriting replaces it whole\n")
-        os.chmod(tmp / DIR_MARKER, file_mode())
-        _check_replaceable(target, tmp, frozenset(owned))
-        with _signals_deferred():
-            if not target.exists():
-                os.rename(tmp, target)
-            elif not _exchange(tmp, target):
-                old = tmp.with_name(tmp.name + "-old")
-                os.rename(target, old)
-                os.rename(tmp, target)
-                tmp = old
-    except OSError as exc:
-        raise _as_output_error(target, exc) from None
+        with signals_deferred():
+            try:
+                foreign = check_owned(target, force=force, owned=owned)  # again: files may have appeared
+                entries = list_entries(tmp) or []
+                if foreign:
+                    _drop_stale(target, (read_manifest(target) or set()) - set(entries))
+                    _merge(tmp, target)
+                    _write_manifest(target, set(entries))
+                else:
+                    _write_manifest(tmp, entries)
+                    if not target.exists():
+                        os.rename(tmp, target)
+                    elif not _exchange(tmp, target):
+                        old = tmp.with_name(tmp.name + "-old")
+                        os.rename(target, old)
+                        os.rename(tmp, target)
+                        tmp = old
+            except OSError as exc:
+                raise _as_output_error(target, exc) from None
     finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
+        if tmp is not None:
+            with signals_deferred():
+                if tmp.exists():
+                    shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _clear(directory: Path, keep: frozenset[str] = frozenset()) -> None:
+    for entry in directory.iterdir():
+        if entry.name not in keep:
+            shutil.rmtree(entry) if entry.is_dir() and not entry.is_symlink() else entry.unlink()
+
+
+@contextlib.contextmanager
+def output_directory(path: str | os.PathLike[str], *, force: bool = False) -> Iterator[Path]:
+    """An output directory that holds the whole result or what it held before, never a part.
+
+    For commands that write many files over minutes (``kinesym demo``, ``collab``,
+    ``handover``): the files are written under their final names (so paths recorded in
+    reports and model files stay true), while the directory's earlier contents wait in a
+    sibling temporary. If the block fails or is interrupted (Ctrl-C, SIGTERM), everything it
+    wrote is removed and the earlier contents come back; on success the manifest is written
+    and the earlier contents are dropped. The ownership rule of :mod:`kinesym.ownership`
+    applies (checked before the block runs); with ``force`` the user's files stay in place
+    and only the entries this run added are removed on failure. A symlink is followed.
+
+    Yields
+    ------
+    Path
+        The directory to write into (``path`` with a final symlink resolved).
+    """
+    target = _follow(path)
+    foreign = set(check_owned(target, force=force))
+    if foreign:
+        foreign = set(list_entries(target) or []) - (read_manifest(target) or set())
+    created = not target.exists()
+    aside: Path | None = None
+    before: frozenset[str] = frozenset()
+    token = _FORCE.set(bool(force))
+    try:
+        with signals_deferred():
+            try:
+                if created:
+                    target.mkdir(parents=True)
+                elif force:
+                    before = frozenset(e.name for e in target.iterdir())
+                elif any(target.iterdir()):
+                    _remove_stale_siblings(target)
+                    aside = Path(tempfile.mkdtemp(prefix=f".{target.name}{_TMP_MARK}{os.getpid()}-",
+                                                  dir=target.parent))
+                    for entry in target.iterdir():
+                        os.rename(entry, aside / entry.name)
+            except OSError as exc:
+                raise _as_output_error(target, exc) from None
+        yield target
+        with signals_deferred():
+            _write_manifest(target, set(list_entries(target) or []) - foreign)
+            if aside is not None:
+                shutil.rmtree(aside, ignore_errors=True)
+                aside = None
+    except BaseException:
+        with signals_deferred():
+            with contextlib.suppress(OSError):
+                if created:
+                    shutil.rmtree(target)
+                else:
+                    _clear(target, keep=before)
+                    if aside is not None:
+                        for entry in aside.iterdir():
+                            os.rename(entry, target / entry.name)
+                        aside.rmdir()
+                        aside = None
+        raise
+    finally:
+        _FORCE.reset(token)

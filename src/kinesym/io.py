@@ -39,8 +39,18 @@ from kinesym.atomic import (  # noqa: F401  (re-exported: kinesym.io is where wr
     atomic_write_text,
     current_umask,
     file_mode,
+    output_directory,
+    signals_deferred,
 )
-from kinesym.errors import ModelFileError
+from kinesym.errors import KinesymError, ModelFileError
+from kinesym.safe_open import (
+    MAX_NPZ_FILE_BYTES,
+    MAX_TEXT_BYTES,
+    check_regular,
+    open_regular,
+    read_bytes,
+    read_text,
+)
 
 FORMAT_TAG = "kinesym"
 WRITER = f"kinesym {__version__}"
@@ -49,6 +59,9 @@ _HEADER = "__kinesym__"
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 #: Largest total uncompressed size of one ``.npz`` kinesym reads (bytes).
 MAX_NPZ_BYTES = 4 << 30
+#: Largest JSON file kinesym reads (bytes).
+MAX_JSON_BYTES = MAX_TEXT_BYTES
+_MAX_HEADER_BYTES = 1 << 20
 
 
 # --- JSON ---------------------------------------------------------------------------------
@@ -168,31 +181,15 @@ def load_npz(
         larger than :data:`MAX_NPZ_BYTES` unpacked, of another kind, or of an unsupported version.
     """
     p = Path(path)
-    if not p.is_file():
-        raise ModelFileError(f"{p}: no such file")
     try:
-        with open(p, "rb") as fh:
+        with open_regular(p, limit=MAX_NPZ_FILE_BYTES, what="npz file") as fh:
             magic = fh.read(4)
-        if magic[:1] == b"\x80":
-            raise ModelFileError(f"{p}: is a pickle, which kinesym never loads")
-        if magic != b"PK\x03\x04":
-            raise ModelFileError(f"{p}: not an .npz file")
-        with zipfile.ZipFile(p) as zf:
-            members = [i for i in zf.infolist() if not i.is_dir()]
-            names = [i.filename.removesuffix(".npy") for i in members]
-            if _HEADER not in names:
-                raise ModelFileError(f"{p}: not a kinesym file (no format header)")
-            if len(set(names)) != len(names):
-                raise ModelFileError(f"{p}: repeats an array name")
-            if sum(i.file_size for i in members) > MAX_NPZ_BYTES:
-                raise ModelFileError(f"{p}: unpacks to more than {MAX_NPZ_BYTES >> 30} GiB; refusing to load")
-            header_info = members[names.index(_HEADER)]
-            raw_header = _read_member(zf, header_info, p)
-            if raw_header.shape != () or raw_header.dtype.kind != "U":
-                raise ModelFileError(f"{p}: format header is not a JSON string")
-            header = json.loads(str(raw_header[()]))
-            _check_header(p, header, kind, versions)
-            arrays = {n: _read_member(zf, i, p) for n, i in zip(names, members, strict=True) if n != _HEADER}
+            if magic[:1] == b"\x80":
+                raise ModelFileError(f"{p}: is a pickle, which kinesym never loads")
+            if magic != b"PK\x03\x04":
+                raise ModelFileError(f"{p}: not an .npz file")
+            fh.seek(0)
+            arrays, header = _read_npz(fh, p, kind, versions)
     except ModelFileError:
         raise
     except MemoryError:
@@ -212,6 +209,27 @@ def load_npz(
     return arrays, dict(meta)
 
 
+def _read_npz(fh: Any, p: Path, kind: str, versions: tuple[int, ...]) -> tuple[dict[str, np.ndarray], dict]:
+    """The members and header of the open ``.npz`` ``fh`` (see :func:`load_npz`)."""
+    with zipfile.ZipFile(fh) as zf:
+        members = [i for i in zf.infolist() if not i.is_dir()]
+        names = [i.filename.removesuffix(".npy") for i in members]
+        if _HEADER not in names:
+            raise ModelFileError(f"{p}: not a kinesym file (no format header)")
+        if len(set(names)) != len(names):
+            raise ModelFileError(f"{p}: repeats an array name")
+        if sum(i.file_size for i in members) > MAX_NPZ_BYTES:
+            raise ModelFileError(f"{p}: unpacks to more than {MAX_NPZ_BYTES >> 30} GiB; refusing to load")
+        header_info = members[names.index(_HEADER)]
+        raw_header = _read_member(zf, header_info, p)
+        if raw_header.shape != () or raw_header.dtype.kind != "U":
+            raise ModelFileError(f"{p}: format header is not a JSON string")
+        header = json.loads(str(raw_header[()]))
+        _check_header(p, header, kind, versions)
+        arrays = {n: _read_member(zf, i, p) for n, i in zip(names, members, strict=True) if n != _HEADER}
+    return arrays, header
+
+
 def _check_header(p: Path, header: Any, kind: str, versions: tuple[int, ...]) -> None:
     if not isinstance(header, dict) or header.get("format") != FORMAT_TAG:
         raise ModelFileError(f"{p}: not a kinesym file")
@@ -228,19 +246,37 @@ def _check_header(p: Path, header: Any, kind: str, versions: tuple[int, ...]) ->
         raise ModelFileError(f"{p}: field 'writer': must be a string, got {type(writer).__name__}")
 
 
-def _header_field(path: str | os.PathLike[str], key: str) -> str | None:
-    """A string field of a kinesym ``.npz`` or ``.json`` header (None if absent/unreadable)."""
+def _header(path: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """The header of a kinesym ``.npz`` or ``.json`` file (None if absent/unreadable), unvalidated."""
     p = Path(path)
     try:
         if p.suffix == ".npz":
-            with zipfile.ZipFile(p) as zf, zf.open(f"{_HEADER}.npy") as fh:
-                header = json.loads(str(np.lib.format.read_array(fh, allow_pickle=False)[()]))
+            check_regular(p, limit=MAX_NPZ_FILE_BYTES, what="npz file")
+            with zipfile.ZipFile(p) as zf:
+                info = zf.getinfo(f"{_HEADER}.npy")
+                if info.file_size > _MAX_HEADER_BYTES:
+                    return None
+                with zf.open(info) as fh:
+                    header = json.loads(str(np.lib.format.read_array(fh, allow_pickle=False)[()]))
         else:
-            header = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError, UnicodeDecodeError):
+            header = json.loads(read_text(p, limit=MAX_JSON_BYTES, what="JSON file"))
+    except (KinesymError, OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError, UnicodeDecodeError,
+            RecursionError, zlib.error, NotImplementedError):
         return None
-    value = header.get(key) if isinstance(header, dict) else None
+    return header if isinstance(header, dict) else None
+
+
+def _header_field(path: str | os.PathLike[str], key: str) -> str | None:
+    """A string field of a kinesym ``.npz`` or ``.json`` header (None if absent/unreadable)."""
+    header = _header(path)
+    value = header.get(key) if header is not None else None
     return value if isinstance(value, str) else None
+
+
+def is_kinesym_file(path: str | os.PathLike[str]) -> bool:
+    """True if ``path`` is an ``.npz``/``.json`` file whose header says kinesym wrote it."""
+    header = _header(path)
+    return header is not None and header.get("format") == FORMAT_TAG
 
 
 def file_writer(path: str | os.PathLike[str]) -> str | None:
@@ -265,8 +301,6 @@ def save_json(
     return Path(path)
 
 
-#: Largest JSON file kinesym reads (bytes).
-MAX_JSON_BYTES = 256 << 20
 
 
 def load_json(
@@ -274,12 +308,8 @@ def load_json(
 ) -> dict[str, Any]:
     """Load a JSON file written by :func:`save_json`, checking tag, kind and version."""
     p = Path(path)
-    if not p.is_file():
-        raise ModelFileError(f"{p}: no such file")
     try:
-        if p.stat().st_size > MAX_JSON_BYTES:
-            raise ModelFileError(f"{p}: larger than {MAX_JSON_BYTES >> 20} MiB; refusing to load")
-        doc = json.loads(p.read_text(encoding="utf-8"), parse_constant=_reject_constant)
+        doc = json.loads(read_text(p, limit=MAX_JSON_BYTES, what="JSON file"), parse_constant=_reject_constant)
     except ModelFileError:
         raise
     except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError, ValueError) as exc:
@@ -290,3 +320,37 @@ def load_json(
 
 def _reject_constant(name: str) -> Any:
     raise ValueError(f"non-standard JSON constant {name}")
+
+
+# --- labels: what a file is within a collection (a skill library's members) ---------------
+def file_label(path: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """The ``label`` object of a kinesym ``.npz`` header (None if absent or unreadable)."""
+    header = _header(path)
+    label = header.get("label") if header is not None else None
+    return label if isinstance(label, dict) else None
+
+
+def set_label(path: str | os.PathLike[str], label: Mapping[str, Any]) -> None:
+    """Record ``label`` (JSON object) in the header of the kinesym ``.npz`` at ``path``, atomically.
+
+    The label names what the file is within a collection (for a skill library: the skill's
+    name, model class, DOF names, context layout), so a file moved or swapped to another
+    place is recognized on load. Members other than the header are copied byte for byte.
+    """
+    p = Path(path)
+    raw = read_bytes(p, limit=MAX_NPZ_FILE_BYTES, what="npz file")
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(io.BytesIO(raw)) as src, zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as dst:
+        for info in src.infolist():
+            data = src.read(info)
+            if info.filename == f"{_HEADER}.npy":
+                header = json.loads(str(np.lib.format.read_array(io.BytesIO(data), allow_pickle=False)[()]))
+                header["label"] = dict(label)
+                member = io.BytesIO()
+                np.lib.format.write_array(member, np.array(to_json(header, indent=None)), allow_pickle=False)
+                data = member.getvalue()
+            out = zipfile.ZipInfo(info.filename, date_time=ZIP_DATE)
+            out.compress_type = zipfile.ZIP_DEFLATED
+            out.external_attr = 0o644 << 16
+            dst.writestr(out, data)
+    atomic_write_bytes(p, buffer.getvalue())

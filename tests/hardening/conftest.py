@@ -25,3 +25,10 @@ def pytest_terminal_summary(terminalreporter):
         groups = sorted({name for name, _, _ in TALLY})
         counts = ", ".join(f"{g} {sum(n == g for n, _, _ in TALLY)}" for g in groups)
         terminalreporter.write_line(f"hardening: {len(TALLY)} hostile cases ({counts}), {passed} passed")
+    from hardening_child import MEASURED
+
+    if MEASURED:
+        rss = max(MEASURED, key=lambda m: m[1])
+        cpu = max(MEASURED, key=lambda m: m[2])
+        terminalreporter.write_line(f"hardening: {len(MEASURED)} measured child cases; peak RSS {rss[1]:.0f} MB "
+                                    f"({rss[0]}), max CPU {cpu[2]:.2f} s ({cpu[0]})")

@@ -8,7 +8,12 @@ A handler returns an exit code. Whatever goes wrong, the user sees one line on s
 - every output option (``--out``, ``--plot``, ``--save-plan``) is checked before the command
   runs (:func:`kinesym.validate.check_cli_outputs`), so an unwritable place fails at once;
 - Ctrl-C at any moment, start-up and imports included -> ``interrupted``, exit 130, and no
-  partial output (files are written atomically);
+  partial output (files are written atomically, output directories as a unit); SIGTERM the
+  same way -> ``terminated``, exit 143;
+- every command with ``--out`` also takes ``--force``: write into a directory that holds files
+  kinesym did not write (kept), or over a file kinesym did not write
+  (:mod:`kinesym.ownership`; without it such an output is refused before any work);
+- a closed stdout (``kinesym info >&-``) is a one-line error when the command writes to it;
 - anything else is a bug: one line naming it, exit 1 (``KINESYM_DEBUG=1`` shows the traceback).
 
 Importing this module is cheap (standard library only); the subcommand modules and their
@@ -27,13 +32,25 @@ EXIT_OK = 0
 EXIT_FAILURE = 1
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C so every cleanup runs the same way."""
+
+
+def _raise_terminated(signum: int, frame: Any) -> None:
+    raise Terminated()
 
 if TYPE_CHECKING:
     import argparse
 
 
 def _interrupted_at_startup(signum: int, frame: Any) -> None:
-    """SIGINT before :func:`main` runs: one line, exit 130, nothing else."""
+    """SIGINT (SIGTERM) before :func:`main` runs: one line, exit 130 (143), nothing else."""
+    if signum == signal.SIGTERM:
+        os.write(2, b"kinesym: terminated\n")
+        os._exit(EXIT_TERMINATED)
     os.write(2, b"kinesym: interrupted\n")
     os._exit(EXIT_INTERRUPTED)
 
@@ -49,6 +66,7 @@ _STARTUP_HANDLER = False
 if _is_console_entry():
     try:
         signal.signal(signal.SIGINT, _interrupted_at_startup)
+        signal.signal(signal.SIGTERM, _interrupted_at_startup)
         _STARTUP_HANDLER = True
     except ValueError:  # not the main thread
         pass
@@ -96,7 +114,37 @@ def build_parser() -> argparse.ArgumentParser:
         register = getattr(module, "register", None)
         if register is not None:
             register(subparsers)
+    _add_force_flags(parser)
     return parser
+
+
+def _add_force_flags(parser: argparse.ArgumentParser) -> None:
+    """Give every (sub)command that has ``--out`` a ``--force`` flag (see the module docstring)."""
+    import argparse
+
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in dict.fromkeys(action.choices.values()):
+                _add_force_flags(sub)
+    if "--out" in parser._option_string_actions and "--force" not in parser._option_string_actions:
+        parser.add_argument("--force", action="store_true",
+                            help="write even if --out holds files kinesym did not write (they are kept in a "
+                                 "directory, replaced if --out is such a file)")
+
+
+class _ClosedStream:
+    """Stands in for a closed stdout: writing to it is a one-line error, not an AttributeError."""
+
+    def write(self, text: str) -> int:
+        from kinesym.errors import OutputError
+
+        raise OutputError("cannot write the result: standard output is closed")
+
+    def flush(self) -> None:
+        pass
+
+    def isatty(self) -> bool:
+        return False
 
 
 def _say(command: str, message: str) -> None:
@@ -113,6 +161,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     command = "kinesym"
     if _STARTUP_HANDLER and signal.getsignal(signal.SIGINT) is _interrupted_at_startup:
         signal.signal(signal.SIGINT, signal.default_int_handler)
+    if _STARTUP_HANDLER and signal.getsignal(signal.SIGTERM) is _interrupted_at_startup:
+        signal.signal(signal.SIGTERM, _raise_terminated)
+    if sys.stdout is None:
+        sys.stdout = _ClosedStream()  # type: ignore[assignment]
     try:
         from kinesym.errors import KinesymError
 
@@ -146,6 +198,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 raise
             _say(command, f"internal error: {type(exc).__name__}: {exc} (KINESYM_DEBUG=1 shows the traceback)")
             return EXIT_FAILURE
+    except Terminated:
+        _say(command, "terminated")
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         _say(command, "interrupted")
         return EXIT_INTERRUPTED
@@ -156,6 +211,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             # then be killed by a late Ctrl-C after the output was complete.
             try:
                 signal.signal(signal.SIGINT, signal.SIG_IGN)
+                signal.signal(signal.SIGTERM, signal.SIG_IGN)
             except ValueError:
                 pass
 

@@ -14,6 +14,7 @@ from pathlib import Path
 from kinesym.cli._common import add_seed, console, emit_json, progress
 from kinesym.cli.symbols import os_errors_as_kinesym
 from kinesym.errors import InvalidParameterError
+from kinesym.io import output_directory
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -30,18 +31,29 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--skills", type=Path, default=None, metavar="DIR", help="reuse a skill library")
     p.add_argument("--planner", default="vi", choices=("vi", "fd", "pyperplan"), help="planner (default vi)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures and the HTML page")
-    p.set_defaults(handler=os_errors_as_kinesym(run))
+    p.set_defaults(handler=os_errors_as_kinesym(run), output_kinds={"out": "dir"})
 
 
 def run(args: argparse.Namespace) -> int:
     """Handler of ``kinesym collab``."""
-    from kinesym.pipeline.collab import CollabConfig, run_collab
-
     if args.samples is not None and args.data is not None:
         raise InvalidParameterError("give --samples or --data, not both")
-    if args.data is not None and not args.data.is_file():
-        raise InvalidParameterError(f"--data {args.data}: no such file")
-    config = CollabConfig(out=args.out, seed=args.seed, task=args.task, samples=args.samples or 1000,
+    if args.data is not None:  # not a FIFO, a device, a directory or a file of gigabytes: fail before any work
+        from kinesym.safe_open import MAX_NPZ_FILE_BYTES, check_regular
+
+        check_regular(args.data, limit=MAX_NPZ_FILE_BYTES, what="--data file", error=InvalidParameterError)
+    if args.skills is not None:
+        from kinesym.skills import SkillLibrary
+
+        SkillLibrary.load(args.skills)  # a broken or foreign library fails here, in one line, before any work
+    with output_directory(args.out, force=args.force) as out:  # a run that fails leaves nothing in --out
+        return _run(args, out)
+
+
+def _run(args: argparse.Namespace, out: Path) -> int:
+    from kinesym.pipeline.collab import CollabConfig, run_collab
+
+    config = CollabConfig(out=out, seed=args.seed, task=args.task, samples=args.samples or 1000,
                           episodes=args.episodes, jobs=args.jobs, backend=args.backend, data=args.data,
                           skills=args.skills, planner=args.planner)
     with progress() as bar:

@@ -20,6 +20,7 @@ from rich.table import Table
 
 from kinesym.cli._common import add_seed, console, emit_json, progress
 from kinesym.errors import InvalidParameterError
+from kinesym.io import output_directory
 
 if TYPE_CHECKING:
     from kinesym.pipeline.demo_report import DemoReport
@@ -61,7 +62,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                              "grasp and the ProMP context (demonstrations and trials; needs --object box). The "
                              "report compares its orientation error with the colour mask's on the same frames")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line on stdout")
-    parser.set_defaults(handler=_run)
+    parser.set_defaults(handler=_run, output_kinds={"out": "dir"})
 
 
 def _summary(report: DemoReport, out: str) -> dict[str, Any]:
@@ -141,7 +142,8 @@ def _run(args: argparse.Namespace) -> int:
         def update(stage: str, done: int, total: int) -> None:
             bar.update(tasks[stage], completed=done, total=total)
 
-        report = run_demo(cfg, args.out, update)
+        with output_directory(args.out, force=args.force) as out:  # the whole result or nothing
+            report = run_demo(cfg, out, update)
     console.print(_table(report))
     console.print(_headline(report, str(args.out)))
     if args.json:

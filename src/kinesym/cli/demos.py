@@ -19,10 +19,13 @@ from kinesym.errors import InvalidParameterError
 
 
 def _names(values: list[str] | None) -> list[str] | None:
-    """``a,b c`` → ``[a, b, c]`` (commas or spaces)."""
+    """``a,b c`` → ``[a, b, c]`` (commas or spaces); an empty name (``''``, ``a,,b``) is an error."""
     if not values:
         return None
-    return [v for item in values for v in item.split(",") if v]
+    names = [v.strip() for item in values for v in item.split(",")]
+    if not all(names):
+        raise InvalidParameterError(f"--joint-names: empty joint name in {','.join(values)!r}")
+    return names
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -56,7 +59,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                      help="keep the object state as a time series aligned with the joints "
                           "(default: its state at the start of the demonstration)")
     imp.add_argument("--json", action="store_true", help="print a summary as one JSON line on stdout")
-    imp.set_defaults(handler=_run_import)
+    imp.set_defaults(handler=_run_import, output_kinds={"out": "file"})
 
 
 def _run_import(args: argparse.Namespace) -> int:

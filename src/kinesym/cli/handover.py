@@ -18,6 +18,7 @@ from rich.table import Table
 
 from kinesym.cli._common import add_seed, console, emit_json, progress
 from kinesym.errors import InvalidParameterError
+from kinesym.io import output_directory
 
 if TYPE_CHECKING:
     from kinesym.pipeline.handover_report import HandoverReport
@@ -38,7 +39,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                              "faded into the end); report.json names it in reach_mode")
     parser.add_argument("--no-baselines", action="store_true", help="skip the two baselines (faster)")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line on stdout")
-    parser.set_defaults(handler=_run)
+    parser.set_defaults(handler=_run, output_kinds={"out": "dir"})
 
 
 def _table(report: HandoverReport) -> Table:
@@ -74,7 +75,8 @@ def _run(args: argparse.Namespace) -> int:
                 tasks[stage] = bar.add_task(stage, total=total)
             bar.update(tasks[stage], completed=done, total=total)
 
-        report = run_handover(cfg, args.out, update)
+        with output_directory(args.out, force=args.force) as out:  # the whole result or nothing
+            report = run_handover(cfg, out, update)
     console.print(_table(report))
     console.print(f"[bold]{report.reach_mode}: success {100 * report.success_rate:.0f} %[/] of "
                   f"{len(report.trials)} trials, median phase error {report.median_phase_error}, "

@@ -68,15 +68,38 @@ def _parse_intrinsics(text: str) -> np.ndarray:
 
 def _imread(path: Path, flags: int, what: str) -> np.ndarray:
     """Decode an image file (no OpenCV warning on stderr for a missing or empty file)."""
+    from kinesym.quiet import quiet_fd
+    from kinesym.safe_open import MAX_IMAGE_BYTES, check_regular, read_bytes
+
+    check_regular(path, limit=MAX_IMAGE_BYTES, what=what, error=FrameError)  # not a FIFO, /dev/zero, ...
     check_image_file(path, FrameError)  # from the header, before decoding
-    try:
-        data = np.fromfile(path, dtype=np.uint8)
-    except OSError as exc:
-        raise FrameError(f"cannot read the {what} {str(path)!r}: {exc.strerror or exc}") from None
-    img = cv2.imdecode(data, flags) if data.size else None
+    data = np.frombuffer(read_bytes(path, limit=MAX_IMAGE_BYTES, what=what, error=FrameError), dtype=np.uint8)
+    with quiet_fd("stderr"):  # OpenCV's decoders print their own complaints (huge PAM/HDR): we say it in one line
+        img = cv2.imdecode(data, flags) if data.size else None
     if img is None:
         raise FrameError(f"cannot read the {what} {str(path)!r} (empty or not an image)")
     return img
+
+
+def _read_npy(path: Path) -> np.ndarray:
+    """A depth ``.npy`` (bounded read; the header's shape must match the data and the pixel limit)."""
+    import io
+
+    from kinesym.safe_open import MAX_IMAGE_BYTES, read_bytes
+    from kinesym.validate import LIMITS
+
+    buf = io.BytesIO(read_bytes(path, limit=MAX_IMAGE_BYTES, what="depth array", error=FrameError))
+    try:
+        version = np.lib.format.read_magic(buf)
+        read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+        shape, fortran, dtype = read_header(buf)
+        n = int(np.prod(shape, dtype=object))
+        if dtype.hasobject or n > 4 * LIMITS.max_pixels or n * dtype.itemsize != len(buf.getvalue()) - buf.tell():
+            raise ValueError(f"header shape {shape} of {dtype} does not fit the file")
+        buf.seek(0)
+        return np.load(buf, allow_pickle=False)
+    except (OSError, ValueError, EOFError, TypeError) as exc:  # EOFError: empty file
+        raise FrameError(f"cannot read the depth array {str(path)!r}: {exc or 'empty file'}") from None
 
 
 def _read_rgb(path: Path) -> np.ndarray:
@@ -85,12 +108,12 @@ def _read_rgb(path: Path) -> np.ndarray:
 
 def _read_depth(path: Path, scale: float | None) -> np.ndarray:
     if path.suffix.lower() == ".npy":
-        try:
-            raw = np.load(path, allow_pickle=False)
-        except (OSError, ValueError, EOFError) as exc:  # EOFError: empty file
-            raise FrameError(f"cannot read the depth array {str(path)!r}: {exc or 'empty file'}") from None
+        raw = _read_npy(path)
     else:
         raw = _imread(path, cv2.IMREAD_UNCHANGED, "depth image")
+        if raw.dtype == np.uint8 and scale is None:
+            raise FrameError(f"depth {str(path)!r} is an 8-bit image, which cannot hold millimetres; give a "
+                             "16-bit PNG (mm), a float .npy (m), or --depth-scale in metres per unit")
     if raw.ndim == 3 and raw.shape[2] == 1:
         raw = raw[:, :, 0]  # (H, W, 1): one channel all the same
     if raw.ndim == 3:

@@ -120,6 +120,7 @@ def _parse_dims(tokens: list[str]) -> list[int | str]:
 
 def _condition(args: argparse.Namespace) -> int:
     model = load_motion_model(args.model)
+    demos = load_demonstrations(args.demos) if args.plot and args.demos else None  # every input before any output
     dims = _parse_dims(args.dims)
     idx = model.dim_index(dims)
     if args.n_steps < 2:
@@ -142,7 +143,6 @@ def _condition(args: argparse.Namespace) -> int:
     if args.plot:
         from kinesym.plots.promp import plot_promp
 
-        demos = load_demonstrations(args.demos) if args.demos else None
         obs = None
         if not args.context:
             vals = np.broadcast_to(values, (phases.shape[0], idx.shape[0]))

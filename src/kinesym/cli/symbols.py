@@ -131,7 +131,7 @@ def _learn(args: argparse.Namespace) -> int:
     # wall-clock times go to the report (stdout), never into the files: same inputs, same bytes
     seconds = {**model.stats.pop("seconds", {}), "collect": t_collect if args.data is None else 0.0}
     out = Path(args.out)
-    with atomic_directory(out, owned=_MODEL_DIR_FILES) as tmp:  # the directory is the old one or the new one, never a mix
+    with atomic_directory(out, owned=_MODEL_DIR_FILES, force=args.force) as tmp:  # the directory is the old one or the new one, never a mix
         model.save(tmp)
         save_json(tmp / "stats.json", "symbols-stats", model.stats)
         files, warning = _planning_files(model, tmp, domain, args.seed, data)

@@ -14,7 +14,7 @@ from kinesym.domains.base import OptionDomain
 from kinesym.domains.playroom import Playroom
 from kinesym.domains.tabletop import Tabletop
 from kinesym.domains.treasure import TreasureGame
-from kinesym.errors import DomainError
+from kinesym.errors import DomainError, InvalidParameterError
 from kinesym.validate.params import check_keywords
 
 #: Registry of domain names to their classes.
@@ -31,6 +31,9 @@ def make_domain(name: str, **kwargs: Any) -> OptionDomain:
     InvalidParameterError
         On a keyword the domain does not take, or a value of the wrong type.
     """
+    if not isinstance(name, str):
+        raise InvalidParameterError(f"make_domain: the domain name must be a string, got {type(name).__name__} "
+                                    f"{name!r}"[:200])
     try:
         cls = DOMAINS[name]
     except KeyError:

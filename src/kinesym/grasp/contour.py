@@ -305,10 +305,13 @@ def load_contour(path: str | os.PathLike[str]) -> tuple[np.ndarray, bool]:
     ContourFileError
         Missing or unreadable file, non-numeric or wrong-width rows, or an empty mask.
     """
+    from kinesym.safe_open import MAX_IMAGE_BYTES, MAX_TABLE_BYTES, check_regular, read_text
+
     p = Path(path)
-    if not p.is_file():
-        raise ContourFileError(f"{p}: no such file")
-    if p.suffix.lower() in MASK_SUFFIXES:
+    is_mask = p.suffix.lower() in MASK_SUFFIXES
+    check_regular(p, limit=MAX_IMAGE_BYTES if is_mask else MAX_TABLE_BYTES, what="contour file",
+                  error=ContourFileError)
+    if is_mask:
         import cv2
 
         check_image_file(p, ContourFileError)
@@ -329,7 +332,8 @@ def load_contour(path: str | os.PathLike[str]) -> tuple[np.ndarray, bool]:
     rows = []
     columns = (0, 1)  # of x and y; a header naming "x" and "y" among more columns picks them
     width = 2
-    for number, line in enumerate(p.read_text(encoding="utf-8-sig", errors="replace").splitlines(), start=1):
+    for number, line in enumerate(read_text(p, limit=MAX_TABLE_BYTES, what="contour CSV", error=ContourFileError,
+                                                   encoding="utf-8-sig", errors="replace").splitlines(), start=1):
         fields = _split_fields(line)
         if not fields or line.lstrip().startswith("#"):
             continue

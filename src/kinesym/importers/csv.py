@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from kinesym.errors import RecordingError
+from kinesym.importers.arguments import check_csv_arguments
 from kinesym.importers.common import check_increasing, object_values
 from kinesym.types import Demonstration
 
@@ -48,17 +49,17 @@ def select_columns(header: Sequence[str], patterns: Sequence[str], where: str, w
 
 def _read(path: Path) -> tuple[list[str], np.ndarray]:
     """(header, values (rows, columns) float) of a CSV file."""
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise RecordingError(f"CSV {str(path)!r}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RecordingError(f"CSV {str(path)!r} cannot be read: {exc}") from None
+    from kinesym.safe_open import MAX_TABLE_BYTES, read_text
+
+    text = read_text(path, limit=MAX_TABLE_BYTES, what="CSV recording", error=RecordingError, encoding="utf-8-sig")
     lines = text.splitlines()
     if not lines or not lines[0].strip():
         raise RecordingError(f"CSV {str(path)!r} is empty (a header line is needed)")
     delimiter = max(",;\t", key=lines[0].count)
-    rows = [r for r in _csv.reader(io.StringIO(text), delimiter=delimiter) if any(cell.strip() for cell in r)]
+    try:
+        rows = [r for r in _csv.reader(io.StringIO(text), delimiter=delimiter) if any(cell.strip() for cell in r)]
+    except _csv.Error as exc:  # a field longer than csv.field_size_limit(), a NUL byte, ...
+        raise RecordingError(f"CSV {str(path)!r} cannot be parsed: {exc}") from None
     header = [h.strip() for h in rows[0]]
     if len(set(header)) != len(header):
         raise RecordingError(f"CSV {str(path)!r}: repeated column names in the header")
@@ -113,6 +114,7 @@ def import_csv(
         Naming the file (and line/column): missing, empty, ragged or non-numeric, a pattern
         that matches nothing, non-finite joints or object values, unsorted times.
     """
+    check_csv_arguments(path, time_column, joint_columns, object_columns, object_series, time_scale)
     path = Path(path)
     where = f"CSV {str(path)!r}"
     header, values = _read(path)
@@ -135,7 +137,8 @@ def import_csv(
     if not joint_cols:
         raise RecordingError(f"{where}: no joint columns")
     col = {c: i for i, c in enumerate(header)}
-    t = values[:, col[time_column]] * time_scale
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, not warned
+        t = values[:, col[time_column]] * time_scale
     if not np.all(np.isfinite(t)):
         raise RecordingError(f"{where}: the time column {time_column!r} has non-finite values")
     check_increasing(t, where)

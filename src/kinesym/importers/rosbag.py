@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from kinesym.errors import RecordingError
+from kinesym.importers.arguments import check_bag_arguments, check_joint_values
 from kinesym.importers.common import check_increasing, object_at, object_values
 from kinesym.importers.jointstate import decode_joint_states, select_joints
 from kinesym.types import Demonstration
@@ -45,18 +46,54 @@ def is_bag(path: Path) -> bool:
 
 def _open(path: Path):  # -> an open rosbags AnyReader
     from rosbags.highlevel import AnyReader, AnyReaderError
+    from rosbags.rosbag1 import ReaderError
     from rosbags.typesys import Stores, get_typestore
 
     if not path.exists():
         raise RecordingError(f"bag {str(path)!r}: no such file or directory")
     if not is_bag(path):
         raise RecordingError(f"{str(path)!r} is not a ROS bag (.bag, .db3, .mcap or a directory with metadata.yaml)")
+    _check_bag_files(path)
     reader = AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
     try:
         reader.open()
-    except (AnyReaderError, OSError, ValueError, KeyError, struct.error) as exc:
-        raise RecordingError(f"bag {str(path)!r} cannot be read: {exc}") from None
+    except (AnyReaderError, ReaderError, OSError, ValueError, KeyError, IndexError, TypeError, EOFError,
+            UnicodeDecodeError, struct.error) as exc:
+        raise RecordingError(f"bag {str(path)!r} cannot be read: {type(exc).__name__}: {exc}"[:300]) from None
     return reader
+
+
+def _reader_errors() -> tuple[type[BaseException], ...]:
+    """What rosbags raises on corrupt data (ROS 1 ``ReaderError``, ``AnyReaderError``, decoding errors)."""
+    from rosbags.highlevel import AnyReaderError
+    from rosbags.rosbag1 import ReaderError
+
+    errors: list[type[BaseException]] = [AnyReaderError, ReaderError, struct.error, EOFError, UnicodeDecodeError,
+                                         IndexError, KeyError, ValueError, AssertionError]
+    try:
+        from rosbags.rosbag2 import ReaderError as Reader2Error
+        errors.append(Reader2Error)
+    except ImportError:  # pragma: no cover
+        pass
+    try:
+        import sqlite3
+        errors.append(sqlite3.Error)
+    except ImportError:  # pragma: no cover
+        pass
+    return tuple(errors)
+
+
+def _check_bag_files(path: Path) -> None:
+    """A bag file, or every file of a bag directory, must be a regular file of bounded size."""
+    from kinesym.safe_open import MAX_BAG_BYTES, MAX_TEXT_BYTES, check_regular
+
+    if not path.is_dir():
+        check_regular(path, limit=MAX_BAG_BYTES, what="bag", error=RecordingError)
+        return
+    check_regular(path / "metadata.yaml", limit=MAX_TEXT_BYTES, what="bag metadata", error=RecordingError)
+    for entry in path.iterdir():
+        if entry.suffix.lower() in (".db3", ".mcap"):
+            check_regular(entry, limit=MAX_BAG_BYTES, what="bag file", error=RecordingError)
 
 
 def _topic(reader: Any, bag: Path, topic: str, allowed: tuple[str, ...]) -> list[Any]:
@@ -119,6 +156,7 @@ def import_bag(
         Naming the bag and topic: not a bag or unreadable, empty, a missing topic or an
         unsupported type, joint names not found, unsorted stamps, bad object sizes.
     """
+    check_bag_arguments(path, joints_topic, joint_names, object_topic, object_series)
     bag = Path(path)
     reader = _open(bag)
     try:
@@ -133,6 +171,7 @@ def import_bag(
         states = decode_joint_states([r[2] for r in records], lambda raw: reader.deserialize(raw, msgtype),
                                      ros1=not reader.is2)
         names, keep, q = select_joints(states, joint_names)
+        check_joint_values(states.names, names, q, where)
         if q.shape[0] == 0:
             seen = sorted({n for ns in states.names for n in ns})
             missing = [n for n in names if n not in seen] or list(names)
@@ -162,6 +201,8 @@ def import_bag(
                              else tuple(f"obj_{i}" for i in range(values.shape[1])))
             meta.update(object_topic=object_topic, object_type=oconns[0].msgtype, object_time_source=osource,
                         object_series=bool(object_series), object_offset_s=offset)
+    except _reader_errors() as exc:  # a bag whose index opened but whose chunks are corrupt
+        raise RecordingError(f"bag {str(bag)!r} cannot be read: {type(exc).__name__}: {exc}"[:300]) from None
     finally:
         reader.close()
     return Demonstration(t=t_abs, object_state=state, joints=q, meta=meta, context_names=context_names,

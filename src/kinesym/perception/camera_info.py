@@ -61,14 +61,30 @@ class CameraInfo:
         return bool(self.D.size and np.any(self.D != 0))
 
 
+#: Largest image side a camera info may state (pixels).
+MAX_IMAGE_SIDE = 100_000
+
+
 def _read_text(path: Path, where: str) -> str:
-    """The file's UTF-8 text; a missing or unreadable file is a :class:`FrameError` naming ``where``."""
-    try:
-        return path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise FrameError(f"{where}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise FrameError(f"cannot read the {where}: {exc}") from None
+    """The file's UTF-8 text (a regular file of at most 32 MiB); else a :class:`FrameError` naming ``where``."""
+    from kinesym.safe_open import MAX_TEXT_BYTES, read_text
+
+    return read_text(path, limit=MAX_TEXT_BYTES, what=where.split(" '")[0], error=FrameError)
+
+
+def _yaml_without_aliases(text: str, where: str) -> Any:
+    """``yaml.safe_load`` that refuses anchors and aliases (a "billion laughs" file expands
+    exponentially); camera-info files never need them."""
+    import yaml
+
+    class NoAliasLoader(yaml.SafeLoader):
+        def compose_node(self, parent: Any, index: Any) -> Any:
+            event = self.peek_event()
+            if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None) is not None:
+                raise FrameError(f"{where}: YAML anchors and aliases (&, *) are not accepted")
+            return super().compose_node(parent, index)
+
+    return yaml.load(text, Loader=NoAliasLoader)  # noqa: S506  (a SafeLoader subclass)
 
 
 def _read_mapping(path: Path, what: str) -> Any:
@@ -81,7 +97,7 @@ def _read_mapping(path: Path, what: str) -> Any:
     import yaml
 
     try:
-        return yaml.safe_load(text)  # YAML 1.1 is a superset of JSON, so .yaml/.yml/other all work
+        return _yaml_without_aliases(text, f"{what} {str(path)!r}")  # YAML 1.1 is a superset of JSON
     except yaml.YAMLError as exc:
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise FrameError(f"{what} {str(path)!r} is not valid YAML: {first}") from None
@@ -95,10 +111,23 @@ def _field(doc: dict, names: tuple[str, ...]) -> Any:
     return None
 
 
+def _leaves(value: Any, depth: int = 0) -> Any:
+    """Yield the leaves of nested lists (JSON arrays); deeper than a matrix is refused."""
+    if isinstance(value, list | tuple) and depth < 3:
+        for v in value:
+            yield from _leaves(v, depth + 1)
+    else:
+        yield value
+
+
 def _numbers(value: Any, where: str) -> np.ndarray:
+    """Nested lists of JSON numbers as an array; strings, booleans and nulls are refused (not parsed)."""
+    for leaf in _leaves(value):
+        if isinstance(leaf, bool) or not isinstance(leaf, int | float):
+            raise FrameError(f"{where} must be numbers, got {type(leaf).__name__} {leaf!r:.40}")
     try:
         a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise FrameError(f"{where} must be numbers, got {value!r:.60}") from None
     if not np.all(np.isfinite(a)):
         raise FrameError(f"{where} has non-finite values")
@@ -142,7 +171,8 @@ def load_camera_info(path: str | os.PathLike[str]) -> CameraInfo:
     size = []
     for names in (("width", "image_width"), ("height", "image_height")):
         value = next((doc[n] for n in names if n in doc), None)
-        if isinstance(value, bool) or not isinstance(value, int | float) or value <= 0 or value != int(value):
+        if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value <= MAX_IMAGE_SIDE \
+                or value != int(value):
             raise FrameError(f"{where}: {names[0]} must be a positive integer, got {value!r}")
         size.append(int(value))
     return CameraInfo(K=K, D=D, width=size[0], height=size[1], distortion_model=model)

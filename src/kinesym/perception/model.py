@@ -151,11 +151,13 @@ class ObjectModel:
         view_distance_m : float
             Distance of the virtual sensor from the model's centroid, metres.
         """
-        if not voxel_size > 0:
-            raise InvalidParameterError(f"voxel_size must be positive, got {voxel_size}")
+        if isinstance(voxel_size, bool) or not isinstance(voxel_size, int | float | np.integer | np.floating) \
+                or not (np.isfinite(voxel_size) and voxel_size > 0):
+            raise InvalidParameterError(f"voxel_size must be a finite number > 0, got {voxel_size!r}"[:200])
         if n_views < 1:
             raise InvalidParameterError(f"n_views must be >= 1, got {n_views}")
         pts = check_points(points, "model_points")
+        check_voxel_grid(pts, voxel_size / 2.0, "model_points")
         centre = pts.mean(axis=0)
         radius = float(np.max(np.linalg.norm(pts - centre, axis=1)))
         if np.linalg.svd(pts - centre, compute_uv=False)[1] <= 1e-9 * max(radius, 1e-300) * np.sqrt(len(pts)):
@@ -183,6 +185,19 @@ class ObjectModel:
         dense = full.voxel_down_sample(voxel_size / 2.0)
         _orient_like(dense, voxel_size, keypoints, normals)
         return cls(pts, float(voxel_size), keypoints, normals, np.vstack(feats), radius, down, dense)
+
+
+#: Most voxels along one axis of a down-sampling grid (Open3D's integer voxel indices overflow near 2^31).
+MAX_VOXELS_PER_AXIS = 10**7
+
+
+def check_voxel_grid(points: np.ndarray, voxel: float, what: str) -> None:
+    """Refuse a voxel grid of ``voxel`` metres over ``points`` (M, 3) with more than
+    :data:`MAX_VOXELS_PER_AXIS` cells per axis (huge coordinates or a tiny voxel)."""
+    span = float(np.max(np.ptp(points, axis=0))) if len(points) else 0.0
+    if not (np.isfinite(voxel) and np.isfinite(span)) or span / voxel > MAX_VOXELS_PER_AXIS:
+        raise InvalidParameterError(f"{what}: spans {span:.3g} m, {span / voxel:.3g} voxels of {voxel:.3g} m per "
+                                    f"axis; at most {MAX_VOXELS_PER_AXIS:.0e} (check the units and voxel_size)")
 
 
 def _orient_like(pcd: Any, voxel: float, ref_points: np.ndarray, ref_normals: np.ndarray) -> None:

@@ -13,6 +13,8 @@ import numpy as np
 
 from kinesym.errors import InvalidParameterError
 from kinesym.perception.model import open3d
+from kinesym.quiet import quiet_fd
+from kinesym.safe_open import MAX_IMAGE_BYTES, check_regular
 
 MODEL_SUFFIXES = (".ply", ".pcd")
 
@@ -28,10 +30,10 @@ def read_model_points(path: str | os.PathLike[str], *, n_samples: int = 5000, se
     path = Path(path)
     if path.suffix.lower() not in MODEL_SUFFIXES:
         raise InvalidParameterError(f"model {str(path)!r}: expected a .ply or .pcd file")
-    if not path.is_file():
-        raise InvalidParameterError(f"model {str(path)!r}: no such file")
+    check_regular(path, limit=MAX_IMAGE_BYTES, what="model file", error=InvalidParameterError)
     o3d = open3d()
-    with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+    # RPly writes its own complaints about a garbage file straight to fd 2: we report it in one line
+    with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error), quiet_fd("stderr"):
         if path.suffix.lower() == ".ply":
             mesh = o3d.io.read_triangle_mesh(str(path))
             if mesh.has_triangles():

@@ -47,12 +47,9 @@ def read_plan_file(path: str | os.PathLike[str], problem: PlanningProblem) -> li
         parenthesized action of ``problem`` (the message names the file and line).
     """
     p = Path(path)
-    try:
-        if p.stat().st_size > MAX_PLAN_BYTES:
-            raise PlanFileError(f"{p}: plan file larger than {MAX_PLAN_BYTES >> 20} MiB")
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise PlanFileError(f"{p}: cannot read plan file ({type(exc).__name__})") from None
+    from kinesym.safe_open import read_text
+
+    text = read_text(p, limit=MAX_PLAN_BYTES, what="plan file", error=PlanFileError)
     ops = {op.name.lower(): op for op in problem.operators}
     plan = []
     for number, raw in enumerate(text.splitlines(), start=1):

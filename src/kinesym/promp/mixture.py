@@ -40,6 +40,11 @@ from kinesym.promp.mixture_select import select_components
 from kinesym.promp.model import DEFAULT_NOISE, ProMP
 from kinesym.promp.validate import check_dims
 
+#: Upper bounds on the sizes that drive the EM's work (checked in the constructor, before any fit).
+MAX_COMPONENTS = 100
+MAX_INIT = 1000
+MAX_ITER = 100_000
+
 
 class ProMPMixture:
     """Gaussian mixture of ProMPs over the stacked basis weights (module docstring).
@@ -86,9 +91,12 @@ class ProMPMixture:
     ) -> None:
         if not (n_components == "auto" or _is_count(n_components)):
             raise InvalidParameterError(f"n_components must be an integer >= 1 or 'auto', got {n_components!r}")
-        for name, value in (("max_components", max_components), ("n_init", n_init), ("max_iter", max_iter)):
-            if not _is_count(value):
-                raise InvalidParameterError(f"{name} must be an integer >= 1, got {value!r}")
+        for name, value, most in (("max_components", max_components, MAX_COMPONENTS), ("n_init", n_init, MAX_INIT),
+                                  ("max_iter", max_iter, MAX_ITER)):
+            if not _is_count(value) or value > most:
+                raise InvalidParameterError(f"{name} must be an integer in 1..{most}, got {value!r}"[:200])
+        if n_components != "auto" and n_components > MAX_COMPONENTS:
+            raise InvalidParameterError(f"n_components must be at most {MAX_COMPONENTS}, got {n_components}")
         if isinstance(pooling, bool) or not isinstance(pooling, int | float | np.number) or not 0 <= pooling < np.inf:
             raise InvalidParameterError(f"pooling must be a finite number >= 0, got {pooling!r}")
         if isinstance(seed, bool) or not isinstance(seed, int | np.integer):

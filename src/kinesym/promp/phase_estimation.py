@@ -99,6 +99,12 @@ class PhaseEstimate:
                 "log_likelihood": self.log_likelihood, "n_used": int(self.used.sum())}
 
 
+#: Largest speed grid (candidates) one estimate evaluates.
+MAX_GRID = 10_000
+#: Farthest an observation may lie from the start, in nominal movement durations.
+MAX_ELAPSED = 1e4
+
+
 @small_blas  # per-frame call on small matrices: one BLAS thread (see kinesym.blas)
 def estimate_phase(
     promp: ProMP,
@@ -144,16 +150,24 @@ def estimate_phase(
     ConditioningError
         Bad dims, value shapes or noise.
     """
+    from kinesym.promp.model import ProMP as _ProMP
+
+    if not isinstance(promp, _ProMP):
+        raise PhaseEstimationError(f"estimate_phase needs a fitted ProMP, got {type(promp).__name__} "
+                                   "(for a mixture, estimate with each component or its most probable one)")
     promp._require_fitted()
     idx = check_dims(dims, promp.dim_names_)
     t, y, used = _check_observations(times_s, values, idx.shape[0], t0_s)
     lo, hi = _check_speeds(speeds)
     for name, n in (("n_grid", n_grid), ("n_refine", n_refine)):
-        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
-            raise PhaseEstimationError(f"{name} must be an integer >= 3, got {n!r}")
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 3 <= n <= MAX_GRID:
+            raise PhaseEstimationError(f"{name} must be an integer in 3..{MAX_GRID}, got {n!r}"[:200])
     r = promp.noise_var_[idx] + check_noise(noise, idx.shape[0])
     nominal = promp.duration_mean_
     elapsed = (t[used] - t0_s) / nominal  # phase per unit speed, shape (n,)
+    if np.max(np.abs(elapsed)) > MAX_ELAPSED:
+        raise PhaseEstimationError(f"the observations lie {np.max(np.abs(t[used] - t0_s)):.3g} s from t0_s = "
+                                   f"{t0_s!r}, more than {MAX_ELAPSED:g} movement durations: wrong clock?")
     score = _Scorer(promp, idx, y[used], r, elapsed)
 
     coarse = np.linspace(lo, hi, int(n_grid))
@@ -168,6 +182,8 @@ def estimate_phase(
     if fine_ll[j] > speed_ll:  # the parabola is a guess; never return a worse candidate
         speed, speed_ll = float(fine[j]), float(fine_ll[j])
 
+    if not np.isfinite(speed_ll):
+        raise PhaseEstimationError("the observations have no finite likelihood under the model at any speed")
     all_speeds = np.concatenate([coarse, fine, [speed]])
     all_ll = np.concatenate([coarse_ll, fine_ll, [speed_ll]])
     order = np.argsort(all_speeds, kind="stable")

@@ -26,6 +26,7 @@ from kinesym import io as kio
 from kinesym.blas import single_threaded_blas, small_blas
 from kinesym.errors import DemonstrationError, InvalidParameterError, KinesymError, ModelFileError
 from kinesym.promp import ProMP, ProMPMixture, load_motion_model
+from kinesym.safe_open import read_bytes
 from kinesym.sim.world import READY_POSITION
 from kinesym.skills.kinds import KINDS, NotStarted
 from kinesym.skills.motion import script_to_joints, track
@@ -33,11 +34,13 @@ from kinesym.skills.skill import Skill, SkillOutcome
 from kinesym.skills.teaching import demo_layout, put_in_gripper
 
 LIBRARY_KIND = "skill-library"
-LIBRARY_VERSION = 1
+LIBRARY_VERSION = 2  # 2: a label in each skill file and its SHA-256 in skills.json
 SKILL_NAMES = ("pick", "place", "give", "take")
 #: Basis functions per DOF: the motions have 4–5 parts (reach, grip, lift, home) in ~5 s.
 N_BASIS = 20
 Progress = Callable[[str, int, int], None]
+#: Most demonstrations one skill may ask for (each is a few seconds of physics).
+MAX_DEMOS = 200
 #: Demonstrations per skill: pick and take need ~1 cm at the grasp (12 demos: max 6 mm off on
 #: new layouts, 8 demos: up to 2 cm); give spans a 3-D box of handover points (its 8 corners +
 #: centre); place has an 8-D context (spot, φ, r, hand start) over two trays 54 cm apart —
@@ -117,12 +120,15 @@ class SkillLibrary:
             raise InvalidParameterError(f"seed must be an integer >= 0, got {seed!r}")
         if motion not in ("promp", "mixture"):
             raise InvalidParameterError(f"motion must be 'promp' or 'mixture', got {motion!r}")
+        if n_demos is not None and not isinstance(n_demos, int | np.integer | dict):
+            raise InvalidParameterError(f"n_demos must be an integer or a dict of skill -> integer, "
+                                        f"got {type(n_demos).__name__} {n_demos!r}"[:200])
         for name in skills:
             if name not in KINDS:
                 raise InvalidParameterError(f"unknown skill {name!r} (skills: {sorted(KINDS)})")
             want = (n_demos or DEFAULT_DEMOS).get(name, DEFAULT_DEMOS[name]) if not isinstance(n_demos, int) else n_demos
-            if not (isinstance(want, int | np.integer) and want >= 3):
-                raise InvalidParameterError(f"n_demos must be an integer >= 3, got {want!r}")
+            if not (isinstance(want, int | np.integer) and not isinstance(want, bool) and 3 <= want <= MAX_DEMOS):
+                raise InvalidParameterError(f"n_demos must be an integer in 3..{MAX_DEMOS}, got {want!r}"[:200])
             demos, attempts = self._demonstrate(world, name, int(want), seed, on_progress)
             with single_threaded_blas():
                 model = _fit_model(motion, name, demos, n_basis, seed)
@@ -164,16 +170,23 @@ class SkillLibrary:
     # --- files ---------------------------------------------------------------------------
 
     def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write ``skills.json`` and one ``<name>.npz`` per skill into directory ``path`` atomically."""
+        """Write ``skills.json`` and one ``<name>.npz`` per skill into directory ``path`` atomically.
+
+        Each skill file's header carries a label (skill name, model class, DOF names, context
+        names) and ``skills.json`` the SHA-256 of each file, both checked by :meth:`load`.
+        """
         if not self._skills:
             raise InvalidParameterError("cannot save an empty skill library")
         target = Path(path)
-        entries = [{"name": s.name, "file": f"{s.name}.npz", "context_names": list(s.context_names),
-                    "model": type(s.model).__name__} for s in self._skills.values()]
+        entries = []
         with kio.atomic_directory(target) as tmp:
             tmp = Path(tmp)
             for s in self._skills.values():
-                s.model.save(tmp / f"{s.name}.npz")
+                file = tmp / f"{s.name}.npz"
+                s.model.save(file)
+                kio.set_label(file, _label(s.name, s.model, s.context_names))
+                entries.append({"name": s.name, "file": file.name, "context_names": list(s.context_names),
+                                "model": type(s.model).__name__, "sha256": _digest(file)})
             kio.save_json(tmp / "skills.json", LIBRARY_KIND, {"skills": entries, "meta": self.meta},
                           version=LIBRARY_VERSION)
         return target
@@ -183,30 +196,107 @@ class SkillLibrary:
     def load(cls, path: str | os.PathLike[str]) -> SkillLibrary:
         """Read a directory written by :meth:`save`.
 
+        Every entry of ``skills.json`` must name a known skill once and its own file once; the
+        file's SHA-256 must match the entry's, and its label (skill, model class, DOF names,
+        context names) must match the entry and the skill kind. So swapped files, two entries
+        sharing a file, a foreign model file or a ``"model"`` field that lies are refused.
+
         Raises
         ------
         ModelFileError
-            Missing, foreign, truncated or inconsistent files.
+            Missing, foreign, truncated or inconsistent files (naming the file and field).
         """
         root = Path(path)
-        doc = kio.load_json(root / "skills.json", LIBRARY_KIND, versions=(LIBRARY_VERSION,))
-        entries = doc.get("skills")
+        index = root / "skills.json"
+        doc = kio.load_json(index, LIBRARY_KIND, versions=(LIBRARY_VERSION,))
+        entries, meta = doc.get("skills"), doc.get("meta")
         if not isinstance(entries, list) or not entries:
-            raise ModelFileError(f"{root / 'skills.json'}: no skills listed")
-        skills = {}
-        for e in entries:
-            if not isinstance(e, dict) or e.get("name") not in KINDS or not isinstance(e.get("file"), str):
-                raise ModelFileError(f"{root / 'skills.json'}: bad skill entry {e!r}")
-            file = root / Path(e["file"]).name
-            model = load_motion_model(file)  # a ProMP or a mixture file
-            try:
-                skill = Skill(e["name"], model)
-            except InvalidParameterError as exc:
-                raise ModelFileError(f"{file}: {exc}") from None
-            if list(skill.context_names) != list(e.get("context_names", [])):
-                raise ModelFileError(f"{file}: context {e.get('context_names')} differs from the skill's {list(skill.context_names)}")
-            skills[e["name"]] = skill
-        return cls(skills, meta=doc.get("meta") or {})
+            raise ModelFileError(f"{index}: field 'skills': must be a non-empty list of skill entries")
+        if len(entries) > len(KINDS):
+            raise ModelFileError(f"{index}: field 'skills': {len(entries)} entries, but there are {len(KINDS)} skills")
+        if meta is not None and not isinstance(meta, dict):
+            raise ModelFileError(f"{index}: field 'meta': must be a JSON object, got {type(meta).__name__}")
+        skills: dict[str, Skill] = {}
+        files: set[str] = set()
+        for i, e in enumerate(entries):
+            name, file = _check_entry(index, i, e, skills, files)
+            skills[name] = _load_skill(root / file, e)
+        return cls(skills, meta=meta or {})
+
+
+def _check_entry(index: Path, i: int, e: Any, seen: dict, files: set[str]) -> tuple[str, str]:
+    """The skill name and file name of entry ``i`` of ``skills.json`` (refused unless well-formed)."""
+    where = f"{index}: field 'skills[{i}]"
+    if not isinstance(e, dict):
+        raise ModelFileError(f"{where}': must be a JSON object, got {type(e).__name__}")
+    for key, typ in (("name", str), ("file", str), ("model", str), ("sha256", str), ("context_names", list)):
+        if not isinstance(e.get(key), typ):
+            raise ModelFileError(f"{where}.{key}': must be a {typ.__name__}, got {type(e.get(key)).__name__}")
+    name, file = e["name"], e["file"]
+    if name not in KINDS:
+        raise ModelFileError(f"{where}.name': unknown skill {name[:40]!r} (skills: {sorted(KINDS)})")
+    if name in seen:
+        raise ModelFileError(f"{where}.name': skill {name!r} is listed twice")
+    if file != f"{name}.npz":
+        raise ModelFileError(f"{where}.file': skill {name!r} must be in {name}.npz, not {file[:60]!r}")
+    if file in files:
+        raise ModelFileError(f"{where}.file': {file!r} is listed twice")
+    files.add(file)
+    if e["model"] not in MODEL_CLASSES:
+        raise ModelFileError(f"{where}.model': must be one of {sorted(MODEL_CLASSES)}, got {e['model'][:40]!r}")
+    return name, file
+
+
+def _load_skill(file: Path, e: dict) -> Skill:
+    """Load and check one skill file against its ``skills.json`` entry (see :meth:`SkillLibrary.load`)."""
+    name = e["name"]
+    if _digest(file) != e["sha256"]:
+        raise ModelFileError(f"{file}: field 'sha256': the file's digest differs from skills.json's; "
+                             "it was replaced or swapped with another skill's file")
+    label = kio.file_label(file)
+    if label is None:
+        raise ModelFileError(f"{file}: field 'label': missing; not a skill file of this library")
+    model = load_motion_model(file)  # a ProMP or a mixture file
+    expected = _label(name, model, KINDS[name].context_names)
+    dims = [*KINDS[name].context_names, *JOINT_NAMES, "gripper"]
+    if list(model.dim_names_) != dims:
+        raise ModelFileError(f"{file}: field 'dim_names': is {list(model.dim_names_)[:12]} but skill {name!r} "
+                             f"moves {dims}")
+    for key in ("skill", "model", "dim_names", "context_names"):
+        if label.get(key) != expected[key]:
+            raise ModelFileError(f"{file}: field 'label.{key}': is {str(label.get(key))[:80]} but skill {name!r} "
+                                 f"needs {str(expected[key])[:80]}")
+    if e["model"] != expected["model"]:
+        raise ModelFileError(f"{file}: field 'model': skills.json says {e['model']!r} but the file holds a "
+                             f"{expected['model']!r}")
+    if list(e["context_names"]) != list(expected["context_names"]):
+        raise ModelFileError(f"{file}: field 'context_names': skills.json says {e['context_names']} but skill "
+                             f"{name!r} has {expected['context_names']}")
+    try:
+        return Skill(name, model)
+    except InvalidParameterError as exc:
+        raise ModelFileError(f"{file}: {exc}") from None
+
+
+#: Model classes a skill file may hold (``skills.json``'s ``model`` field).
+MODEL_CLASSES = ("ProMP", "ProMPMixture")
+
+
+def _label(name: str, model: Any, context_names: Sequence[str]) -> dict[str, Any]:
+    """What a skill file says it is: its skill, model class, DOF names and context layout."""
+    return {"skill": name, "model": type(model).__name__, "dim_names": list(model.dim_names_),
+            "context_names": list(context_names)}
+
+
+def _digest(file: Path) -> str:
+    """SHA-256 of a skill file (read through the bounded reader)."""
+    import hashlib
+
+    return hashlib.sha256(read_bytes(file, limit=MAX_SKILL_FILE_BYTES, what="skill file")).hexdigest()
+
+
+#: Largest skill file read (bytes): a (c + 8)-DOF ProMP of 20 basis functions is ~1 MB.
+MAX_SKILL_FILE_BYTES = 256 << 20
 
 
 JOINT_NAMES = tuple(f"q{i}" for i in range(1, 8))

@@ -16,6 +16,13 @@ def image_size(path: str | os.PathLike[str]) -> tuple[int, int] | None:
         from PIL import Image
     except ImportError:  # pragma: no cover - Pillow comes with matplotlib
         return None
+    import stat
+
+    try:
+        if not stat.S_ISREG(os.stat(path).st_mode):  # a FIFO or device: Pillow would block or read forever
+            return None
+    except OSError:
+        return None
     try:
         Image.MAX_IMAGE_PIXELS = None  # we apply our own limit, without Pillow's warning
         with Image.open(path) as im:

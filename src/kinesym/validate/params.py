@@ -144,4 +144,22 @@ def check_keywords(fn: Any, kwargs: Mapping[str, Any], *, where: str | None = No
         allowed[key] = tuple(args) if all(a in _SIMPLE_TYPES for a in args) else Anything()
     checked = check_options({k: v for k, v in kwargs.items() if v is not None or k not in allowed},
                             allowed, where=name)
+    for key, value in checked.items():
+        if _is_str_sequence_hint(hints.get(key)) and not _is_str_sequence(value):
+            raise InvalidParameterError(f"{name}: {key} must be a string or a list of strings, got "
+                                        f"{type(value).__name__} {value!r}"[:200])
     return {**{k: v for k, v in kwargs.items() if v is None}, **checked}
+
+
+def _is_str_sequence_hint(hint: Any) -> bool:
+    """True for annotations such as ``tuple[str, ...] | list[str]`` (every member a sequence of str)."""
+    import typing
+
+    members = [a for a in typing.get_args(hint) if a is not type(None)] if typing.get_origin(hint) is not None \
+        and typing.get_origin(hint) not in (tuple, list) else [hint]
+    return bool(members) and all(typing.get_origin(m) in (tuple, list)
+                                 and {a for a in typing.get_args(m) if a is not Ellipsis} == {str} for m in members)
+
+
+def _is_str_sequence(value: Any) -> bool:
+    return isinstance(value, str) or (isinstance(value, list | tuple) and all(isinstance(v, str) for v in value))
