@@ -118,7 +118,30 @@ def _no_digest(d):
     _write_index(d, doc)
 
 
+def _header_claims_8_tib(d):  # pick.npz's weight_mean claims 2^40 float64s; the digest is fixed up
+    import hashlib
+    import io
+    import zipfile
+
+    src = (d / "pick.npz").read_bytes()
+    out = io.BytesIO()
+    with zipfile.ZipFile(io.BytesIO(src)) as zin, zipfile.ZipFile(out, "w") as zout:
+        for info in zin.infolist():
+            data = zin.read(info)
+            if info.filename == "weight_mean.npy":
+                head = io.BytesIO()
+                np.lib.format.write_array_header_1_0(head, {"descr": "<f8", "fortran_order": False,
+                                                            "shape": (1 << 40,)})
+                data = head.getvalue() + b"\0" * 64
+            zout.writestr(info.filename, data)
+    (d / "pick.npz").write_bytes(out.getvalue())
+    doc = _index(d)
+    next(e for e in doc["skills"] if e["name"] == "pick")["sha256"] = hashlib.sha256(out.getvalue()).hexdigest()
+    _write_index(d, doc)
+
+
 CASES = {
+    "header-claims-8-TiB": (_header_claims_8_tib, "weight_mean"),
     "swapped-files": (_swap, "sha256"),
     "swapped-files-and-digests": (_swap_with_digests, "label.skill"),
     "second-entry-same-name": (_second_entry, "listed twice"),

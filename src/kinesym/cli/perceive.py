@@ -75,7 +75,11 @@ def _imread(path: Path, flags: int, what: str) -> np.ndarray:
     check_image_file(path, FrameError)  # from the header, before decoding
     data = np.frombuffer(read_bytes(path, limit=MAX_IMAGE_BYTES, what=what, error=FrameError), dtype=np.uint8)
     with quiet_fd("stderr"):  # OpenCV's decoders print their own complaints (huge PAM/HDR): we say it in one line
-        img = cv2.imdecode(data, flags) if data.size else None
+        try:
+            img = cv2.imdecode(data, flags) if data.size else None
+        except cv2.error as exc:  # e.g. more pixels than OpenCV's CV_IO_MAX_IMAGE_PIXELS
+            reason = str(exc).strip().splitlines()[-1][:120] if str(exc).strip() else "cv2.error"
+            raise FrameError(f"cannot decode the {what} {str(path)!r}: {reason}") from None
     if img is None:
         raise FrameError(f"cannot read the {what} {str(path)!r} (empty or not an image)")
     return img

@@ -305,6 +305,7 @@ def load_contour(path: str | os.PathLike[str]) -> tuple[np.ndarray, bool]:
     ContourFileError
         Missing or unreadable file, non-numeric or wrong-width rows, or an empty mask.
     """
+    from kinesym.quiet import quiet_fd
     from kinesym.safe_open import MAX_IMAGE_BYTES, MAX_TABLE_BYTES, check_regular, read_text
 
     p = Path(path)
@@ -318,7 +319,10 @@ def load_contour(path: str | os.PathLike[str]) -> tuple[np.ndarray, bool]:
         level = cv2.utils.logging.getLogLevel()
         cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)  # we report it ourselves
         try:
-            image = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
+            with quiet_fd("stderr"):  # decoders that print their own complaints: we report it in one line
+                image = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
+        except cv2.error as exc:  # e.g. more pixels than OpenCV's CV_IO_MAX_IMAGE_PIXELS
+            raise ContourFileError(f"{p}: cannot decode the mask ({str(exc).strip()[-120:]})") from None
         finally:
             cv2.utils.logging.setLogLevel(level)
         if image is None:

@@ -58,7 +58,7 @@ def _open(path: Path):  # -> an open rosbags AnyReader
     try:
         reader.open()
     except (AnyReaderError, ReaderError, OSError, ValueError, KeyError, IndexError, TypeError, EOFError,
-            UnicodeDecodeError, struct.error) as exc:
+            UnicodeDecodeError, OverflowError, MemoryError, struct.error) as exc:
         raise RecordingError(f"bag {str(path)!r} cannot be read: {type(exc).__name__}: {exc}"[:300]) from None
     return reader
 
@@ -69,7 +69,8 @@ def _reader_errors() -> tuple[type[BaseException], ...]:
     from rosbags.rosbag1 import ReaderError
 
     errors: list[type[BaseException]] = [AnyReaderError, ReaderError, struct.error, EOFError, UnicodeDecodeError,
-                                         IndexError, KeyError, ValueError, AssertionError]
+                                         IndexError, KeyError, ValueError, AssertionError, OverflowError,
+                                         MemoryError]
     try:
         from rosbags.rosbag2 import ReaderError as Reader2Error
         errors.append(Reader2Error)
