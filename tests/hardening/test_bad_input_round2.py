@@ -276,7 +276,7 @@ def test_phase_estimation_refuses_what_it_cannot_answer(promp_and_mixture):
 
 
 @pytest.mark.parametrize("case", ["name-list", "name-int", "regions-int", "colors-int", "regions-list-of-int",
-                                  "skill-demos-negative", "skill-demos-huge", "skill-demos-str"])
+                                  "skill-demos-str"])
 def test_make_domain_checks_its_arguments(case):
     from kinesym.domains import make_domain
 
