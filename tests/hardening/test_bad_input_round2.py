@@ -318,3 +318,37 @@ def test_a_malformed_skill_library_is_one_line_through_collab(case, library_dir,
     code, err = run_cli(["collab", "--skills", d, "--out", tmp_path / "c"])
     ok = code == 2 and len(err) == 1 and "skills.json" in err[0] and not (tmp_path / "c").exists()
     assert _tally("skill-files", f"collab:{case}", ok), err
+
+
+@pytest.mark.parametrize("case", ["skills-null", "skills-missing"])
+def test_plan_execute_refuses_a_model_without_its_skill_library(case, valid_files, tmp_path):
+    """A stored tabletop model whose skill library is not recorded (or gone) is refused, naming the
+    library, and no library is taught into the cache."""
+    from hardening_mutations import read_raw, write_raw
+
+    _, made, _ = valid_files
+    d = tmp_path / "model"
+    shutil.copytree(made["model_dir"], d)
+    arrays, header = read_raw(d / "model.npz")
+    header["meta"]["domain"] = "tabletop"
+    write_raw(d / "model.npz", arrays, header)
+    doc = json.loads((d / "problem.json").read_text())
+    doc["meta"]["domain"] = "tabletop"
+    doc["meta"]["domain_config"] = {"task": "sort", "skills_dir": None if case == "skills-null"
+                                    else str(tmp_path / "gone")}
+    (d / "problem.json").write_text(json.dumps(doc))
+    cache = tmp_path / "cache"
+    import os
+
+    old = os.environ.get("KINESYM_CACHE")
+    os.environ["KINESYM_CACHE"] = str(cache)
+    try:
+        code, err = run_cli(["plan", d, "--execute", "--trials", "1"])
+    finally:
+        if old is None:
+            del os.environ["KINESYM_CACHE"]
+        else:
+            os.environ["KINESYM_CACHE"] = old
+    ok = code == 2 and len(err) == 1 and "skills_dir" in err[0] and "skills library" in err[0]
+    ok = ok and not cache.exists()
+    assert _tally("skill-files", f"plan-execute:{case}", ok), err

@@ -80,7 +80,37 @@ def _execution_glue(directory: Path, meta: dict[str, Any], model: Any = None) ->
         raise ModelFileError(f"{directory}/problem.json names no domain to execute in")
     model = _load_model(directory) if model is None else model
     names = {model_name: pddl for pddl, model_name in dict(meta.get("symbols") or {}).items()}
-    return make_domain(meta["domain"], **dict(meta.get("domain_config") or {})), abstraction(model, names)
+    config = dict(meta.get("domain_config") or {})
+    check_stored_resources(directory, meta["domain"], config)
+    return make_domain(meta["domain"], **config), abstraction(model, names)
+
+
+def check_stored_resources(directory: Path, domain: str, config: dict[str, Any]) -> None:
+    """A stored model executes with the resources it was learned with, never with new ones.
+
+    A domain keyword naming a directory (``*_dir``, e.g. the tabletop's ``skills_dir``) that
+    defaults to None would make the domain build that resource afresh (teach a skill library
+    into the cache): for a stored model it must be recorded and exist, else ``ModelFileError``.
+    """
+    import inspect
+
+    from kinesym.domains import DOMAINS
+
+    cls = DOMAINS.get(domain)
+    if cls is None:
+        return
+    for name, param in inspect.signature(cls.__init__).parameters.items():
+        if not name.endswith("_dir") or param.default is not None:
+            continue
+        what = name.removesuffix("_dir").replace("_", " ")
+        value = config.get(name)
+        if value is None:
+            raise ModelFileError(f"{directory}/problem.json: field 'domain_config.{name}' is null: the model does "
+                                 f"not name the {what} library it was learned with; give a model whose {what} "
+                                 "library is recorded (kinesym does not build a new one for a stored model)")
+        if not isinstance(value, str) or not Path(value).is_dir():
+            raise ModelFileError(f"{directory}/problem.json: field 'domain_config.{name}': the {what} library "
+                                 f"{str(value)[:200]!r} does not exist")
 
 
 def check_directory_consistent(directory: Path, problem: Any, meta: dict[str, Any], model: Any) -> None:
@@ -118,6 +148,8 @@ def run(args: argparse.Namespace) -> int:
     if model is not None:
         check_directory_consistent(directory, problem, meta, model)
     payload: dict[str, Any] = {"planner": args.planner, "domain": meta.get("domain")}
+    if args.execute and meta.get("domain"):  # before any output: a model that cannot be executed fails first
+        check_stored_resources(directory, meta["domain"], dict(meta.get("domain_config") or {}))
     if args.plan is not None:
         operators = read_plan_file(args.plan, problem)
         names = [op.name for op in operators]
