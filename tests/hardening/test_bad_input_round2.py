@@ -24,7 +24,7 @@ from kinesym.errors import (
     PhaseEstimationError,
     RecordingError,
 )
-from kinesym.importers import import_bag, import_csv, write_demo_bag
+from kinesym.importers import import_bag, import_csv, import_demonstrations, write_demo_bag
 
 
 def _tally(family, case, ok):
@@ -107,13 +107,17 @@ API_CALLS = {
     "bag-joint-names-empty": lambda p: import_bag(p, joint_names=["j1", ""]),
     "bag-joint-names-twice": lambda p: import_bag(p, joint_names=["j1", "j1"]),
     "bag-topic-int": lambda p: import_bag(p, joints_topic=5),
+    "many-paths-str": lambda p: import_demonstrations(str(p)),
+    "many-paths-int": lambda p: import_demonstrations([3]),
+    "many-unknown-option": lambda p: import_demonstrations([p], csv_options={"time_scal": 1.0}),
+    "many-options-list": lambda p: import_demonstrations([p], bag_options=[1]),
 }
 
 
 @pytest.mark.parametrize("case", sorted(API_CALLS))
 def test_importer_arguments_of_the_wrong_type_are_invalid_parameters(case, tmp_path):
     (tmp_path / "rec.csv").write_text(CSV)
-    p = tmp_path / "rec.csv" if case.startswith("csv") else _bag(tmp_path, "ros1", np.zeros((5, 2)))
+    p = tmp_path / "rec.csv" if case.startswith(("csv", "many")) else _bag(tmp_path, "ros1", np.zeros((5, 2)))
     with pytest.raises(InvalidParameterError):
         API_CALLS[case](p)
     _tally("api-args", case, True)
