@@ -282,7 +282,8 @@ def _clear(directory: Path, keep: frozenset[str] = frozenset()) -> None:
 
 
 @contextlib.contextmanager
-def output_directory(path: str | os.PathLike[str], *, force: bool = False) -> Iterator[Path]:
+def output_directory(path: str | os.PathLike[str], *, force: bool = False,
+                     owned: Iterable[str] = ()) -> Iterator[Path]:
     """An output directory that holds the whole result or what it held before, never a part.
 
     For commands that write many files over minutes (``kinesym demo``, ``collab``,
@@ -300,7 +301,7 @@ def output_directory(path: str | os.PathLike[str], *, force: bool = False) -> It
         The directory to write into (``path`` with a final symlink resolved).
     """
     target = _follow(path)
-    foreign = set(check_owned(target, force=force))
+    foreign = set(check_owned(target, force=force, owned=owned))
     if foreign:
         foreign = set(list_entries(target) or []) - (read_manifest(target) or set())
     created = not target.exists()

@@ -70,13 +70,24 @@ def read_manifest(directory: Path) -> set[str] | None:
     return set(entries)
 
 
+def _written_before_manifests(directory: Path, names: list[str], owned: set[str]) -> bool:
+    """An output directory of an earlier kinesym (no manifest): only its writer's names, and a
+    ``.npz``/``.json`` among them whose header says kinesym wrote it."""
+    if not owned or not names or not set(names) <= owned:
+        return False
+    from kinesym.io import is_kinesym_file
+
+    return any(is_kinesym_file(directory / n) for n in names if n.endswith((".json", ".npz")))
+
+
 def foreign_entries(directory: Path, *, owned: Iterable[str] = ()) -> list[str]:
     """Entries of existing directory ``directory`` that kinesym did not write (sorted)."""
     marker = directory / DIR_MARKER
     listed = read_manifest(directory)
     if listed is None:
-        if not marker.exists():  # not kinesym's: whatever is there is the user's
-            return sorted(e.name for e in directory.iterdir())
+        if not marker.exists():  # not kinesym's, unless an earlier kinesym wrote it before manifests existed
+            names = sorted(e.name for e in directory.iterdir())
+            return [] if _written_before_manifests(directory, names, set(owned)) else names
         if marker.is_file() and marker.stat().st_size < 4096:  # first-format marker: the writer's names
             top = set(owned)
             return sorted(e.name for e in directory.iterdir() if e.name not in top and e.name != DIR_MARKER)
@@ -98,7 +109,8 @@ def check_owned(path: str | os.PathLike[str], *, force: bool = False, owned: Ite
     force : bool
         The user's ``--force``: foreign entries are allowed (and returned).
     owned : iterable of str
-        Top-level names a first-format marker's writer owns.
+        Top-level names the writer owns in directories of earlier kinesym versions (a
+        first-format marker, or no manifest but a kinesym ``report.json``/model among them).
 
     Returns
     -------

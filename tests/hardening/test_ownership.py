@@ -306,3 +306,27 @@ def test_sigterm_during_collection_is_one_line_and_leaves_nothing(tmp_path):
     TALLY.append(("ownership", "sigterm-collect", ok))
     assert ok, (child.code, child.err[-3:])
     assert run(["info"], tmp_path).code == 0
+
+
+def test_an_earlier_versions_output_is_rewritten_but_not_a_lookalike(tmp_path):
+    """No manifest (written before manifests existed): rewritable only if it holds nothing but the
+    command's own names and a kinesym-tagged file among them."""
+    from kinesym.errors import OutputError
+    from kinesym.ownership import check_owned
+
+    owned = ("report.json", "demos.npz", "index.html")
+    old = tmp_path / "old"
+    old.mkdir()
+    save_json(old / "report.json", "demo-report", {"x": 1})
+    (old / "index.html").write_text("<p>kinesym</p>")
+    assert check_owned(old, owned=owned) == []
+    (old / "NOTES.md").write_text("mine")
+    with pytest.raises(OutputError, match="NOTES.md"):
+        check_owned(old, owned=owned)
+    lookalike = tmp_path / "lookalike"
+    lookalike.mkdir()
+    (lookalike / "report.json").write_text('{"mine": true}')
+    (lookalike / "index.html").write_text("<p>my page</p>")
+    with pytest.raises(OutputError, match="index.html"):
+        check_owned(lookalike, owned=owned)
+    TALLY.append(("ownership", "earlier-version-output", True))

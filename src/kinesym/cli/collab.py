@@ -16,6 +16,9 @@ from kinesym.cli.symbols import os_errors_as_kinesym
 from kinesym.errors import InvalidParameterError
 from kinesym.io import output_directory
 
+#: What ``kinesym collab`` writes into ``--out`` (an earlier version's output of only these may be rewritten).
+OUTPUTS = ("report.json", "data.npz", "skills", "model", "plots", "index.html")
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``collab`` subcommand."""
@@ -31,7 +34,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--skills", type=Path, default=None, metavar="DIR", help="reuse a skill library")
     p.add_argument("--planner", default="vi", choices=("vi", "fd", "pyperplan"), help="planner (default vi)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures and the HTML page")
-    p.set_defaults(handler=os_errors_as_kinesym(run), output_kinds={"out": "dir"})
+    p.set_defaults(handler=os_errors_as_kinesym(run), output_kinds={"out": "dir"}, output_owned=OUTPUTS)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -46,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
         from kinesym.skills import SkillLibrary
 
         SkillLibrary.load(args.skills)  # a broken or foreign library fails here, in one line, before any work
-    with output_directory(args.out, force=args.force) as out:  # a run that fails leaves nothing in --out
+    with output_directory(args.out, force=args.force, owned=OUTPUTS) as out:  # a run that fails leaves nothing in --out
         return _run(args, out)
 
 

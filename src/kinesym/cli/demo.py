@@ -27,6 +27,9 @@ if TYPE_CHECKING:
 
 #: The objects of ``--object``: ObjectSpec arguments (shape, size m, colour); PyBullet loads lazily.
 OBJECTS = {"cylinder": ("cylinder", (0.02, 0.10), "green"), "box": ("box", (0.04, 0.04, 0.10), "blue")}
+#: What ``kinesym demo`` writes into ``--out`` (an earlier version's output of only these may be rewritten).
+OUTPUTS = ("report.json", "demos.npz", "promp.npz", "demos.png", "grasp.png", "trials.png", "frames.png",
+           "trial.gif", "index.html")
 #: ``--robot`` choices: the keys of :data:`kinesym.sim.ROBOT_SPECS` (spelled out so PyBullet loads lazily).
 ROBOTS = ("baxter", "panda")
 
@@ -62,7 +65,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                              "grasp and the ProMP context (demonstrations and trials; needs --object box). The "
                              "report compares its orientation error with the colour mask's on the same frames")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line on stdout")
-    parser.set_defaults(handler=_run, output_kinds={"out": "dir"})
+    parser.set_defaults(handler=_run, output_kinds={"out": "dir"}, output_owned=OUTPUTS)
 
 
 def _summary(report: DemoReport, out: str) -> dict[str, Any]:
@@ -142,7 +145,7 @@ def _run(args: argparse.Namespace) -> int:
         def update(stage: str, done: int, total: int) -> None:
             bar.update(tasks[stage], completed=done, total=total)
 
-        with output_directory(args.out, force=args.force) as out:  # the whole result or nothing
+        with output_directory(args.out, force=args.force, owned=OUTPUTS) as out:  # the whole result or nothing
             report = run_demo(cfg, out, update)
     console.print(_table(report))
     console.print(_headline(report, str(args.out)))

@@ -23,6 +23,9 @@ from kinesym.io import output_directory
 if TYPE_CHECKING:
     from kinesym.pipeline.handover_report import HandoverReport
 
+#: What ``kinesym handover`` writes into ``--out`` (an earlier version's output of only these may be rewritten).
+OUTPUTS = ("report.json", "model", "phase.png", "trajectories.png", "fluency.png", "handover.gif", "index.html")
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("handover", help="robot-human handovers with phase estimation, vs baselines")
@@ -39,7 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                              "faded into the end); report.json names it in reach_mode")
     parser.add_argument("--no-baselines", action="store_true", help="skip the two baselines (faster)")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line on stdout")
-    parser.set_defaults(handler=_run, output_kinds={"out": "dir"})
+    parser.set_defaults(handler=_run, output_kinds={"out": "dir"}, output_owned=OUTPUTS)
 
 
 def _table(report: HandoverReport) -> Table:
@@ -75,7 +78,7 @@ def _run(args: argparse.Namespace) -> int:
                 tasks[stage] = bar.add_task(stage, total=total)
             bar.update(tasks[stage], completed=done, total=total)
 
-        with output_directory(args.out, force=args.force) as out:  # the whole result or nothing
+        with output_directory(args.out, force=args.force, owned=OUTPUTS) as out:  # the whole result or nothing
             report = run_handover(cfg, out, update)
     console.print(_table(report))
     console.print(f"[bold]{report.reach_mode}: success {100 * report.success_rate:.0f} %[/] of "

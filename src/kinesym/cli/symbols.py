@@ -56,7 +56,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     learn.add_argument("--out", required=True, help="output directory")
     learn.add_argument("--min-samples", type=int, default=5, help="smallest partition kept (default 5)")
     learn.add_argument("--plot", action="store_true", help="also write figures to DIR/plots/")
-    learn.set_defaults(handler=os_errors_as_kinesym(_learn), output_kinds={"out": "dir"})
+    learn.set_defaults(handler=os_errors_as_kinesym(_learn), output_kinds={"out": "dir"}, output_owned=_MODEL_DIR_FILES)
     parser.set_defaults(handler=lambda args: (parser.print_help(), 2)[1])
 
 

@@ -138,7 +138,7 @@ def check_cli_outputs(args: object) -> None:
     for flag, kind, path in outputs:
         _check_not_an_input(flag, kind, path, inputs)
         if kind == "dir" or (kind == "any" and path.is_dir()):
-            check_owned(path, force=force, option=flag)
+            check_owned(path, force=force, option=flag, owned=getattr(args, "output_owned", ()))
         elif not force:
             check_replaceable_file(path, option=flag)
 
