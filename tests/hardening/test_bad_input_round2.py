@@ -356,3 +356,23 @@ def test_plan_execute_refuses_a_model_without_its_skill_library(case, valid_file
     ok = code == 2 and len(err) == 1 and "skills_dir" in err[0] and "skills library" in err[0]
     ok = ok and not cache.exists()
     assert _tally("skill-files", f"plan-execute:{case}", ok), err
+
+
+def test_batched_phase_estimation_has_the_same_bounds(promp_and_mixture):
+    from kinesym.promp.phase_batch import estimate_phases
+
+    promp, mixture = promp_and_mixture
+    t = np.linspace(0.0, 0.5, 6)
+    y = np.zeros((6, 1))
+    cases = {
+        "start-1e12": lambda: estimate_phases([promp, promp], [0], t, y, t0_s=1e12),
+        "a-mixture": lambda: estimate_phases([promp, mixture], [0], t, y),
+        "a-string": lambda: estimate_phases("promp.npz", [0], t, y),
+        "grid-1e7": lambda: estimate_phases([promp], [0], t, y, n_grid=10**7),
+        "no-models": lambda: estimate_phases([], [0], t, y),
+    }
+    for case, call in cases.items():
+        with pytest.raises(PhaseEstimationError):
+            call()
+        _tally("phase", f"batch:{case}", True)
+    assert math.isfinite(estimate_phases([promp], [0], t, y)[0].log_likelihood)

@@ -29,6 +29,8 @@ from kinesym.promp.phase_estimation import (
     _check_observations,
     _check_speeds,
     _parabola_vertex,
+    check_elapsed,
+    check_grids,
 )
 from kinesym.promp.validate import check_dims, check_noise
 
@@ -108,6 +110,10 @@ class BatchScorer:
         return -0.5 * (self.const[:, None] + logdet + diag[:, :, s] ** 2)
 
 
+#: Most models one batched estimate scores.
+MAX_MODELS = 10_000
+
+
 @small_blas
 def estimate_phases(
     promps: Sequence[ProMP],
@@ -147,9 +153,14 @@ def estimate_phases(
     ConditioningError
         Bad dims, value shapes or noise.
     """
-    if len(promps) == 0:
-        raise PhaseEstimationError("estimate_phases needs at least one ProMP")
+    if isinstance(promps, str | bytes) or not isinstance(promps, Sequence) or not 1 <= len(promps) <= MAX_MODELS:
+        raise PhaseEstimationError(f"estimate_phases needs a list of 1..{MAX_MODELS} ProMPs, got "
+                                   f"{type(promps).__name__}"[:200])
+    from kinesym.promp.model import ProMP
+
     for m in promps:
+        if not isinstance(m, ProMP):
+            raise PhaseEstimationError(f"estimate_phases needs fitted ProMPs, got a {type(m).__name__}")
         m._require_fitted()
     first = promps[0]
     if any(m.n_basis != first.n_basis or m.width != first.width for m in promps):
@@ -168,13 +179,12 @@ def estimate_phases(
     if any(not np.array_equal(u, used) for _, _, u in checked):
         raise PhaseEstimationError("every observation set must miss the same frames (NaN rows)")
     lo, hi = _check_speeds(speeds)
-    for name, n in (("n_grid", n_grid), ("n_refine", n_refine)):
-        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
-            raise PhaseEstimationError(f"{name} must be an integer >= 3, got {n!r}")
+    check_grids(n_grid, n_refine)
     extra = check_noise(noise, idx.shape[0])
     rs = np.stack([m.noise_var_[idx] + extra for m in promps])
     nominal = np.array([m.duration_mean_ for m in promps])
     elapsed = (t[used] - t0_s)[None, :] / nominal[:, None]
+    check_elapsed(elapsed, t[used], t0_s)
     score = BatchScorer(promps, idx, np.stack([y[used] for _, y, _ in checked]), rs, elapsed)
 
     h = len(promps)

@@ -105,6 +105,20 @@ MAX_GRID = 10_000
 MAX_ELAPSED = 1e4
 
 
+def check_grids(n_grid: Any, n_refine: Any) -> None:
+    """Both speed grids are integers in ``3..MAX_GRID`` (checked before any work)."""
+    for name, n in (("n_grid", n_grid), ("n_refine", n_refine)):
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 3 <= n <= MAX_GRID:
+            raise PhaseEstimationError(f"{name} must be an integer in 3..{MAX_GRID}, got {n!r}"[:200])
+
+
+def check_elapsed(elapsed: np.ndarray, t_used: np.ndarray, t0_s: float) -> None:
+    """Observations within :data:`MAX_ELAPSED` nominal durations of the start (a wrong clock otherwise)."""
+    if np.max(np.abs(elapsed)) > MAX_ELAPSED:
+        raise PhaseEstimationError(f"the observations lie {np.max(np.abs(t_used - t0_s)):.3g} s from t0_s = "
+                                   f"{t0_s!r}, more than {MAX_ELAPSED:g} movement durations: wrong clock?")
+
+
 @small_blas  # per-frame call on small matrices: one BLAS thread (see kinesym.blas)
 def estimate_phase(
     promp: ProMP,
@@ -159,15 +173,11 @@ def estimate_phase(
     idx = check_dims(dims, promp.dim_names_)
     t, y, used = _check_observations(times_s, values, idx.shape[0], t0_s)
     lo, hi = _check_speeds(speeds)
-    for name, n in (("n_grid", n_grid), ("n_refine", n_refine)):
-        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 3 <= n <= MAX_GRID:
-            raise PhaseEstimationError(f"{name} must be an integer in 3..{MAX_GRID}, got {n!r}"[:200])
+    check_grids(n_grid, n_refine)
     r = promp.noise_var_[idx] + check_noise(noise, idx.shape[0])
     nominal = promp.duration_mean_
     elapsed = (t[used] - t0_s) / nominal  # phase per unit speed, shape (n,)
-    if np.max(np.abs(elapsed)) > MAX_ELAPSED:
-        raise PhaseEstimationError(f"the observations lie {np.max(np.abs(t[used] - t0_s)):.3g} s from t0_s = "
-                                   f"{t0_s!r}, more than {MAX_ELAPSED:g} movement durations: wrong clock?")
+    check_elapsed(elapsed, t[used], t0_s)
     score = _Scorer(promp, idx, y[used], r, elapsed)
 
     coarse = np.linspace(lo, hi, int(n_grid))
