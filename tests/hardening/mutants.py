@@ -21,7 +21,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 
-#: name -> (file under src/kinesym, original text, mutated text, tests that must catch it)
+#: name -> (file under src/kinesym, original text, mutated text, tests that must catch it); a mutant that
+#: must change several places gives tuples of texts, replaced pairwise
 MUTANTS = {
     "niw-nu0-denominator": (
         "promp/fit.py", "cov /= n_eff + prior_strength", "cov /= n_eff",
@@ -32,8 +33,9 @@ MUTANTS = {
     "friction-cone-half-angle": (
         "grasp/planner.py", "cos_cone = math.cos(math.atan(friction))", "cos_cone = math.cos(friction)",
         ["tests/grasp/test_grasp_planner.py", "tests/hardening/test_formulas.py"]),
-    "friction-cone-one-contact": (
-        "grasp/planner.py", "ok &= np.minimum(cos1, cos2) > cos_cone", "ok &= np.maximum(cos1, cos2) > cos_cone",
+    "friction-cone-one-contact": (  # both places that require both contacts: the prefilter and the exact test
+        "grasp/planner.py", ("ok &= ok.T", "keep &= np.minimum(cos1, cos2) > cos_cone"),
+        ("ok |= ok.T", "keep &= np.maximum(cos1, cos2) > cos_cone"),
         ["tests/grasp/test_grasp_planner.py", "tests/hardening/test_formulas.py"]),
     "phase-normalisation-offset": (
         "promp/phase.py", "z = (t - t[0]) / duration", "z = t / duration",
@@ -52,9 +54,12 @@ def run(name: str, spec: tuple, work: Path) -> dict:
     shutil.copytree(ROOT / "src", src, ignore=shutil.ignore_patterns("__pycache__"))
     path = src / "kinesym" / rel
     text = path.read_text()
-    if text.count(old) != 1:
-        return {"mutant": name, "status": "not-applicable", "reason": f"{old!r} not found once in {rel}"}
-    path.write_text(text.replace(old, new))
+    olds, news = (old, new) if isinstance(old, tuple) else ((old,), (new,))
+    for o, n in zip(olds, news, strict=True):
+        if text.count(o) != 1:
+            return {"mutant": name, "status": "not-applicable", "reason": f"{o!r} not found once in {rel}"}
+        text = text.replace(o, n)
+    path.write_text(text)
     env = {**os.environ, "PYTHONPATH": str(src), "PYTHONDONTWRITEBYTECODE": "1"}
     start = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests],
