@@ -26,7 +26,7 @@ import numpy as np
 
 
 def _collect_speed(skills: str, n: int, seed: int, task: str) -> dict:
-    from kinesym.domains import make_domain
+    from kinesym.pipeline.domains import make_domain
     from kinesym.symbols import collect
 
     domain = make_domain("tabletop", task=task, skills_dir=skills)
@@ -59,8 +59,8 @@ def _collect_speed(skills: str, n: int, seed: int, task: str) -> dict:
 
 def _saturation(skills: str, data_file: str, sizes: list[int], episodes: int, seed: int, task: str,
                 out_dir: Path) -> dict:
-    from kinesym.domains import make_domain
     from kinesym.pipeline.collab import CollabConfig, execute_episodes
+    from kinesym.pipeline.domains import make_domain
     from kinesym.planning.problem_io import load_problem
     from kinesym.symbols import OptionDataset, learn_model
     from kinesym.symbols.ppddl import symbol_pddl_names, write_planning_files
@@ -77,7 +77,8 @@ def _saturation(skills: str, data_file: str, sizes: list[int], episodes: int, se
         row = {"n_samples": len(data), "learn_s": round(learn_s, 2), **{k: model.stats[k] for k in
                ("n_partitions", "n_factors", "n_symbols", "n_operators")}}
         try:
-            write_planning_files(model, d, domain=domain, seed=seed, data=data, n_starts=3)
+            write_planning_files(model, d, domain=domain, seed=seed, data=data, ground=domain.goal.ground,
+                                 n_starts=3)
         except Exception as exc:  # noqa: BLE001 - a size too small to ground the goal scores 0
             rows.append({**row, "success_rate": 0.0, "predicted_success": 0.0, "error": str(exc)[:200]})
             continue

@@ -40,7 +40,7 @@ def bench_domain(
     """Every figure for one domain (errors are reported, not raised)."""
     out: dict = {"samples": n_samples}
     t0 = time.perf_counter()
-    data = collect(name, n_samples, seed=seed, jobs=jobs)
+    data = collect(make_domain(name), n_samples, seed=seed, jobs=jobs)
     model = learn_model(data, seed=seed, jobs=jobs)
     out["learn_seconds"] = time.perf_counter() - t0
     out["model"] = {k: v for k, v in model.stats.items() if k.startswith("n_")}

@@ -22,6 +22,7 @@ import resource
 import sys
 import time
 
+from kinesym.domains import make_domain
 from kinesym.symbols import collect, learn_model
 
 #: Reference figures (not measured in this run; see the module docstring).
@@ -39,7 +40,7 @@ def _peak_mb() -> float:
 
 def bench(domain: str, n_samples: int, seed: int, jobs: int) -> dict:
     t0 = time.perf_counter()
-    data = collect(domain, n_samples, seed=seed, jobs=jobs)
+    data = collect(make_domain(domain), n_samples, seed=seed, jobs=jobs)
     t_collect = time.perf_counter() - t0
     model = learn_model(data, seed=seed, jobs=jobs)
     total = time.perf_counter() - t0

@@ -27,6 +27,7 @@ from hardening_mutations import (  # noqa: F401  (re-exported for the tests)
     meta_mutations,
 )
 
+from kinesym.domains import make_domain
 from kinesym.errors import ContourError, DataSetError, ModelFileError
 from kinesym.grasp.contour import as_contour, load_contour
 from kinesym.planning.planfile import read_plan_file, write_plan_file
@@ -69,12 +70,12 @@ def build_valid_files(root: Path) -> dict[str, Any]:
     model = ProMP(5).fit(demos)
     model.save(root / "promp.npz")
     ProMPMixture(2, 5, context_dims=range(9)).fit(demos).save(root / "mixture.npz")
-    data = collect("treasure", 200, seed=4)
+    data = collect(make_domain("treasure"), 200, seed=4)
     data.save(root / "data.npz")
     sym = learn_model(data, seed=0)
     model_dir = root / "model"
     sym.save(model_dir)
-    write_planning_files(sym, model_dir, seed=0, data=data, goal=[sym.symbols[-1].name], n_starts=3)
+    write_planning_files(sym, model_dir, make_domain("treasure"), seed=0, data=data, goal=[sym.symbols[-1].name], n_starts=3)
     problem, _ = load_problem(model_dir / "problem.json")
     write_plan_file(root / "plan.txt", problem, [problem.operators[0].name])
     t = np.linspace(0, 2 * np.pi, 60, endpoint=False)

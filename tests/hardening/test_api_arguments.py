@@ -18,6 +18,7 @@ from kinesym.errors import (
 from kinesym.grasp.contour import as_contour, contour_from_mask
 from kinesym.grasp.planner import plan_grasp
 from kinesym.perception.segment import segment
+from kinesym.pipeline.domains import make_domain as make_registry_domain
 from kinesym.promp import ProMP, fit_demonstrations
 from kinesym.promp.synthetic import reach_demos
 from kinesym.symbols import collect
@@ -36,9 +37,9 @@ def test_unknown_option_keys_and_wrong_types_are_invalid_parameters():
         check_options({"n": True}, {"n": int})
     assert check_options({"width": 2, "n": 3}, {"width": float, "n": int}) == {"width": 2.0, "n": 3}
     with pytest.raises(InvalidParameterError, match="unknown option 'colour'"):
-        make_domain("tabletop", colour="red")
+        make_registry_domain("tabletop", colour="red")
     with pytest.raises(InvalidParameterError, match="must be str"):
-        make_domain("tabletop", task=3)
+        make_registry_domain("tabletop", task=3)
     with pytest.raises(InvalidParameterError, match="unknown option"):
         fit_demonstrations(reach_demos(3, steps=(20, 30)), 5, prior=2.0)
 
@@ -104,7 +105,7 @@ def test_sizes_are_checked_before_allocating(monkeypatch):
     with pytest.raises(DemonstrationError, match="basis functions"):
         ProMP(60).fit(reach_demos(3, steps=(20, 30)))
     with pytest.raises(InvalidParameterError, match="n_samples"):
-        collect("treasure", 10**12)
+        collect(make_domain("treasure"), 10**12)
     with pytest.raises(InvalidParameterError, match="kernel_px"):
         segment(np.zeros((8, 8, 3), np.uint8), "green", kernel_px=10**6)
     monkeypatch.setattr(kinesym.types, "LIMITS", Limits(max_pixels=100))

@@ -282,7 +282,7 @@ def test_phase_estimation_refuses_what_it_cannot_answer(promp_and_mixture):
 @pytest.mark.parametrize("case", ["name-list", "name-int", "regions-int", "colors-int", "regions-list-of-int",
                                   "skill-demos-str"])
 def test_make_domain_checks_its_arguments(case):
-    from kinesym.domains import make_domain
+    from kinesym.pipeline.domains import make_domain
 
     args, kwargs = {"name-list": ((["tabletop"],), {}), "name-int": ((3,), {}),
                     "regions-int": (("tabletop",), {"regions": 5}), "colors-int": (("tabletop",), {"colors": 5}),

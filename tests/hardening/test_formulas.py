@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from kinesym.domains import make_domain
 from kinesym.grasp.planner import plan_grasp
 from kinesym.promp import ProMP
 from kinesym.promp import fit as promp_fit
@@ -41,7 +42,7 @@ def test_a_strong_prior_pulls_the_covariance_to_its_target_not_past_it():
 
 @pytest.fixture(scope="module")
 def treasure_model():
-    return learn_model(collect("treasure", 600, seed=4), seed=0)
+    return learn_model(collect(make_domain("treasure"), 600, seed=4), seed=0)
 
 
 def test_nearly_certain_outcomes_are_renormalised_to_one(treasure_model):

@@ -6,8 +6,8 @@ import json
 
 import pytest
 
-from kinesym.domains import make_domain
 from kinesym.errors import InvalidParameterError
+from kinesym.pipeline.domains import make_domain
 
 
 @pytest.fixture(scope="session")

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kinesym.domains import DOMAINS
 from kinesym.errors import PlanningError
 from kinesym.planning import OpenLoopController, evaluate, make_controller, plan
 from kinesym.planning.prediction import predicted_success
@@ -17,22 +16,20 @@ from kinesym.symbols.ppddl import abstraction, write_planning_files
 @pytest.fixture(scope="module")
 def learned(tmp_path_factory, corridor_cls):
     Corridor = corridor_cls  # noqa: N806 - a class
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setitem(DOMAINS, "corridor", Corridor)
-        data = collect("corridor", 1500, seed=0, backend="sequential")
-        model = learn_model(data, seed=0)
-        out = tmp_path_factory.mktemp("corridor_model")
-        paths = write_planning_files(model, out, domain=Corridor(), seed=0, data=data)
-        problem, meta = load_problem(paths["problem.json"])
-        names = {m: p for p, m in meta["symbols"].items()}
-        yield {
-            "model": model,
-            "problem": problem,
-            "meta": meta,
-            "paths": paths,
-            "abstract": abstraction(model, names),
-            "domain": Corridor,
-        }
+    data = collect(Corridor(), 1500, seed=0, backend="sequential")
+    model = learn_model(data, seed=0, domain=Corridor())
+    out = tmp_path_factory.mktemp("corridor_model")
+    paths = write_planning_files(model, out, domain=Corridor(), seed=0, data=data)
+    problem, meta = load_problem(paths["problem.json"])
+    names = {m: p for p, m in meta["symbols"].items()}
+    yield {
+        "model": model,
+        "problem": problem,
+        "meta": meta,
+        "paths": paths,
+        "abstract": abstraction(model, names),
+        "domain": Corridor,
+    }
 
 
 def _symbol_for(learned, s, factor_var):

@@ -24,7 +24,7 @@ LIGHT = 31  # index of "light" in the Playroom state
 
 @pytest.fixture(scope="module")
 def playroom_dir(tmp_path_factory):
-    data = collect("playroom", 6000, seed=0)
+    data = collect(make_domain("playroom"), 6000, seed=0)
     model = learn_model(data, seed=0)
     out = tmp_path_factory.mktemp("playroom_model")
     model.save(out)

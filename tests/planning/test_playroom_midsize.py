@@ -30,7 +30,7 @@ CRY = 32  # index of "cry" in the Playroom state
 
 @pytest.fixture(scope="module")
 def midsize(tmp_path_factory):
-    data = collect("playroom", 5000, seed=0)
+    data = collect(make_domain("playroom"), 5000, seed=0)
     model = learn_model(data, seed=0)
     out = tmp_path_factory.mktemp("playroom_5k")
     write_planning_files(model, out, domain=make_domain("playroom"), seed=0, data=data)

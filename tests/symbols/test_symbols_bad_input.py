@@ -8,13 +8,14 @@ import numpy as np
 import pytest
 
 from kinesym.cli import main
+from kinesym.domains import make_domain
 from kinesym.errors import DataSetError, DomainError, InvalidParameterError, KinesymError
 from kinesym.symbols import OptionDataset, collect, learn_model
 
 
 @pytest.fixture(scope="module")
 def data():
-    return collect("treasure", 120, seed=4)
+    return collect(make_domain("treasure"), 120, seed=4)
 
 
 def _replace(data, **kw):
@@ -36,22 +37,29 @@ def test_non_numeric_arrays_are_data_set_errors(data):
     assert ok.s.dtype == float and ok.available.dtype == bool
 
 
-def test_unknown_domain_is_refused_on_load_and_learn(data, tmp_path):
+def test_foreign_domain_is_refused_by_the_registry_and_by_learn(data, tmp_path):
+    from kinesym.pipeline.domains import dataset_domain
+
     foreign = _replace(data, domain="no_such_domain")
-    with pytest.raises(DataSetError, match="unknown domain"):
-        learn_model(foreign)
+    with pytest.raises(DataSetError, match="not 'treasure'"):
+        learn_model(foreign, domain=make_domain("treasure"))
     foreign.save(tmp_path / "f.npz")
+    # the file is well-formed: which names are domains is the registry's business, not the loader's
+    loaded = OptionDataset.load(tmp_path / "f.npz")
     with pytest.raises(DataSetError, match="unknown domain"):
-        OptionDataset.load(tmp_path / "f.npz")
+        dataset_domain(loaded)
+    assert dataset_domain(data).name == "treasure"
     renamed = _replace(data, options=tuple(f"o{i}" for i in range(len(data.options))))
     with pytest.raises(DataSetError, match="differ"):
-        learn_model(renamed)
+        learn_model(renamed, domain=make_domain("treasure"))
+    with pytest.raises(InvalidParameterError, match="OptionDomain"):
+        collect("treasure", 10)
 
 
 @pytest.mark.parametrize("kwargs", [{"seed": -1}, {"seed": "a"}, {"n_samples": 10.5}, {"n_samples": "9"},
                                     {"jobs": 0}, {"episode_length": 0}])
 def test_collect_rejects_bad_arguments(kwargs):
-    args = {"domain": "treasure", "n_samples": 10, **kwargs}
+    args = {"domain": make_domain("treasure"), "n_samples": 10, **kwargs}
     with pytest.raises(InvalidParameterError):
         collect(**args)
 

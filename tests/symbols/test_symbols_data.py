@@ -12,9 +12,9 @@ from kinesym.symbols.data import check_dataset_domain
 
 
 def test_collection_depends_on_the_seed_not_on_jobs():
-    a = collect("treasure", 700, seed=3, jobs=1, episode_length=50)
-    b = collect("treasure", 700, seed=3, jobs=2, episode_length=50)
-    c = collect("treasure", 700, seed=4, jobs=1, episode_length=50)
+    a = collect(make_domain("treasure"), 700, seed=3, jobs=1, episode_length=50)
+    b = collect(make_domain("treasure"), 700, seed=3, jobs=2, episode_length=50)
+    c = collect(make_domain("treasure"), 700, seed=4, jobs=1, episode_length=50)
     assert len(a) == len(b) == 700
     for name in ("s", "s_next", "option", "reward", "available", "episode"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
@@ -22,7 +22,7 @@ def test_collection_depends_on_the_seed_not_on_jobs():
 
 
 def test_labels_match_the_domain_and_executed_options_were_available():
-    data = collect("playroom", 300, seed=0)
+    data = collect(make_domain("playroom"), 300, seed=0)
     env = make_domain("playroom")
     rows = np.arange(len(data))
     assert data.available[rows, data.option].all()
@@ -32,7 +32,7 @@ def test_labels_match_the_domain_and_executed_options_were_available():
 
 
 def test_save_load_round_trip_and_malformed_files(tmp_path):
-    data = collect("playroom", 200, seed=1)
+    data = collect(make_domain("playroom"), 200, seed=1)
     data.save(tmp_path / "d.npz")
     back = OptionDataset.load(tmp_path / "d.npz")
     np.testing.assert_array_equal(back.s_next, data.s_next)
@@ -53,11 +53,11 @@ def test_save_load_round_trip_and_malformed_files(tmp_path):
 
 def test_bad_arguments_raise_specific_errors():
     with pytest.raises(DomainError, match="unknown domain"):
-        collect("chess", 10)
+        collect(make_domain("chess"), 10)
     with pytest.raises(InvalidParameterError, match="n_samples"):
-        collect("playroom", 0)
+        collect(make_domain("playroom"), 0)
     with pytest.raises(InvalidParameterError, match="backend"):
-        collect("playroom", 10, backend="dask", jobs=2)
+        collect(make_domain("playroom"), 10, backend="dask", jobs=2)
 
 
 def test_ray_backend_without_ray_is_a_dependency_error():
@@ -68,4 +68,4 @@ def test_ray_backend_without_ray_is_a_dependency_error():
     if importlib.util.find_spec("ray") is not None:
         return  # the real Ray path is tested in test_symbols_ray_backend.py
     with pytest.raises(DependencyError, match=r"\[ray\]"):
-        collect("playroom", 10, jobs=2, backend="ray")
+        collect(make_domain("playroom"), 10, jobs=2, backend="ray")

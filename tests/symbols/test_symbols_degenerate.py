@@ -5,13 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from kinesym.domains import make_domain
 from kinesym.errors import DataSetError, InvalidParameterError
 from kinesym.symbols import OptionDataset, collect, compute_factors, learn_model, partition_options
 
 
 @pytest.mark.parametrize("n", [2, 12, 60])
 def test_tiny_data_sets_give_a_model_with_reasons(n):
-    data = collect("treasure", n, seed=0, episode_length=30)
+    data = collect(make_domain("treasure"), n, seed=0, episode_length=30)
     model = learn_model(data, seed=0)
     assert model.stats["n_samples"] == n
     assert model.stats["n_operators"] == len(model.operators)
@@ -22,7 +23,7 @@ def test_tiny_data_sets_give_a_model_with_reasons(n):
 
 
 def test_options_never_executed_and_single_samples_per_mask_are_skipped():
-    data = collect("playroom", 400, seed=2)
+    data = collect(make_domain("playroom"), 400, seed=2)
     keep = data.option != data.options.index("move_marker_bell")
     idx = np.flatnonzero(keep)
     once = np.flatnonzero(data.option == data.options.index("interact_light"))[:1]
@@ -39,7 +40,7 @@ def test_options_never_executed_and_single_samples_per_mask_are_skipped():
 
 
 def test_learning_rejects_bad_arguments():
-    data = collect("playroom", 50, seed=0)
+    data = collect(make_domain("playroom"), 50, seed=0)
     with pytest.raises(DataSetError):
         learn_model(data.subset(1))
     with pytest.raises(InvalidParameterError, match="precondition_threshold"):
@@ -49,7 +50,7 @@ def test_learning_rejects_bad_arguments():
 
 
 def test_learning_depends_on_the_seed_not_on_jobs():
-    data = collect("playroom", 3000, seed=5)
+    data = collect(make_domain("playroom"), 3000, seed=5)
     a = learn_model(data, seed=1, jobs=1)
     b = learn_model(data, seed=1, jobs=2)
     assert a.operators == b.operators

@@ -15,7 +15,7 @@ N = 10_000
 
 @pytest.fixture(scope="module")
 def learned():
-    data = collect("playroom", N, seed=0)
+    data = collect(make_domain("playroom"), N, seed=0)
     return data, learn_model(data, seed=0)
 
 

@@ -8,13 +8,14 @@ import pytest
 
 def test_ray_backend_gives_the_same_data_as_loky():
     ray = pytest.importorskip("ray")  # the only optional-dependency skip: Ray is a large extra
+    from kinesym.domains import make_domain
     from kinesym.symbols import collect
 
     ray.init(num_cpus=2, include_dashboard=False, ignore_reinit_error=True)
     try:
-        a = collect("treasure", 400, seed=2, jobs=2, backend="ray", episode_length=40)
+        a = collect(make_domain("treasure"), 400, seed=2, jobs=2, backend="ray", episode_length=40)
     finally:
         ray.shutdown()
-    b = collect("treasure", 400, seed=2, jobs=1, episode_length=40)
+    b = collect(make_domain("treasure"), 400, seed=2, jobs=1, episode_length=40)
     np.testing.assert_array_equal(a.s_next, b.s_next)
     np.testing.assert_array_equal(a.option, b.option)

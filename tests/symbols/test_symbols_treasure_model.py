@@ -19,7 +19,7 @@ _route.loader.exec_module(ROUTE)
 
 @pytest.fixture(scope="module")
 def model():
-    return learn_model(collect("treasure", 16_000, seed=0), seed=0)
+    return learn_model(collect(make_domain("treasure"), 16_000, seed=0), seed=0)
 
 
 def test_factors_separate_position_handles_and_objects(model):

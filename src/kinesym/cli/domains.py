@@ -6,8 +6,8 @@ import argparse
 
 from kinesym.cli._common import add_seed, emit_json
 from kinesym.cli.symbols import os_errors_as_kinesym
-from kinesym.domains import DOMAINS, make_domain
 from kinesym.errors import InvalidParameterError
+from kinesym.pipeline.domains import DOMAINS, make_domain
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -73,7 +73,7 @@ def _load_model(directory: Path) -> Any:
 
 def _execution_glue(directory: Path, meta: dict[str, Any], model: Any = None) -> tuple[Any, Any]:
     """The domain simulator and the abstraction of the model stored in ``directory``."""
-    from kinesym.domains import make_domain
+    from kinesym.pipeline.domains import make_domain
     from kinesym.symbols.ppddl import abstraction
 
     if not meta.get("domain"):
@@ -94,7 +94,7 @@ def check_stored_resources(directory: Path, domain: str, config: dict[str, Any])
     """
     import inspect
 
-    from kinesym.domains import DOMAINS
+    from kinesym.pipeline.domains import DOMAINS
 
     cls = DOMAINS.get(domain)
     if cls is None:

@@ -17,9 +17,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 from kinesym.cli._common import add_seed, console, emit_json, progress
-from kinesym.domains import DOMAINS, make_domain
 from kinesym.errors import InvalidParameterError, ModelFileError, PlanningError
 from kinesym.io import atomic_directory, save_json
+from kinesym.pipeline.domains import DOMAINS, goal_grounder, make_domain
 
 log = logging.getLogger(__name__)
 
@@ -87,14 +87,15 @@ def _domain(args: argparse.Namespace):
         raise InvalidParameterError(f"--config does not fit domain {args.domain!r}: {exc}") from None
 
 
-def _collect_data(args: argparse.Namespace, n_samples: int):
+def _collect_data(args: argparse.Namespace, n_samples: int, domain=None):
     from kinesym.symbols.data import collect
 
     if n_samples < 1:
         raise InvalidParameterError(f"--samples must be >= 1, got {n_samples}")
+    domain = _domain(args) if domain is None else domain
     with progress() as bar:
         task = bar.add_task(f"collecting {args.domain}", total=n_samples)
-        data = collect(_domain(args), n_samples, seed=args.seed, jobs=args.jobs, backend=args.backend,
+        data = collect(domain, n_samples, seed=args.seed, jobs=args.jobs, backend=args.backend,
                        episode_length=args.episode_length,
                        on_progress=lambda done, total: bar.update(task, completed=done))
     return data
@@ -118,15 +119,15 @@ def _learn(args: argparse.Namespace) -> int:
     from kinesym.symbols.data import OptionDataset, check_dataset_domain
 
     t0 = time.perf_counter()
-    domain = make_domain(args.domain)
+    domain = _domain(args)
     if args.data is not None:
         data = OptionDataset.load(args.data)
         check_dataset_domain(data, domain)
     else:
-        data = _collect_data(args, args.samples)
+        data = _collect_data(args, args.samples, domain)
     t_collect = time.perf_counter() - t0
     with console.status("learning the symbolic model") as status:
-        model = learn_model(data, seed=args.seed, jobs=args.jobs, min_samples=args.min_samples,
+        model = learn_model(data, seed=args.seed, jobs=args.jobs, min_samples=args.min_samples, domain=domain,
                             on_stage=lambda name: status.update(f"learning: {name}"))
     # wall-clock times go to the report (stdout), never into the files: same inputs, same bytes
     seconds = {**model.stats.pop("seconds", {}), "collect": t_collect if args.data is None else 0.0}
@@ -159,7 +160,8 @@ def _planning_files(model, out: Path, domain, seed: int, data) -> tuple[dict[str
     from kinesym.symbols.ppddl import write_planning_files
 
     try:
-        return dict(write_planning_files(model, out, domain=domain, seed=seed, data=data)), None
+        return dict(write_planning_files(model, out, domain=domain, seed=seed, data=data,
+                                         ground=goal_grounder(domain))), None
     except PlanningError as exc:
         # the model is still useful (and saved); a stale problem from an earlier run must not survive
         for name in ("problem.pddl", "problem.json"):

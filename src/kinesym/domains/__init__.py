@@ -1,4 +1,9 @@
-"""Option domains for symbol learning: a registry of gymnasium-like option simulators.
+"""The toy option domains for symbol learning: Playroom and the Treasure Game.
+
+Both are pure-Python simulators behind the :class:`~kinesym.options.OptionDomain` protocol
+(no physics engine). The collaborative tabletop lives a layer higher, in
+:mod:`kinesym.collab`; the registry of every domain the CLI knows is
+:mod:`kinesym.pipeline.domains`.
 
 >>> from kinesym.domains import make_domain
 >>> env = make_domain("playroom")
@@ -10,19 +15,16 @@ from __future__ import annotations
 
 from typing import Any
 
-from kinesym.domains.base import OptionDomain
 from kinesym.domains.playroom import Playroom
-from kinesym.domains.tabletop import Tabletop
 from kinesym.domains.treasure import TreasureGame
-from kinesym.errors import DomainError, InvalidParameterError
-from kinesym.validate.params import check_keywords
+from kinesym.options import OptionDomain, make_registered
 
-#: Registry of domain names to their classes.
-DOMAINS: dict[str, type[OptionDomain]] = {"playroom": Playroom, "tabletop": Tabletop, "treasure": TreasureGame}
+#: Registry of the toy domains' names to their classes.
+DOMAINS: dict[str, type[OptionDomain]] = {"playroom": Playroom, "treasure": TreasureGame}
 
 
 def make_domain(name: str, **kwargs: Any) -> OptionDomain:
-    """Build the option domain registered as ``name`` (``"playroom"``, ``"tabletop"``, ``"treasure"``).
+    """Build the toy domain registered as ``name`` (``"playroom"``, ``"treasure"``).
 
     Raises
     ------
@@ -31,14 +33,7 @@ def make_domain(name: str, **kwargs: Any) -> OptionDomain:
     InvalidParameterError
         On a keyword the domain does not take, or a value of the wrong type.
     """
-    if not isinstance(name, str):
-        raise InvalidParameterError(f"make_domain: the domain name must be a string, got {type(name).__name__} "
-                                    f"{name!r}"[:200])
-    try:
-        cls = DOMAINS[name]
-    except KeyError:
-        raise DomainError(f"unknown domain {name!r}; known domains: {', '.join(sorted(DOMAINS))}") from None
-    return cls(**check_keywords(cls, kwargs, where=f"make_domain({name!r})"))
+    return make_registered(DOMAINS, name, kwargs)
 
 
-__all__ = ["DOMAINS", "OptionDomain", "Playroom", "Tabletop", "TreasureGame", "make_domain"]
+__all__ = ["DOMAINS", "OptionDomain", "Playroom", "TreasureGame", "make_domain"]

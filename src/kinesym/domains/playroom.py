@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.domains.base import OptionDomain
+from kinesym.options import OptionDomain
 
 OBJECTS = ("light", "red", "green", "ball", "bell")
 EFFECTORS = ("eye", "hand", "marker")

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from kinesym.domains import treasure_level as lv
-from kinesym.domains.base import OptionDomain
+from kinesym.options import OptionDomain
 
 PICKUP_PX = 24.0
 FLIP_PROBABILITY = 0.8

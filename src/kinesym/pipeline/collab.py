@@ -1,6 +1,6 @@
 """``kinesym collab``: skills → option data → symbols → PPDDL → closed-loop plans in physics.
 
-The whole chain of the collaborative tabletop (:mod:`kinesym.domains.tabletop`):
+The whole chain of the collaborative tabletop (:mod:`kinesym.collab`):
 
 1. teach the skills (or load ``skills``) into ``DIR/skills``;
 2. collect option data by random exploration in parallel workers (or load ``data``),
@@ -120,7 +120,7 @@ def _stage(progress: Progress | None, name: str, done: int, total: int) -> None:
 
 def teach_or_load_skills(config: CollabConfig, progress: Progress | None = None) -> Path:
     """The skill library directory: ``config.skills`` if given, else taught into ``DIR/skills``."""
-    from kinesym.domains.tabletop_skills import teach_skills
+    from kinesym.collab.cache import teach_skills
 
     if config.skills is not None:
         if not (Path(config.skills) / "skills.json").is_file():
@@ -139,9 +139,9 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
     With ``plots``, also ``DIR/plots/`` (symbol map, plan graph, keyframes, GIF) and
     ``DIR/index.html``.
     """
-    from kinesym.domains import make_domain
-    from kinesym.domains.tabletop_tasks import read_symbol
+    from kinesym.collab.tasks import read_symbol
     from kinesym.io import atomic_directory, save_json
+    from kinesym.pipeline.domains import make_domain
     from kinesym.symbols import OptionDataset, collect, learn_model
     from kinesym.symbols.data import check_dataset_domain
     from kinesym.symbols.ppddl import symbol_pddl_names, write_planning_files
@@ -168,14 +168,15 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
 
     t = time.perf_counter()
     _stage(progress, "learn symbols", 0, 1)
-    model = learn_model(data, seed=config.seed, jobs=config.jobs, min_samples=config.min_samples)
+    model = learn_model(data, seed=config.seed, jobs=config.jobs, min_samples=config.min_samples, domain=domain)
     _stage(progress, "learn symbols", 1, 1)
     seconds["learn"] = time.perf_counter() - t
 
     t = time.perf_counter()
     with atomic_directory(out / "model") as tmp:
         model.save(tmp)
-        write_planning_files(model, tmp, domain=domain, seed=config.seed, data=data, n_starts=3)
+        write_planning_files(model, tmp, domain=domain, seed=config.seed, data=data, ground=domain.goal.ground,
+                             n_starts=3)
     seconds["planning_files"] = time.perf_counter() - t
     from kinesym.planning.problem_io import load_problem
 

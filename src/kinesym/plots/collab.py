@@ -41,7 +41,7 @@ def plot_symbol_map(model, path: str | os.PathLike[str]) -> None:
         (cx, cy), (ex, ey) = r.centre, r.extent
         ax.add_patch(Rectangle((cy - ey / 2, cx - ex / 2), ey, ex, fill=False, ec="k", lw=1.5, zorder=1))
         ax.text(cy, cx - ex / 2 - 0.025, r.name, ha="center", fontsize=8)
-    from kinesym.domains.tabletop_tasks import read_symbol
+    from kinesym.collab.tasks import read_symbol
 
     lines = []
     names = list(model.state_names)

@@ -2,7 +2,7 @@
 
 Every skill's context is built here from a rendered RGB-D frame and the robot's own joint
 state, never from the simulator's ground truth. Objects are found by colour with
-:func:`kinesym.pipeline.perceive.perceive_object` (centroid and two planned grasp points,
+:func:`kinesym.perception.object_state.perceive_object` (centroid and two planned grasp points,
 the paper's 9 object dims, camera frame); the top-down grasp pose comes from
 :func:`kinesym.sim.grasp_exec.grasp_pose_from_points`. The object's *bottom* is the 3rd
 percentile of the heights of its back-projected pixels (robust to a few mixed pixels at the
@@ -18,7 +18,7 @@ import numpy as np
 from kinesym.errors import InvalidParameterError, KinesymError
 from kinesym.perception import locate
 from kinesym.perception.camera import point_cloud
-from kinesym.pipeline.perceive import perceive_hand, perceive_object, to_world
+from kinesym.perception.object_state import perceive_hand, perceive_object, to_world
 from kinesym.sim.collab_scene import (
     GLOVE_COLOR,
     GLOVE_HALF_EXTENTS,
@@ -27,6 +27,7 @@ from kinesym.sim.collab_scene import (
     Region,
 )
 from kinesym.sim.grasp_exec import grasp_pose_from_points
+from kinesym.sim.robot_spec import BAXTER
 from kinesym.sim.world import TABLE_TOP_Z
 from kinesym.types import RGBDFrame
 
@@ -80,7 +81,8 @@ def perceive_object_pose(frame: RGBDFrame, color: str, *, table_z: float | None 
     ObjectNotFound, NoGraspFound, ContourError
         From perception.
     """
-    state9, obs = perceive_object(frame, check_color(color))
+    state9, obs = perceive_object(frame, check_color(color), max_width_m=BAXTER.max_opening_m,
+                                  friction=BAXTER.planner_friction)
     T = frame.T_world_camera
     centroid = to_world(T, obs.centroid)
     points = to_world(T, obs.grasp_points)

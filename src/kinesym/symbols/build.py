@@ -42,6 +42,7 @@ import joblib
 import numpy as np
 
 from kinesym.errors import DataSetError, InvalidParameterError
+from kinesym.options import OptionDomain
 from kinesym.symbols.data import OptionDataset, check_dataset_domain
 from kinesym.symbols.density import fit_density, overlaps
 from kinesym.symbols.learn import InitiationClassifier, fit_initiation, training_set
@@ -337,6 +338,7 @@ def learn_model(
     min_samples: int = 5,
     precondition_threshold: float = 0.3,
     on_stage: Callable[[str], None] | None = None,
+    domain: OptionDomain | None = None,
 ) -> SymbolicModel:
     """Learn the symbolic model of ``data`` (partition -> classifiers -> symbols -> operators).
 
@@ -353,6 +355,9 @@ def learn_model(
         Minimum mean classifier probability of a precondition, in (0, 1).
     on_stage : callable(str), optional
         Called with each stage's name as it starts.
+    domain : OptionDomain, optional
+        When given, ``data`` must come from a domain like it (same name, options and state
+        variables; :func:`~kinesym.symbols.data.check_dataset_domain`).
     """
     if not isinstance(data, OptionDataset):
         raise DataSetError(f"data must be an OptionDataset, got {type(data).__name__}")
@@ -363,7 +368,8 @@ def learn_model(
         raise InvalidParameterError(f"seed must be >= 0, got {seed}")
     if jobs == 0 or jobs < -1:
         raise InvalidParameterError(f"jobs must be >= 1 or -1, got {jobs}")
-    check_dataset_domain(data)
+    if domain is not None:
+        check_dataset_domain(data, domain)
     if len(data) < 2:
         raise DataSetError(f"need at least 2 samples to learn a model, got {len(data)}")
     if not 0.0 < precondition_threshold < 1.0:

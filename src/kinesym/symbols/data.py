@@ -6,6 +6,10 @@ For every visited start state it also records the initiation labels of *all* opt
 the negatives the precondition classifiers need. Episode ``i`` draws all its randomness
 from ``SeedSequence(seed, spawn_key=(i,))`` and episodes are concatenated in index
 order, so the data set depends only on ``seed`` — never on ``jobs`` or the backend.
+
+Collection takes a domain *object* (:class:`~kinesym.options.OptionDomain`); workers rebuild
+it as ``type(domain)(**domain.config())``. Which names denote which domains is the business
+of a registry above this layer (:mod:`kinesym.domains`, :mod:`kinesym.pipeline.domains`).
 """
 
 from __future__ import annotations
@@ -19,10 +23,9 @@ from typing import Any
 import joblib
 import numpy as np
 
-from kinesym.domains import DOMAINS, OptionDomain, make_domain
-from kinesym.domains.base import episode_rng
-from kinesym.errors import DataSetError, DependencyError, InvalidParameterError, KinesymError
+from kinesym.errors import DataSetError, DependencyError, InvalidParameterError
 from kinesym.io import save_npz
+from kinesym.options import OptionDomain, episode_rng
 from kinesym.types import Transition
 from kinesym.validate import (
     LIMITS,
@@ -189,9 +192,6 @@ def check_consistency(option: np.ndarray, available: np.ndarray, episode: np.nda
 
 
 def _check_schema_consistency(arrays: dict[str, np.ndarray], meta: dict[str, Any], ctx: Context) -> None:
-    if meta["domain"] not in DOMAINS:
-        ctx.fail("domain", f"data set is from unknown domain {meta['domain']!r}; known domains: "
-                           f"{', '.join(sorted(DOMAINS))}")
     check_consistency(arrays["option"].astype(np.int64), arrays["available"].astype(bool),
                       arrays["episode"], ctx.fail)
 
@@ -224,21 +224,11 @@ SCHEMA = Schema(
 )
 
 
-def check_dataset_domain(data: OptionDataset, domain: OptionDomain | None = None) -> None:
+def check_dataset_domain(data: OptionDataset, domain: OptionDomain) -> None:
     """Raise DataSetError unless ``data`` was collected in a domain like ``domain``.
 
-    ``domain`` defaults to the registered domain named ``data.domain``, built with the
-    configuration recorded at collection (DataSetError if there is none or it does not fit).
+    Same registry name, same options and same state variables, in order.
     """
-    if domain is None:
-        if data.domain not in DOMAINS:
-            raise DataSetError(f"data set is from unknown domain {data.domain!r}; "
-                               f"known domains: {', '.join(sorted(DOMAINS))}")
-        config = data.meta.get("config") or {}
-        try:
-            domain = make_domain(data.domain, **(config if isinstance(config, dict) else {}))
-        except (TypeError, KinesymError) as exc:
-            raise DataSetError(f"data set's domain configuration {config!r} does not fit {data.domain!r}: {exc}") from None
     if data.domain != domain.name:
         raise DataSetError(f"data set is from domain {data.domain!r}, not {domain.name!r}")
     if data.options != domain.options or data.state_names != domain.state_names:
@@ -278,8 +268,8 @@ def _episode(domain: OptionDomain, seed: int, index: int, length: int) -> dict[s
     return out
 
 
-def _episode_batch(name: str, config: dict[str, Any], seed: int, indices: list[int], length: int):
-    domain = make_domain(name, **config)
+def _episode_batch(cls: type[OptionDomain], config: dict[str, Any], seed: int, indices: list[int], length: int):
+    domain = cls(**config)
     return [_episode(domain, seed, i, length) for i in indices]
 
 
@@ -298,7 +288,7 @@ def _parallel(jobs: int, backend: str) -> joblib.Parallel:
 
 
 def collect(
-    domain: OptionDomain | str,
+    domain: OptionDomain,
     n_samples: int,
     seed: int = 0,
     jobs: int = 1,
@@ -311,8 +301,9 @@ def collect(
 
     Parameters
     ----------
-    domain : OptionDomain or str
-        The domain (only its name and :meth:`config` are used; workers rebuild it).
+    domain : OptionDomain
+        The domain (only its class, name and :meth:`config` are used; workers rebuild it
+        as ``type(domain)(**domain.config())``).
     n_samples : int
         Number of (s, o, r, s') samples, >= 1.
     seed : int
@@ -327,7 +318,10 @@ def collect(
     on_progress : callable(done, total), optional
         Called after each batch of episodes.
     """
-    env = make_domain(domain) if isinstance(domain, str) else domain
+    if not isinstance(domain, OptionDomain):
+        raise InvalidParameterError(f"domain must be an OptionDomain (build one with make_domain), "
+                                    f"got {type(domain).__name__}")
+    env = domain
     for name, value in (("n_samples", n_samples), ("seed", seed), ("jobs", jobs)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
             raise InvalidParameterError(f"{name} must be an integer, got {value!r}")
@@ -355,7 +349,7 @@ def collect(
         indices = list(range(next_episode, next_episode + n_episodes))
         next_episode += n_episodes
         chunks = [indices[i::n_workers] for i in range(min(n_workers, len(indices)))]
-        results = parallel(joblib.delayed(_episode_batch)(env.name, env.config(), int(seed), c, length)
+        results = parallel(joblib.delayed(_episode_batch)(type(env), env.config(), int(seed), c, length)
                            for c in chunks)
         by_index = {int(ep["episode"][0]) if len(ep["episode"]) else -1 - j: ep
                     for j, ep in enumerate(e for batch in results for e in batch)}

@@ -268,14 +268,19 @@ def ground_goal(
     return frozenset(chosen)
 
 
+#: Grounds a goal from option data: ``(model, data) -> (goal symbols, how they were grounded)``.
+GoalGrounder = Callable[[Any, Any], tuple[frozenset[str], str]]
+
+
 def write_planning_files(
     model: Any,
     out_dir: str | os.PathLike[str],
-    domain: Any = None,
+    domain: Any,
     seed: int = 0,
     goal: Sequence[str] | None = None,
     *,
     data: Any = None,
+    ground: GoalGrounder | None = None,
     goal_states: np.ndarray | None = None,
     other_states: np.ndarray | None = None,
     n_starts: int = 20,
@@ -290,10 +295,9 @@ def write_planning_files(
     model : SymbolicModel
         Needs ``symbols``, ``operators``, ``abstract_state(s)``, ``domain_name``.
     out_dir : path-like
-    domain : option domain or str, optional
-        Simulator for grounding (default: ``kinesym.domains.make_domain(model.domain_name)``).
-        A domain with ``ground_goal(model, data) -> (symbols, source)`` grounds the goal
-        itself from ``data`` (e.g. conjunct by conjunct) when no goal or goal states are given.
+    domain : OptionDomain
+        Simulator for grounding the start (``reset``) and the goal (``is_goal``, ``available``,
+        ``step``); only its protocol is used, never its name.
     seed : int
         Seed of the start states and of the random goal-sampling episodes.
     goal : sequence of str, optional
@@ -301,6 +305,10 @@ def write_planning_files(
     data : OptionDataset, optional
         Option data whose states (``s`` and ``s_next``) are split by ``domain.is_goal``
         into goal and other states, when ``goal_states`` is not given.
+    ground : callable(model, data) -> (symbols, source), optional
+        The caller's own goal grounding from ``data`` (e.g. the collaborative tabletop's,
+        conjunct by conjunct, :mod:`kinesym.collab.goals`), used when no goal or goal
+        states are given.
     goal_states, other_states : ndarray, shape (k, n), optional
         Real states where the goal does / does not hold; if neither they nor goal states
         in ``data`` exist, sampled with ``n_goal_episodes`` random episodes of ``max_options``.
@@ -315,9 +323,7 @@ def write_planning_files(
         ``{"domain.ppddl": ..., "domain.pddl": ..., "problem.pddl": ..., "problem.json": ...}``.
     """
     if domain is None or isinstance(domain, str):
-        from kinesym.domains import make_domain
-
-        domain = make_domain(domain or model.domain_name)
+        raise InvalidParameterError("write_planning_files needs an option domain object (build one with make_domain)")
     names = symbol_pddl_names(model)
     back = {v: k for k, v in names.items()}
     init, init_info = ground_init(model, domain, seed, n_starts)
@@ -336,10 +342,10 @@ def write_planning_files(
         if unknown:
             raise PlanningError(f"goal symbols {unknown[:5]} are not symbols of the model")
         goal_syms, source = frozenset(back.get(g, g) for g in goal), "given"
-    elif data is not None and goal_states is None and callable(getattr(domain, "ground_goal", None)):
-        # a domain whose goal is a conjunction grounds each conjunct from the states where it holds
+    elif data is not None and goal_states is None and ground is not None:
+        # e.g. a goal that is a conjunction, each conjunct grounded from the states where it holds
         try:
-            goal_syms, source = domain.ground_goal(model, data)
+            goal_syms, source = ground(model, data)
         except PlanningError as exc:
             raise PlanningError(f"{exc}; domain.ppddl and domain.pddl were written to {out}") from None
     else:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kinesym.domains import make_domain
+from kinesym.pipeline.domains import make_domain
 
 #: A one-object serve task: the partner passes green, the robot picks it and hands it back.
 CONFIG = {"task": "serve", "colors": ["green"], "serve": "green"}

@@ -1,6 +1,6 @@
-"""The tabletop domain's layouts, tasks and plain-words symbol readings.
+"""The tabletop's layouts, tasks and plain-words symbol readings.
 
-* :func:`draw_layout` — a seed-deterministic start (see :mod:`kinesym.domains.tabletop`);
+* :func:`draw_layout` — a seed-deterministic start (see :mod:`kinesym.collab.tabletop`);
 * :class:`TabletopTask` — a goal over the *perceived* state, one condition per object;
 * :func:`read_symbol` — what a learned symbol's grounding samples have in common, for reports.
 """
@@ -13,8 +13,10 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.domains.tabletop_state import StateLayout
+from kinesym.collab.state import StateLayout
 from kinesym.errors import DomainError
+from kinesym.sim.collab_scene import REACH_X, Layout, ObjectLayout
+from kinesym.sim.collab_scene import REGIONS as SCENE_REGIONS
 
 #: Object colours and their shapes, in state order.
 OBJECTS = (("green", "box"), ("blue", "cylinder"), ("yellow", "prism"))
@@ -37,8 +39,6 @@ NEAR_X, NEAR_Y = (0.58, 0.69), (-0.37, -0.19)
 
 def draw_layout(seed_rng: random.Random, colors: tuple[str, ...] = tuple(c for c, _ in OBJECTS)):
     """A random start: near-zone spots for some objects, far spots for 1 or 2 (one if a single object)."""
-    from kinesym.sim.collab_scene import Layout, ObjectLayout
-
     shapes = dict(OBJECTS)
     n = len(colors)
     n_far = 1 if n < 3 or seed_rng.random() < 0.7 else 2
@@ -77,8 +77,6 @@ def at_target(layout: StateLayout, s: np.ndarray, color: str, target: str) -> bo
     """Whether ``color`` is perceived at ``target`` (a tray: centre inside it, standing; or the hand)."""
     if target == HUMAN:
         return layout.hand_holding(s) and layout.near_hand(s, color)
-    from kinesym.sim.collab_scene import REGIONS as SCENE_REGIONS
-
     pos = layout.position(s, color)
     return layout.visible(s, color) and pos[2] < ON_TABLE_MAX_Z and SCENE_REGIONS[target].contains(pos[:2])
 
@@ -100,9 +98,6 @@ def read_symbol(model: Any, sym: Any) -> str:
     Only for reports and figures: the learner named the symbol after its factor
     (``green_s2``); this says what its samples have in common ("green in right_tray").
     """
-    from kinesym.sim.collab_scene import REACH_X
-    from kinesym.sim.collab_scene import REGIONS as SCENE_REGIONS
-
     names = [model.state_names[v] for v in sym.variables]
     cols = {n: sym.examples[:, j] for j, n in enumerate(names)}
     med = {n: float(np.median(v)) for n, v in cols.items()}

@@ -1,4 +1,4 @@
-"""The tabletop domain's state vector, estimated from the robot's own sensors.
+"""The tabletop's state estimator: the state vector from the robot's own sensors.
 
 Nothing here reads the simulator's object poses. The state is built from
 
@@ -22,7 +22,7 @@ the previous estimate only if it moved more than :data:`DEADBAND_M`; likewise th
 (:data:`OPENING_DEADBAND_M`). Objects the robot did not touch jitter by a millimetre from
 frame to frame (depth quantization, a neighbour's occlusion, settling); without the dead
 band every option would seem to change every variable, and the symbol learner, which finds
-an option's effect from the variables it changes, would see none. 2.5 cm: a neighbour
+an option's effect from the variables it changes, would see none. 3.5 cm: a neighbour
 placed in front of an object hides part of it and shifts its pixel centroid by 1.5-3.5 cm (measured).
 """
 

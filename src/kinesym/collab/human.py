@@ -3,7 +3,7 @@
 The robot does not control this option; it asks for help and *observes* the effect with its
 camera. The partner acts on the world (this module reads object poses, as a person sees
 the table); the robot's state still comes only from its perception
-(:mod:`kinesym.domains.tabletop_state`).
+(:mod:`kinesym.collab.state`).
 
 Behaviour: among the objects standing on the far side of the table (beyond the arm's
 workspace, ``x > REACH_X[1]``), the partner takes the one nearest to their body
@@ -21,6 +21,7 @@ import random
 import numpy as np
 import pybullet as p
 
+from kinesym.collab.tasks import NEAR_X, NEAR_Y
 from kinesym.sim.collab_scene import GLOVE_OFFSET, OBJECT_HEIGHT_M, REACH_X, CollabScene
 from kinesym.sim.world import TABLE_TOP_Z
 
@@ -46,10 +47,8 @@ def far_objects(scene: CollabScene) -> list[str]:
 def free_spot(scene: CollabScene, rng: random.Random, exclude: str | None = None) -> np.ndarray:
     """A uniformly drawn near-zone point (x, y) at least :data:`MIN_SEPARATION_M` from other objects.
 
-    The near zone is the tabletop domain's (:data:`kinesym.domains.tabletop_tasks.NEAR_X`, ``NEAR_Y``).
+    The near zone is the tabletop domain's (:data:`kinesym.collab.tasks.NEAR_X`, ``NEAR_Y``).
     """
-    from kinesym.domains.tabletop_tasks import NEAR_X, NEAR_Y
-
     others = [scene.object_position(c)[:2] for c in scene.colors if c != exclude]
     xy = np.zeros(2)
     for _ in range(200):

@@ -6,9 +6,9 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from kinesym.domains import make_domain
-from kinesym.domains.tabletop_state import SENTINEL
+from kinesym.collab.state import SENTINEL
 from kinesym.errors import KinesymError
+from kinesym.pipeline.domains import make_domain
 
 
 @pytest.fixture(scope="module")
