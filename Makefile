@@ -1,4 +1,5 @@
-# kinesym — `make demo` runs the main job, `make test` runs the tests, `make bench` the benchmarks.
+# kinesym — `make demo` runs the main job, `make test` checks the layer contract (`lint-imports`,
+# pyproject's [tool.importlinter]) and runs the tests, `make bench` the benchmarks.
 # Each target creates .venv if missing, installs system packages when root and absent,
 # and installs kinesym with its [dev] extra; all of it is skipped when already done.
 
@@ -15,6 +16,7 @@ demo: setup
 	$(BIN)/kinesym demo $(DEMO_ARGS)
 
 test: setup
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest
 
 bench: setup
