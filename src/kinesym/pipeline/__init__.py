@@ -1,9 +1,23 @@
-"""End-to-end jobs: perceive → grasp → condition → execute, in the simulated Baxter world.
+"""The end-to-end jobs, one per command, and the registry of option domains.
+
+* ``kinesym demo`` — perceive → grasp → condition → execute, in the simulated world
+  (:mod:`~kinesym.pipeline.job`, :mod:`~kinesym.pipeline.experiment`; the pieces below);
+* ``kinesym handover`` — the Interaction ProMP watching a person's hand, online phase
+  estimation and blending (:mod:`~kinesym.pipeline.handover_run`: :class:`HandoverConfig`,
+  :func:`run_handover`; the controllers in :mod:`~kinesym.pipeline.handover`);
+* ``kinesym collab`` — skills → option data → symbols → PPDDL → closed-loop plans on the
+  collaborative tabletop (:mod:`~kinesym.pipeline.collab`: :class:`CollabConfig`,
+  :func:`run_collab`);
+* :mod:`~kinesym.pipeline.domains` — every option domain by name (:data:`DOMAINS`,
+  :func:`make_domain`), for the jobs and the CLI.
+
+The ``kinesym demo`` pieces:
 
 * :mod:`~kinesym.pipeline.tasks` — task kinds as objects (:class:`ObjectGraspTask`,
   :class:`HandReachTask`; base :class:`Task`) with perceive / context / target / judge
   methods, and the :class:`TrialResult` dataclass of one trial.
-* :func:`perceive_object` / :func:`perceive_hand` — a chest-camera frame → the paper's 9 dims.
+* :func:`perceive_object` / :func:`perceive_hand` — a chest-camera frame → the paper's 9 dims
+  (:mod:`kinesym.perception.object_state`, bound to the run's robot).
 * :mod:`~kinesym.pipeline.context` — the features of a perceived object the ProMP is conditioned on.
 * :func:`plan_reach` / :func:`execute_reach` — conditioned ProMP (+ the opt-in IK correction) →
   executed joint trajectory.

@@ -1,6 +1,6 @@
 """Execute plans and policies in an option-domain simulator and measure how often they succeed.
 
-The domain is anything with the gymnasium-like option API of :mod:`kinesym.domains`
+The domain is anything with the gymnasium-like option API of :mod:`kinesym.options`
 (``reset(seed)``, ``options``, ``available(s)``, ``step(option)``, ``is_goal(s)``); the
 abstraction is a function from a real state to the abstract state (the learned symbols that
 hold in it, named as in the planning problem). Closed loop: the controller sees the

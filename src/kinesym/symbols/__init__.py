@@ -1,7 +1,10 @@
 """Learning symbolic models from option data (Konidaris, Kaelbling & Lozano-Pérez 2018).
 
+The learner sees a domain only through :class:`kinesym.options.OptionDomain`; it names none.
+
+>>> from kinesym.domains import make_domain
 >>> from kinesym.symbols import collect, learn_model
->>> data = collect("playroom", 2000, seed=0)
+>>> data = collect(make_domain("playroom"), 2000, seed=0)
 >>> model = learn_model(data, seed=0)
 >>> model.abstract_state(data.s[0])          # doctest: +SKIP
 """
