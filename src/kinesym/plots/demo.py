@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 from matplotlib.patches import Rectangle
@@ -12,11 +12,8 @@ from matplotlib.patches import Rectangle
 from kinesym.errors import InvalidParameterError
 from kinesym.plots._common import new_figure, save_figure
 
-if TYPE_CHECKING:
-    from kinesym.pipeline.demo_report import DemoReport
 
-
-def plot_trials(report: DemoReport, path: str | os.PathLike[str], *,
+def plot_trials(report: Any, path: str | os.PathLike[str], *,
                 demo_region: tuple[tuple[float, float], tuple[float, float]] | None = None,
                 demo_positions: Sequence[Sequence[float]] = ()) -> None:
     """Top view of the placements: green = grasp held, red = failed; grey = demonstrated.
@@ -26,9 +23,10 @@ def plot_trials(report: DemoReport, path: str | os.PathLike[str], *,
 
     Parameters
     ----------
-    report : DemoReport
-        The demo report (its ``trials``' ``position``, ``orientation``, ``yaw`` and ``success``, the
-        ``target``, ``reach_mode`` and ``success_rate``).
+    report : kinesym.pipeline.demo_report.DemoReport
+        The demo report: its ``trials``' ``position``, ``orientation``, ``yaw`` and ``success``, the
+        ``target``, ``reach_mode`` and ``success_rate``, read by attribute (figures sit below the
+        jobs and import none of them).
     path : path-like
     demo_region : ((x_min, x_max), (y_min, y_max)), optional
         The demonstrated region, drawn dashed.

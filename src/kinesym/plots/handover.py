@@ -5,14 +5,11 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from kinesym.plots._common import new_figure, save_figure
-
-if TYPE_CHECKING:
-    from kinesym.pipeline.handover_report import ModeSummary, PairedFluency
 
 MODE_LABELS = {"interaction_promp": "Interaction ProMP + phase estimation",
                "no_phase_estimation": "no phase estimation (nominal speed)",
@@ -73,14 +70,15 @@ def plot_trajectories(examples: Sequence[tuple[str, Any, Any]], path: str | os.P
     return Path(path)
 
 
-def plot_fluency(summary: dict[str, dict[str, ModeSummary]], path: str | os.PathLike[str], *,
-                 paired: dict[str, PairedFluency] | None = None) -> Path:
+def plot_fluency(summary: dict[str, dict[str, Any]], path: str | os.PathLike[str], *,
+                 paired: dict[str, Any] | None = None) -> Path:
     """Bars of mean human idle, robot idle and handover time per mode and direction.
 
     ``summary[direction][mode]`` is the mode's :class:`~kinesym.pipeline.handover_report.ModeSummary`
     (``human_idle_s``, ``robot_idle_s``, ``handover_s``, ``success_rate``). With
     ``paired[direction]`` (a :class:`~kinesym.pipeline.handover_report.PairedFluency`: per-mode means
-    over the motions every mode handed over) the bars show those paired means.
+    over the motions every mode handed over) the bars show those paired means. Both are read by
+    attribute: figures sit below the jobs and import none of them.
     """
     metrics = ("human_idle_s", "robot_idle_s", "handover_s")
     fig, axes = new_figure(1, len(summary), figsize=(5.5 * len(summary), 4), squeeze=False)
