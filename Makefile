@@ -49,4 +49,4 @@ $(STAMP): $(BIN)/python pyproject.toml
 	@touch $(STAMP)
 
 clean:
-	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache kinesym-demo
+	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .import_linter_cache kinesym-demo
