@@ -27,3 +27,15 @@ def test_demo_tasks_are_a_registry():
     assert list(TASKS) == ["object", "human"]
     with pytest.raises(InvalidParameterError, match="demo targets are object, human"):
         TASKS["car"]
+
+
+def test_tabletop_tasks_are_a_registry():
+    from kinesym.collab.tasks import TASKS, make_task
+
+    assert list(TASKS) == ["sort", "serve"]
+    assert make_task("serve", ("green", "blue"), "blue").targets == {"blue": "human"}
+    assert make_task("sort", ("green",), "blue").targets == {"green": "left_tray"}
+    with pytest.raises(DomainError, match="tabletop tasks are sort, serve"):
+        make_task("dance", ("green",), "green")
+    with pytest.raises(DomainError, match="serve colour"):
+        make_task("serve", ("green",), "blue")

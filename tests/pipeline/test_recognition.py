@@ -8,8 +8,8 @@ from scipy.spatial.transform import Rotation
 
 from kinesym.cli import main
 from kinesym.errors import InvalidParameterError, NoGraspFound
+from kinesym.perception.camera import camera_to_world
 from kinesym.pipeline import DemoConfig
-from kinesym.pipeline.perceive import to_world
 from kinesym.pipeline.recognition import (
     box_symmetries,
     closing_axes,
@@ -67,8 +67,8 @@ def test_state9_from_pose_puts_the_grasp_at_the_recognised_centre() -> None:
             R = R @ Rotation.from_euler("y", 90, degrees=True).as_matrix()
         T[:3, :3], T[:3, 3] = R, [0.65, -0.3, 0.02 if lying else 0.05]
         s9 = state9_from_pose(T, HALF, T_world_camera, robot)
-        points = to_world(T_world_camera, s9[3:].reshape(2, 3))
-        centroid = to_world(T_world_camera, s9[:3])
+        points = camera_to_world(T_world_camera, s9[3:].reshape(2, 3))
+        centroid = camera_to_world(T_world_camera, s9[:3])
         position, grasp_yaw = grasp_pose_from_points(points, centroid=centroid, eye=T_world_camera[:3, 3], robot=robot)
         np.testing.assert_allclose(position, T[:3, 3], atol=1e-9)
         assert np.linalg.norm(points[1] - points[0]) == pytest.approx(0.04)

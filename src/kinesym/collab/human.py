@@ -23,6 +23,7 @@ import pybullet as p
 
 from kinesym.collab.tasks import NEAR_X, NEAR_Y
 from kinesym.sim.collab_scene import GLOVE_OFFSET, OBJECT_HEIGHT_M, REACH_X, CollabScene
+from kinesym.sim.min_jerk import min_jerk
 from kinesym.sim.world import TABLE_TOP_Z
 
 #: Where the partner stands (world x, y; m).
@@ -58,11 +59,6 @@ def free_spot(scene: CollabScene, rng: random.Random, exclude: str | None = None
     return xy
 
 
-def _min_jerk(s: np.ndarray) -> np.ndarray:
-    """Minimum-jerk time scaling ``10 s^3 - 15 s^4 + 6 s^5`` (Flash & Hogan 1985)."""
-    return 10 * s**3 - 15 * s**4 + 6 * s**5
-
-
 def human_passes_nearest(scene: CollabScene, rng: random.Random) -> tuple[str | None, float]:
     """Run the partner's option; returns (colour passed or None, simulated seconds)."""
     far = far_objects(scene)
@@ -84,7 +80,7 @@ def human_passes_nearest(scene: CollabScene, rng: random.Random) -> tuple[str | 
 
     def move_glove(a: np.ndarray, b: np.ndarray, carry: int | None) -> None:
         n = max(2, int(round(SEGMENT_S / world.dt)))
-        for s in _min_jerk(np.linspace(0.0, 1.0, n)[1:]):
+        for s in min_jerk(np.linspace(0.0, 1.0, n)[1:]):
             x = a + s * (b - a)
             p.resetBasePositionAndOrientation(glove, x.tolist(), [0, 0, 0, 1], physicsClientId=client)
             if carry is not None:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import random
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -26,6 +27,35 @@ from kinesym.collab.state import StateLayout
 
 #: Exploration tries an option at most this often from one perceived state per episode.
 MAX_RETRIES = 2
+
+
+@dataclass(frozen=True)
+class OptionOutcome:
+    """One executed option of an episode, as the physics judged it.
+
+    Attributes
+    ----------
+    option : str
+        The option's name (``pick_green``, ``place_left_tray``, ...).
+    success : bool
+    reason : str
+        ``""`` on success, else why not.
+    seconds : float
+        Simulated time it took (s, rounded to ms).
+    extra : dict
+        Option-specific entries (a pass option's ``passed`` colour).
+    """
+
+    option: str
+    success: bool
+    reason: str
+    seconds: float
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The episode log's JSON record: ``option``, ``success``, ``reason``, the extras, ``seconds``."""
+        return {"option": self.option, "success": self.success, "reason": self.reason, **self.extra,
+                "seconds": self.seconds}
 
 
 class OptionRunner:
@@ -43,7 +73,7 @@ class OptionRunner:
         self.options = tuple(options)
         self.layout = layout
         #: Physical outcome of each option of the episode (``option``, ``success``, ``reason``, ``seconds``).
-        self.outcomes: list[dict[str, Any]] = []
+        self.outcomes: list[OptionOutcome] = []
         self._tried: dict[tuple[bytes, int], int] = {}
 
     @property
@@ -89,4 +119,6 @@ class OptionRunner:
 
     def log(self, k: int, info: dict[str, Any], seconds: float) -> None:
         """Append option ``k``'s outcome to the episode's log."""
-        self.outcomes.append({"option": self.options[k].name, **info, "seconds": round(seconds, 3)})
+        extra = {key: v for key, v in info.items() if key not in ("success", "reason")}
+        self.outcomes.append(OptionOutcome(self.options[k].name, info["success"], info["reason"], round(seconds, 3),
+                                           extra))

@@ -104,6 +104,7 @@ class StateLayout:
 def perceive_centroid(frame: RGBDFrame, color: str) -> np.ndarray | None:
     """World-frame centroid (3,) of the ``color`` blob in ``frame``, or None if not seen."""
     from kinesym.perception import locate
+    from kinesym.perception.camera import camera_to_world
 
     try:
         obs = locate(frame, color, plan=False, min_area_px=MIN_AREA_PX)
@@ -112,16 +113,7 @@ def perceive_centroid(frame: RGBDFrame, color: str) -> np.ndarray | None:
     c = np.asarray(obs.centroid, float)
     if not np.all(np.isfinite(c)):
         return None
-    T = np.asarray(frame.T_world_camera, float)
-    return T[:3, :3] @ c + T[:3, 3]
-
-
-def finger_touch(client: int, robot_body: int, finger_link_sets: Sequence[frozenset[int]]) -> tuple[bool, bool]:
-    """Touch sensing: whether each finger (a set of link ids) touches anything but the robot."""
-    import pybullet as p
-
-    touching = {c[3] for c in p.getContactPoints(bodyA=robot_body, physicsClientId=client) if c[2] != robot_body}
-    return tuple(bool(touching & set(links)) for links in finger_link_sets)  # type: ignore[return-value]
+    return camera_to_world(frame.T_world_camera, c)
 
 
 class StateEstimator:

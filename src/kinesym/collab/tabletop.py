@@ -38,11 +38,12 @@ import numpy as np
 from kinesym.collab.cache import N_DEMOS, cached_skills
 from kinesym.collab.goals import GOAL_FRACTION, TaskGoal
 from kinesym.collab.options import reachable, tabletop_options
-from kinesym.collab.runner import MAX_RETRIES, OptionRunner
-from kinesym.collab.state import StateEstimator, StateLayout, finger_touch, state_names
+from kinesym.collab.runner import MAX_RETRIES, OptionOutcome, OptionRunner
+from kinesym.collab.state import StateEstimator, StateLayout, state_names
 from kinesym.collab.tasks import HUMAN, OBJECTS, REGIONS, draw_layout, make_task
 from kinesym.errors import DomainError
 from kinesym.options import OptionDomain
+from kinesym.sim.contacts import finger_contacts
 
 __all__ = ["GOAL_FRACTION", "MAX_RETRIES", "Tabletop"]
 
@@ -125,7 +126,7 @@ class Tabletop(OptionDomain):
         return self._skills_dir
 
     @property
-    def outcomes(self) -> list[dict[str, Any]]:
+    def outcomes(self) -> list[OptionOutcome]:
         """Physical outcome of each option of the episode (``option``, ``success``, ``reason``, ``seconds``)."""
         return self.runner.outcomes
 
@@ -165,9 +166,7 @@ class Tabletop(OptionDomain):
         """The state vector from a fresh chest-camera frame and the gripper's sensors."""
         scene = self.scene
         robot = scene.world.robot
-        links = getattr(robot, "finger_link_sets", None) or (
-            frozenset({robot.fingers[0], robot.fingers[0] + 1}), frozenset({robot.fingers[1], robot.fingers[1] + 1}))
-        touch = finger_touch(scene.world.client, robot.body, links)
+        touch = finger_contacts(robot)  # touch sensing: each finger on anything but the robot itself
         frame = scene.render()
         if self.on_frame is not None:
             self.on_frame(frame, label)

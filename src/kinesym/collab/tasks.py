@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import random
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -15,6 +16,7 @@ import numpy as np
 
 from kinesym.collab.state import StateLayout
 from kinesym.errors import DomainError
+from kinesym.registry import Registry
 from kinesym.sim.collab_scene import REACH_X, Layout, ObjectLayout
 from kinesym.sim.collab_scene import REGIONS as SCENE_REGIONS
 
@@ -22,7 +24,6 @@ from kinesym.sim.collab_scene import REGIONS as SCENE_REGIONS
 OBJECTS = (("green", "box"), ("blue", "cylinder"), ("yellow", "prism"))
 REGIONS = ("left_tray", "right_tray")
 HUMAN = "human"
-TASKS = ("sort", "serve")
 #: Sort targets per colour (a region name or ``"human"``).
 SORT_TARGETS = {"green": "left_tray", "blue": "right_tray", "yellow": HUMAN}
 #: Far-side start spots (world x, y; m) and their jitter.
@@ -81,15 +82,25 @@ def at_target(layout: StateLayout, s: np.ndarray, color: str, target: str) -> bo
     return layout.visible(s, color) and pos[2] < ON_TABLE_MAX_Z and SCENE_REGIONS[target].contains(pos[:2])
 
 
+def _sort(colors: tuple[str, ...], serve: str) -> TabletopTask:
+    return TabletopTask("sort", {c: SORT_TARGETS[c] for c in colors})
+
+
+def _serve(colors: tuple[str, ...], serve: str) -> TabletopTask:
+    if serve not in colors:
+        raise DomainError(f"serve colour {serve!r} is not one of the objects {list(colors)}")
+    return TabletopTask("serve", {serve: HUMAN})
+
+
+#: Task name → ``build(colors, serve) -> TabletopTask``: ``sort`` puts each colour at its
+#: :data:`SORT_TARGETS` target, ``serve`` hands the ``serve`` colour to the person.
+TASKS: Registry[Callable[[tuple[str, ...], str], TabletopTask]] = Registry(
+    "tabletop task", {"sort": _sort, "serve": _serve}, error=DomainError)
+
+
 def make_task(name: str, colors: tuple[str, ...], serve: str) -> TabletopTask:
     """The task called ``name`` over ``colors`` (DomainError for unknown names or colours)."""
-    if name == "sort":
-        return TabletopTask("sort", {c: SORT_TARGETS[c] for c in colors})
-    if name == "serve":
-        if serve not in colors:
-            raise DomainError(f"serve colour {serve!r} is not one of the objects {list(colors)}")
-        return TabletopTask("serve", {serve: HUMAN})
-    raise DomainError(f"unknown tabletop task {name!r}; tasks are {', '.join(TASKS)}")
+    return TASKS[name](colors, serve)
 
 
 def read_symbol(model: Any, sym: Any) -> str:

@@ -1,4 +1,4 @@
-"""The perceived object state: a frame → the paper's 9 object dims (and camera-to-world).
+"""The perceived object state: a frame → the paper's 9 object dims.
 
 :func:`~kinesym.perception.locate` finds the object and its two grasp points; the ProMP
 needs them in a *consistent order* across demonstrations and trials (a swapped pair is a
@@ -20,12 +20,6 @@ import numpy as np
 
 from kinesym.perception.locate import locate
 from kinesym.types import ObjectObservation, RGBDFrame
-
-
-def to_world(T_world_camera: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Map camera-frame points, shape (..., 3), to the world with a (4, 4) pose ``p_w = R p_c + t``."""
-    T = np.asarray(T_world_camera, float)
-    return np.asarray(points, float) @ T[:3, :3].T + T[:3, 3]
 
 
 def ordered(obs: ObjectObservation) -> ObjectObservation:

@@ -23,11 +23,14 @@ import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from kinesym.errors import InvalidParameterError, PlanningError
+
+if TYPE_CHECKING:
+    from kinesym.collab.runner import OptionOutcome
 
 #: Episode seeds for evaluation start here (training episodes use spawned seed sequences).
 EVAL_SEED_BASE = 1_000_000
@@ -75,11 +78,13 @@ class CollabEpisode:
     success: bool
     reason: str
     options_executed: list[str]
-    outcomes: list[dict] = field(default_factory=list)
+    outcomes: list[OptionOutcome] = field(default_factory=list)
     seconds: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        d = asdict(self)
+        d["outcomes"] = [o.to_dict() for o in self.outcomes]
+        return d
 
 
 @dataclass

@@ -7,11 +7,11 @@ planner's gripper width and friction to the run's :class:`~kinesym.sim.robot_spe
 from __future__ import annotations
 
 from kinesym.perception import object_state
-from kinesym.perception.object_state import ordered, perceive_hand, to_world
+from kinesym.perception.object_state import ordered, perceive_hand
 from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
 from kinesym.types import RGBDFrame
 
-__all__ = ["MAX_GRASP_WIDTH_M", "ordered", "perceive_hand", "perceive_object", "to_world"]
+__all__ = ["MAX_GRASP_WIDTH_M", "ordered", "perceive_hand", "perceive_object"]
 
 #: Gripper opening handed to the grasp planner by default (m): Baxter's ``max_opening_m`` (the widened
 #: fingers open to ~6.4 cm); a run's own robot is passed as ``robot``.

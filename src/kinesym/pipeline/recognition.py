@@ -32,7 +32,8 @@ import numpy as np
 
 from kinesym.errors import NoGraspFound
 from kinesym.perception import ObjectModel, locate
-from kinesym.pipeline.perceive import perceive_object, to_world
+from kinesym.perception.camera import camera_to_world
+from kinesym.pipeline.perceive import perceive_object
 from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
 from kinesym.sim.world import ObjectSpec
 from kinesym.types import ObjectObservation, RGBDFrame
@@ -181,11 +182,11 @@ def perception_errors(obs: ObjectObservation, state9: np.ndarray, spec: ObjectSp
     he = 0.5 * np.asarray(spec.size, float)
     T = obs.T_world_camera
     mask9 = np.asarray(obs.extra.get("mask_state9", state9), float)
-    g = to_world(T, mask9[3:].reshape(2, 3))
+    g = camera_to_world(T, mask9[3:].reshape(2, 3))
     out: dict[str, Any] = {"mask_yaw_error_deg": yaw_error_deg(g[1] - g[0], true_rotation, he, robot.max_opening_m)}
     if obs.pose is not None:
         T_box = T @ obs.pose
-        g = to_world(T, np.asarray(state9, float)[3:].reshape(2, 3))
+        g = camera_to_world(T, np.asarray(state9, float)[3:].reshape(2, 3))
         out.update(recognized_yaw_error_deg=yaw_error_deg(g[1] - g[0], true_rotation, he, robot.max_opening_m),
                    recognized_rotation_error_deg=rotation_error_deg(T_box[:3, :3], true_rotation, he),
                    recognized_centre_error_m=float(np.linalg.norm(T_box[:3, 3] - true_position)),

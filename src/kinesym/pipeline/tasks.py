@@ -24,9 +24,10 @@ from typing import Any
 import numpy as np
 
 from kinesym.errors import InvalidParameterError, KinesymError, ObjectNotFound, UnreachableTarget
+from kinesym.perception.camera import camera_to_world
 from kinesym.pipeline.context import AUTO_CONTEXTS, CONTEXTS, hand_context
 from kinesym.pipeline.job import DemoConfig, demo_placements, hand_positions, trial_placements
-from kinesym.pipeline.perceive import perceive_hand, perceive_object, to_world
+from kinesym.pipeline.perceive import perceive_hand, perceive_object
 from kinesym.pipeline.recognition import perceive_recognized, perception_errors
 from kinesym.pipeline.results import MODE_KEYS, ModeResult, Percept, Scene, TrialResult
 from kinesym.registry import Registry
@@ -176,10 +177,10 @@ class ObjectGraspTask(Task):
         """World grasp target (3,) and yaw of a perceived state, as the teacher computes them (given the
         ``frame``, the object's perceived top keeps the palm clear: :func:`~kinesym.sim.grasp_exec.grasp_target`)."""
         T = self.T_world_camera
-        points = to_world(T, np.asarray(state9, float)[3:].reshape(2, 3))
+        points = camera_to_world(T, np.asarray(state9, float)[3:].reshape(2, 3))
         if frame is not None:
-            return grasp_target(frame, points, to_world(T, state9[:3]), robot=self.robot)
-        return grasp_pose_from_points(points, centroid=to_world(T, state9[:3]), eye=self.eye, robot=self.robot)
+            return grasp_target(frame, points, camera_to_world(T, state9[:3]), robot=self.robot)
+        return grasp_pose_from_points(points, centroid=camera_to_world(T, state9[:3]), eye=self.eye, robot=self.robot)
 
     def _grasp_context(self, state9: np.ndarray, target: np.ndarray, yaw: float) -> np.ndarray:
         if self.context_name == "state9":
@@ -222,7 +223,7 @@ class ObjectGraspTask(Task):
         else:
             state9, obs = perceive_object(frame, self.cfg.spec.color, robot=self.robot)
         target, yaw = self.grasp(state9, frame)
-        midpoint = to_world(frame.T_world_camera, obs.grasp_points).mean(axis=0)
+        midpoint = camera_to_world(frame.T_world_camera, obs.grasp_points).mean(axis=0)
         return Percept(state9, obs, target, yaw, midpoint, frame)
 
     def judge(self, world: World, scene: Scene, hand: np.ndarray, percept: Percept) -> ModeResult:
@@ -259,7 +260,7 @@ class HandReachTask(Task):
     context_names = ("hand_x", "hand_y", "hand_z")
 
     def context(self, state9: np.ndarray) -> np.ndarray:
-        return hand_context(to_world(self.T_world_camera, np.asarray(state9, float)[:3]))
+        return hand_context(camera_to_world(self.T_world_camera, np.asarray(state9, float)[:3]))
 
     def demo_jobs(self) -> list[np.ndarray]:
         return [p for p, _ in hand_positions(self.cfg, self.cfg.n_demos, novel=False)]
@@ -275,7 +276,7 @@ class HandReachTask(Task):
 
     def perceive(self, frame: RGBDFrame) -> Percept:
         state9, obs = perceive_hand(frame, self.cfg.hand_color)
-        return Percept(state9, obs, to_world(frame.T_world_camera, obs.centroid), self.robot.ready_yaw, None, frame)
+        return Percept(state9, obs, camera_to_world(frame.T_world_camera, obs.centroid), self.robot.ready_yaw, None, frame)
 
     def judge(self, world: World, scene: Scene, hand: np.ndarray, percept: Percept) -> ModeResult:
         err = float(np.linalg.norm(hand - percept.target))
@@ -316,7 +317,7 @@ class HumanPartnerTask(HandReachTask):
         from kinesym.sim.human import GLOVE_COLOR
 
         state9, obs = perceive_hand(frame, GLOVE_COLOR)
-        return Percept(state9, obs, to_world(frame.T_world_camera, obs.centroid), self.robot.ready_yaw, None, frame)
+        return Percept(state9, obs, camera_to_world(frame.T_world_camera, obs.centroid), self.robot.ready_yaw, None, frame)
 
     def demonstrate(self, teacher: Teacher, job: np.ndarray, index: int) -> Demonstration:
         from kinesym.sim.human import GLOVE_COLOR

@@ -13,10 +13,14 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from kinesym.plots._common import new_figure, save_figure
+
+if TYPE_CHECKING:
+    from kinesym.collab.runner import OptionOutcome
 
 _COLOURS = {"green": "#1a9e2a", "blue": "#1f3fe0", "yellow": "#d8b800", "purple": "#8a1bcc"}
 
@@ -75,19 +79,20 @@ def plot_symbol_map(model, path: str | os.PathLike[str]) -> None:
     save_figure(fig, path)
 
 
-def _captions(labels: Sequence[str], outcomes: Sequence[dict]) -> list[str]:
+def _captions(labels: Sequence[str], outcomes: Sequence[OptionOutcome]) -> list[str]:
+    """Captions of the frames: ``"start"``, then each option's label and its outcome's verdict."""
     out = []
     for k, label in enumerate(labels):
         if k == 0:
             out.append("start")
             continue
-        o = outcomes[k - 1] if k - 1 < len(outcomes) else {}
-        ok = "ok" if o.get("success") else (o.get("reason") or "failed")
+        o = outcomes[k - 1] if k - 1 < len(outcomes) else None
+        ok = "ok" if o is not None and o.success else ((o.reason if o is not None else "") or "failed")
         out.append(f"{k}. {label} ({ok})")
     return out
 
 
-def plot_keyframes(frames: Sequence[np.ndarray], labels: Sequence[str], outcomes: Sequence[dict],
+def plot_keyframes(frames: Sequence[np.ndarray], labels: Sequence[str], outcomes: Sequence[OptionOutcome],
                    path: str | os.PathLike[str], *, title: str = "") -> None:
     """A grid of chest-camera frames (H, W, 3) after each option, captioned."""
     n = len(frames)
@@ -104,7 +109,7 @@ def plot_keyframes(frames: Sequence[np.ndarray], labels: Sequence[str], outcomes
     save_figure(fig, path)
 
 
-def write_gif(frames: Sequence[np.ndarray], labels: Sequence[str], outcomes: Sequence[dict],
+def write_gif(frames: Sequence[np.ndarray], labels: Sequence[str], outcomes: Sequence[OptionOutcome],
               path: str | os.PathLike[str], *, seconds_per_frame: float = 1.0) -> Path:
     """An animated GIF of the frames with their captions burnt in (Pillow)."""
     from PIL import Image, ImageDraw

@@ -17,8 +17,8 @@ import numpy as np
 
 from kinesym.errors import InvalidParameterError, KinesymError
 from kinesym.perception import locate
-from kinesym.perception.camera import point_cloud
-from kinesym.perception.object_state import perceive_hand, perceive_object, to_world
+from kinesym.perception.camera import camera_to_world, point_cloud
+from kinesym.perception.object_state import perceive_hand, perceive_object
 from kinesym.sim.collab_scene import (
     GLOVE_COLOR,
     GLOVE_HALF_EXTENTS,
@@ -84,12 +84,12 @@ def perceive_object_pose(frame: RGBDFrame, color: str, *, table_z: float | None 
     state9, obs = perceive_object(frame, check_color(color), max_width_m=BAXTER.max_opening_m,
                                   friction=BAXTER.planner_friction)
     T = frame.T_world_camera
-    centroid = to_world(T, obs.centroid)
-    points = to_world(T, obs.grasp_points)
+    centroid = camera_to_world(T, obs.centroid)
+    points = camera_to_world(T, obs.grasp_points)
     kwargs = {} if table_z is not None else {"table_z": -np.inf}
     target, yaw = grasp_pose_from_points(points, centroid=centroid, eye=T[:3, 3], **kwargs)
     cloud, _ = point_cloud(frame.depth, frame.K, obs.mask)
-    bottom = float(np.percentile(to_world(T, cloud)[:, 2], 3)) if cloud.shape[0] else float(centroid[2])
+    bottom = float(np.percentile(camera_to_world(T, cloud)[:, 2], 3)) if cloud.shape[0] else float(centroid[2])
     return ObjectPercept(color, state9, centroid, target, float(yaw), bottom)
 
 
@@ -103,7 +103,7 @@ def perceive_glove(frame: RGBDFrame) -> tuple[np.ndarray, np.ndarray]:
     """
     _, obs = perceive_hand(frame, GLOVE_COLOR)
     T = frame.T_world_camera
-    glove = to_world(T, obs.centroid)
+    glove = camera_to_world(T, obs.centroid)
     sight = glove - T[:3, 3]
     sight[2] = 0.0
     half = GLOVE_HALF_EXTENTS[0]
@@ -116,7 +116,7 @@ def perceived_centroids(frame: RGBDFrame, colors: tuple[str, ...]) -> dict[str, 
     out = {}
     for color in colors:
         try:
-            out[color] = to_world(frame.T_world_camera, locate(frame, color, plan=False).centroid)
+            out[color] = camera_to_world(frame.T_world_camera, locate(frame, color, plan=False).centroid)
         except KinesymError:
             continue
     return out
