@@ -10,6 +10,7 @@ import pytest
 from kinesym.cli import main
 from kinesym.domains import make_domain
 from kinesym.errors import DataSetError, DomainError, InvalidParameterError, KinesymError
+from kinesym.ownership import DIR_MARKER, manifest_text, read_manifest
 from kinesym.symbols import OptionDataset, collect, learn_model
 
 
@@ -85,8 +86,17 @@ def test_model_grounding_rejects_non_finite_states(data):
 def test_learn_cli_on_tiny_data_writes_the_model_and_warns(tmp_path, capsys):
     out = tmp_path / "m"
     (out).mkdir()
-    (out / "problem.json").write_text("{}")  # a stale problem of an earlier run must not survive
-    assert main(["symbols", "learn", "--domain", "playroom", "--samples", "50", "--out", str(out)]) == 0
+    (out / "problem.json").write_text("{}")
+    argv = ["symbols", "learn", "--domain", "playroom", "--samples", "50", "--out", str(out)]
+    assert main(argv) == 2  # a file kinesym did not write is the user's: refused without --force
+    capsys.readouterr()
+    # a stale problem an earlier run wrote (listed in the directory's manifest) must not survive
+    (out / "problem.json").unlink()
+    assert main(argv) == 0
+    capsys.readouterr()
+    (out / "problem.json").write_text("{}")
+    (out / DIR_MARKER).write_text(manifest_text(read_manifest(out) | {"problem.json"}))
+    assert main(argv) == 0
     payload = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert payload["n_samples"] == 50 and payload["warning"]
     for name in ("model.npz", "stats.json", "domain.ppddl", "domain.pddl"):
