@@ -280,7 +280,7 @@ def test_phase_estimation_refuses_what_it_cannot_answer(promp_and_mixture):
 
 
 @pytest.mark.parametrize("case", ["name-list", "name-int", "regions-int", "colors-int", "regions-list-of-int",
-                                  "skill-demos-str"])
+                                  "skill-demos-negative", "skill-demos-huge", "skill-demos-str", "skill-seed-negative"])
 def test_make_domain_checks_its_arguments(case):
     from kinesym.pipeline.domains import make_domain
 
@@ -289,7 +289,8 @@ def test_make_domain_checks_its_arguments(case):
                     "regions-list-of-int": (("tabletop",), {"regions": [1, 2]}),
                     "skill-demos-negative": (("tabletop",), {"skill_demos": -5}),
                     "skill-demos-huge": (("tabletop",), {"skill_demos": 10**6}),
-                    "skill-demos-str": (("tabletop",), {"skill_demos": "8"})}[case]
+                    "skill-demos-str": (("tabletop",), {"skill_demos": "8"}),
+                    "skill-seed-negative": (("tabletop",), {"skill_seed": -1})}[case]
     with pytest.raises(KinesymError):
         make_domain(*args, **kwargs)
     _tally("api-args", f"make_domain:{case}", True)

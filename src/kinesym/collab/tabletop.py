@@ -44,6 +44,7 @@ from kinesym.collab.tasks import HUMAN, OBJECTS, REGIONS, draw_layout, make_task
 from kinesym.errors import DomainError
 from kinesym.options import OptionDomain
 from kinesym.sim.contacts import finger_contacts
+from kinesym.validate import LIMITS, check_count
 
 __all__ = ["GOAL_FRACTION", "MAX_RETRIES", "Tabletop"]
 
@@ -104,7 +105,9 @@ class Tabletop(OptionDomain):
         self.estimator = StateEstimator(colors)
         #: The task's goal, grounded conjunct by conjunct from option data (:meth:`TaskGoal.ground`).
         self.goal = TaskGoal(self.task, self.layout_vars)
-        self.skill_seed, self.skill_demos = int(skill_seed), int(skill_demos)
+        # checked here, before any teaching: a skill library asks for skill_demos demonstrations per skill
+        self.skill_seed = check_count("skill_seed", skill_seed, lo=0, hi=2**32 - 1)
+        self.skill_demos = check_count("skill_demos", skill_demos, lo=3, hi=LIMITS.max_demos)
         self._skills_dir = None if skills_dir is None else str(skills_dir)
         self._scene = None
         self._lib = None

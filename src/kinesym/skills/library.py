@@ -32,6 +32,7 @@ from kinesym.skills.kinds import KINDS, NotStarted
 from kinesym.skills.motion import script_to_joints, track
 from kinesym.skills.skill import Skill, SkillOutcome
 from kinesym.skills.teaching import demo_layout, put_in_gripper
+from kinesym.validate import LIMITS
 
 LIBRARY_KIND = "skill-library"
 LIBRARY_VERSION = 2  # 2: a label in each skill file and its SHA-256 in skills.json
@@ -40,7 +41,7 @@ SKILL_NAMES = ("pick", "place", "give", "take")
 N_BASIS = 20
 Progress = Callable[[str, int, int], None]
 #: Most demonstrations one skill may ask for (each is a few seconds of physics).
-MAX_DEMOS = 200
+MAX_DEMOS = LIMITS.max_demos
 #: Demonstrations per skill: pick and take need ~1 cm at the grasp (12 demos: max 6 mm off on
 #: new layouts, 8 demos: up to 2 cm); give spans a 3-D box of handover points (its 8 corners +
 #: centre); place has an 8-D context (spot, φ, r, hand start) over two trays 54 cm apart —

@@ -42,6 +42,8 @@ class Limits:
         Pixels of one image (64 Mpx).
     max_kernel : int
         Side of an image-processing kernel (pixels).
+    max_demos : int
+        Demonstrations one skill may ask to be taught (each is seconds of physics).
     """
 
     max_bytes: int = _half_memory()
@@ -50,6 +52,7 @@ class Limits:
     max_steps: int = 10_000_000
     max_pixels: int = 64_000_000
     max_kernel: int = 1001
+    max_demos: int = 200
 
 
 LIMITS = Limits()
