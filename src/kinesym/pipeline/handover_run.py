@@ -39,6 +39,7 @@ from kinesym.sim.handover_sim import (
     HandoverScene,
 )
 from kinesym.sim.handover_teacher import demonstrate
+from kinesym.sim.third_person import VIEW_HZ
 
 #: Observed fraction from which the phase error is reported.
 PHASE_FROM = 0.3
@@ -189,7 +190,7 @@ def run_handover(cfg: HandoverConfig, out: str | Path, progress: Progress | None
     modes = MODES if cfg.baselines else MODES[:1]
     results: list[HandoverTrial] = []
     models: dict[str, HandoverModel] = {}
-    examples, gif = [], None
+    examples, gif, view_gif = [], None, None
     with threadpool_limits(1):  # tiny matrices: BLAS threads only contend on a shared machine
         scene = HandoverScene.create(width=cfg.width, height=cfg.height, seed=cfg.seed)
         try:
@@ -205,6 +206,8 @@ def run_handover(cfg: HandoverConfig, out: str | Path, progress: Progress | None
                             examples.append((direction, log, lambda q: scene.robot.fk(q)[0]))
                             if record and log.images:
                                 gif = plots.write_gif(log.images, out / "handover.gif", fps=cfg.frame_hz)
+                            if record and log.views:
+                                view_gif = plots.write_gif(log.views, out / "handover_view.gif", fps=VIEW_HZ)
                     if progress:
                         progress(f"trials {direction}", i + 1, cfg.n_trials)
             figures = [plots.plot_phase(results, out / "phase.png", phase_from=PHASE_FROM),
@@ -221,7 +224,7 @@ def run_handover(cfg: HandoverConfig, out: str | Path, progress: Progress | None
     figures.append(plots.plot_fluency(report.by_direction, out / "fluency.png",
                                       paired={d: report.paired[d] for d in cfg.directions}))
     atomic_write_text(out / "report.json", to_json(report.to_dict()) + "\n")
-    _html(out, report, figures, gif)
+    _html(out, report, figures, view_gif or gif)
     return report
 
 

@@ -78,6 +78,8 @@ class EpisodeLog:
     motion: HandMotion
     frames: list[tuple[float, np.ndarray | None]] = field(default_factory=list)
     images: list[tuple[float, np.ndarray]] = field(default_factory=list)
+    #: Third-person frames (t, rgb) when recorded (:mod:`kinesym.sim.third_person`).
+    views: list[tuple[float, np.ndarray]] = field(default_factory=list)
     robot_speed: list[tuple[float, float]] = field(default_factory=list)
     samples: list[Sample] = field(default_factory=list)
     hand_closed_s: float | None = None

@@ -11,7 +11,8 @@ chest camera and the object. :meth:`HandoverScene.run` plays one episode:
    glove and the :class:`Controller` updates the arm's reference, which the position
    controllers track at every physics step;
 4. the exchange — ``give``: once the hand closed on the object (a constraint made only on
-   touch) the robot feels it and opens; ``take``: when the controller says it is in place the
+   touch) the person pulls it gently; the robot feels the pull in its fingers
+   (:class:`~kinesym.sim.touch.TugSense`) and opens; ``take``: when the controller says it is in place the
    gripper closes and, once both fingers touch the object, the human lets go;
 5. both retract and the scene holds for ``hold_s``; :func:`~kinesym.sim.handover_judge.judge`
    decides from contacts, constraints and the object's history.
@@ -36,6 +37,8 @@ from kinesym.sim.handover_judge import EpisodeLog, judge
 from kinesym.sim.human import Human
 from kinesym.sim.min_jerk import min_jerk
 from kinesym.sim.robot import top_down_quaternion
+from kinesym.sim.third_person import VIEW_HZ, third_person_camera
+from kinesym.sim.touch import TugSense
 from kinesym.sim.world import READY_YAW, ObjectSpec, Placement, World
 from kinesym.types import RGBDFrame
 
@@ -54,6 +57,8 @@ HANDOVER_BOX = (np.array([0.74, -0.36, -0.02]), np.array([0.83, -0.14, 0.08]))
 #: Where the palm starts (world, m): low, in front of the human's hip.
 HAND_START = np.array([1.06, -0.12, -0.10])
 
+#: How far the person pulls an object the robot holds before the robot lets go (m, towards the person).
+TUG_M = 0.025
 #: Physics steps between samples of contacts, distance and the object's state.
 SAMPLE_EVERY = 2
 
@@ -266,11 +271,14 @@ class HandoverScene:
         th, qh = self._path_of(motion)
         human._reset(q_h0)
         log = EpisodeLog(direction=direction, motion=motion)
+        view = third_person_camera() if record else None
+        view_every = max(1, int(round(1.0 / (VIEW_HZ * world.dt))))
         controller.start(self, direction, robot.joint_positions())
         dt, every = world.dt, max(1, int(round(1.0 / (cfg.frame_hz * world.dt))))
         t_limit = motion.arrival_s + cfg.time_limit_s
         step, t = 0, 0.0
         exchange_t, close_t, retreat = None, None, None
+        tug, tug_t0 = TugSense(robot), None
         while True:
             t = step * dt
             # --- the human's hand
@@ -283,6 +291,9 @@ class HandoverScene:
                     human.set_hand(retreat["hand"](t))
             elif direction == "give" and human.holding is None and step % 2 == 0:
                 self._reach_in(motion, t)
+            elif direction == "give" and exchange_t is None and step % 2 == 0:
+                tug_t0 = t if tug_t0 is None else tug_t0
+                self._tug(t - tug_t0)
             # --- the camera and the controller
             if step % every == 0 and retreat is None and controller.wants_frames(t):
                 frame = self.camera.render(world.client)
@@ -296,6 +307,8 @@ class HandoverScene:
                 controller.on_frame(t, glove)
             elif record and step % every == 0 and t < (retreat or {}).get("t0", np.inf) + cfg.retract_s:
                 log.images.append((t, self.camera.render(world.client).rgb))
+            if view is not None and step % view_every == 0:
+                log.views.append((t, view.render(world.client).rgb))
             # --- the arm
             if retreat is None:
                 q_cmd, qd_cmd = controller.command(t)
@@ -308,7 +321,8 @@ class HandoverScene:
                 if direction == "give":
                     if human.holding is None and human.grasp(self.body):
                         log.hand_closed_s = t
-                    if human.holding is not None:
+                    # the robot opens when its fingers feel the pull (never on the person's grasp itself)
+                    if step % 4 == 0 and tug():
                         robot.command_gripper(robot.finger_limit_m)
                         exchange_t = t
                 else:
@@ -333,6 +347,11 @@ class HandoverScene:
                 break
         log.end_s = t
         return judge(log, world, robot, human, self.body)
+
+    def _tug(self, since_s: float) -> None:
+        """Holding the robot's object, the person pulls it gently towards themselves (:data:`TUG_M` over 0.25 s)."""
+        if since_s <= 0.25:
+            self.human.set_hand(self.human.hand_position() + np.array([TUG_M * 2 * self.world.dt / 0.25, 0.0, 0.0]))
 
     def _reach_in(self, motion: HandMotion, t: float) -> None:
         """After arriving without touching the object, the person moves the hand towards it (≤ 0.2 m/s)."""

@@ -136,7 +136,7 @@ class Human:
         self.upper[spine] = np.minimum(self.upper[spine], SPINE_LIMIT_RAD)
         self._damping = [0.5 if s else 0.05 for s in spine]
         self.q = np.zeros(self.n_joints)
-        self.holding: int | None = None
+        self._holding: int | None = None
         self._constraint: int | None = None
         self._grip_offset = np.zeros(3)
         self._grip_orn = (0.0, 0.0, 0.0, 1.0)
@@ -310,6 +310,15 @@ class Human:
         if self._constraint is not None:
             p.removeConstraint(self._constraint, physicsClientId=self.client)
         self._constraint, self.holding = None, None
+
+    @property
+    def holding(self) -> int | None:
+        """Body id of the object in the hand, or None (simulator state: for judges and the partner)."""
+        return self._holding
+
+    @holding.setter
+    def holding(self, body: int | None) -> None:
+        self._holding = body
 
     @property
     def constraint(self) -> int | None:

@@ -130,7 +130,8 @@ class Tracked:
 
 
 def track(scene, t: np.ndarray, q: np.ndarray, grip: np.ndarray, *, gate: Callable[[], bool] | None = None,
-          max_wait_s: float = 1.5, record_every: int | None = None, ease_s: float = 0.3) -> Tracked:
+          max_wait_s: float = 1.5, record_every: int | None = None, ease_s: float = 0.3,
+          monitor: Callable[[float, float], float] | None = None, max_stop_s: float = 10.0) -> Tracked:
     """Follow ``q`` (n, 7) and the gripper channel ``grip`` (n,) at times ``t`` (n,), stepping ``scene``.
 
     Targets are interpolated at every physics step with finite-difference velocity
@@ -140,6 +141,11 @@ def track(scene, t: np.ndarray, q: np.ndarray, grip: np.ndarray, *, gate: Callab
     ``gate()`` is true (checked every 4 steps); if ``max_wait_s`` passes first, the rest of
     the motion runs with the gripper kept closed and ``aborted`` says so. The measured joints are
     recorded every ``record_every`` steps (default: at 60 Hz whatever the physics step).
+
+    ``monitor(t, dt) -> scale`` (speed and separation monitoring, :mod:`kinesym.skills.safety`)
+    scales the trajectory's clock at every step: 1 runs it as planned, 0 holds the arm where
+    it is; the clock resumes when the scale does. After ``max_stop_s`` of standing still the
+    motion is given up (``aborted = "safety stop"``).
     """
     t, q, grip = np.asarray(t, float), np.asarray(q, float), np.asarray(grip, float)
     world, robot = scene.world, scene.world.robot
@@ -168,24 +174,36 @@ def track(scene, t: np.ndarray, q: np.ndarray, grip: np.ndarray, *, gate: Callab
     times, joints, grips = [], [], []
     is_open = bool(opens[0])
     scene.command_gripper(robot.finger_limit_m if is_open else 0.0)
-    k, waited, aborted = 0, 0.0, ""
-    while k < grid.size:
+    clock, waited, stopped, aborted, n_step = 0.0, 0.0, 0.0, "", 0
+    last = grid.size - 1
+    while True:
+        k = min(int(clock), last)
         if opens[k] and not is_open and gate is not None and not aborted and not gate():
             if waited < max_wait_s:
                 scene.step(4)
                 waited += 4 * dt
                 continue
             aborted = "gate"  # keep holding and finish the motion (the arm goes home with the object)
-        if aborted:
+        if aborted == "gate":
             opens[k] = False
         if opens[k] != is_open:
             is_open = bool(opens[k])
             scene.command_gripper(robot.finger_limit_m if is_open else 0.0)
-        robot.command_arm(ref[k], vel[k])
+        scale = 1.0 if monitor is None else float(monitor(world.time_s, dt))
+        if scale <= 0.0:
+            if stopped < max_stop_s:
+                stopped += dt
+            else:
+                aborted, scale = aborted or "safety stop", 1.0
+        nxt = min(k + 1, last)
+        robot.command_arm(ref[k] + (clock - k) * (ref[nxt] - ref[k]), scale * vel[k])
         scene.step()
-        if k % record_every == 0:
+        if n_step % record_every == 0:
             times.append(world.time_s - start_time)
             joints.append(robot.joint_positions())
             grips.append(robot.finger_limit_m if is_open else 0.0)
-        k += 1
+        n_step += 1
+        if clock >= last:
+            break
+        clock = min(clock + scale, float(last))
     return Tracked(np.array(times), np.array(joints), np.array(grips), world.time_s - start_time, aborted)
