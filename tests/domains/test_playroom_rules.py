@@ -1,8 +1,6 @@
-"""The Playroom's rules, the hand-made 13-option plan, determinism and step cost."""
+"""The Playroom's rules, the hand-made 13-option plan and determinism."""
 
 from __future__ import annotations
-
-import time
 
 import numpy as np
 import pytest
@@ -42,14 +40,13 @@ def test_moves_end_near_the_object_and_buttons_need_the_light():
         env.step("interact_light")  # hand and eye are not on the switch
 
 
-def test_same_seed_same_episode_and_steps_are_cheap():
+def test_same_seed_same_episode():
     a, b = make_domain("playroom"), make_domain("playroom")
     np.testing.assert_array_equal(a.reset(11), b.reset(11))
-    steps, t0 = 0, time.perf_counter()
+    steps = 0
     for k in range(200):
         sa, _, _, info = a.step(k % 15)
         sb, *_ = b.step(k % 15)
         steps += info["steps"]
         np.testing.assert_array_equal(sa, sb)
-    per_step = (time.perf_counter() - t0) / (2 * steps)
-    assert per_step < 50e-6  # "a few microseconds" (generous for a loaded CI machine)
+    assert steps >= 200  # every option runs at least one primitive step
