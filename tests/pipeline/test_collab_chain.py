@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -58,3 +59,13 @@ def test_bad_config_is_refused():
 
     with pytest.raises(InvalidParameterError):
         CollabConfig(out="x", episodes=0)
+
+
+def test_skills_not_given_are_copied_from_the_cache_not_taught_again(tmp_path, skills_dir):
+    from kinesym.pipeline.collab import CollabConfig, teach_or_load_skills
+
+    out = teach_or_load_skills(CollabConfig(out=tmp_path, seed=0))
+    assert out == tmp_path / "skills"
+    cached = sorted(p for p in Path(skills_dir).iterdir() if p.is_file())
+    assert cached and [p.name for p in cached] == sorted(p.name for p in out.iterdir())
+    assert all((out / p.name).read_bytes() == p.read_bytes() for p in cached)

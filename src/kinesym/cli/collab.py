@@ -30,6 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--episodes", type=int, default=20, help="episodes to execute (default 20)")
     p.add_argument("--jobs", type=int, default=2, help="collection workers (default 2)")
     p.add_argument("--backend", default="loky", choices=("loky", "sequential", "ray"), help="joblib backend")
+    p.add_argument("--address", default=None, metavar="auto|HOST:PORT",
+                   help="with --backend ray: collect on this running Ray cluster instead of a local one")
     p.add_argument("--data", type=Path, default=None, metavar="FILE", help="reuse an option data set")
     p.add_argument("--skills", type=Path, default=None, metavar="DIR", help="reuse a skill library")
     p.add_argument("--planner", default="vi", choices=("vi", "fd", "pyperplan"), help="planner (default vi)")
@@ -57,7 +59,8 @@ def _run(args: argparse.Namespace, out: Path) -> int:
     from kinesym.pipeline.collab import CollabConfig, run_collab
 
     config = CollabConfig(out=out, seed=args.seed, task=args.task, samples=args.samples or 1000,
-                          episodes=args.episodes, jobs=args.jobs, backend=args.backend, data=args.data,
+                          episodes=args.episodes, jobs=args.jobs, backend=args.backend, address=args.address,
+                          data=args.data,
                           skills=args.skills, planner=args.planner)
     with progress() as bar:
         tasks: dict[str, int] = {}

@@ -66,6 +66,8 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1; -1: all cores)")
     parser.add_argument("--backend", default="loky", choices=("loky", "threading", "sequential", "ray"),
                         help="joblib backend for collection (ray needs the [ray] extra)")
+    parser.add_argument("--address", default=None, metavar="auto|HOST:PORT",
+                        help="with --backend ray: collect on this running Ray cluster instead of a local one")
     parser.add_argument("--episode-length", type=int, default=None, help="options per episode")
     parser.add_argument("--config", default=None, metavar="JSON",
                         help='domain keyword arguments as a JSON object, e.g. \'{"task": "serve"}\' (tabletop)')
@@ -96,7 +98,7 @@ def _collect_data(args: argparse.Namespace, n_samples: int, domain=None):
     with progress() as bar:
         task = bar.add_task(f"collecting {args.domain}", total=n_samples)
         data = collect(domain, n_samples, seed=args.seed, jobs=args.jobs, backend=args.backend,
-                       episode_length=args.episode_length,
+                       address=args.address, episode_length=args.episode_length,
                        on_progress=lambda done, total: bar.update(task, completed=done))
     return data
 

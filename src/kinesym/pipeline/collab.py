@@ -2,7 +2,8 @@
 
 The whole chain of the collaborative tabletop (:mod:`kinesym.collab`):
 
-1. teach the skills (or load ``skills``) into ``DIR/skills``;
+1. teach the skills (or load ``skills``) into ``DIR/skills`` — taught once into the skill cache
+   and copied from there on later runs;
 2. collect option data by random exploration in parallel workers (or load ``data``),
    saved as ``DIR/data.npz``;
 3. learn the symbolic model (:func:`kinesym.symbols.learn_model`), nothing hand-coded;
@@ -48,6 +49,8 @@ class CollabConfig:
     episodes: int = 20
     jobs: int = 2
     backend: str = "loky"
+    #: Ray only: ``"auto"`` or ``"HOST:PORT"`` of a running cluster (``None``: a local Ray).
+    address: str | None = None
     data: Path | None = None
     skills: Path | None = None
     planner: str = "vi"
@@ -124,8 +127,16 @@ def _stage(progress: Progress | None, name: str, done: int, total: int) -> None:
 
 
 def teach_or_load_skills(config: CollabConfig, progress: Progress | None = None) -> Path:
-    """The skill library directory: ``config.skills`` if given, else taught into ``DIR/skills``."""
-    from kinesym.collab.cache import teach_skills
+    """The skill library directory: ``config.skills`` if given, else ``DIR/skills``.
+
+    ``DIR/skills`` is a copy of the library taught from ``config.seed`` in the skill cache
+    (:func:`kinesym.collab.cache.cached_skills`): the first run teaches it there, every later
+    run with the same skill code and seed reuses it instead of teaching again.
+    """
+    import shutil
+
+    from kinesym.collab.cache import cached_skills
+    from kinesym.io import atomic_directory
 
     if config.skills is not None:
         if not (Path(config.skills) / "skills.json").is_file():
@@ -133,7 +144,11 @@ def teach_or_load_skills(config: CollabConfig, progress: Progress | None = None)
         return Path(config.skills)
     path = Path(config.out) / "skills"
     _stage(progress, "teach skills", 0, 1)
-    teach_skills(path, seed=config.seed)
+    taught = cached_skills(seed=config.seed)
+    with atomic_directory(path) as tmp:
+        for item in sorted(Path(taught).iterdir()):
+            if item.is_file():
+                shutil.copyfile(item, Path(tmp) / item.name)
     _stage(progress, "teach skills", 1, 1)
     return path
 
@@ -167,6 +182,7 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
         check_dataset_domain(data, domain)
     else:
         data = collect(domain, config.samples, seed=config.seed, jobs=config.jobs, backend=config.backend,
+                       address=config.address,
                        on_progress=lambda d, n: _stage(progress, "collect option data", d, n))
         data.save(out / "data.npz")
     seconds["collect"] = time.perf_counter() - t

@@ -20,12 +20,12 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-import joblib
 import numpy as np
 
-from kinesym.errors import DataSetError, DependencyError, InvalidParameterError
+from kinesym.errors import DataSetError, InvalidParameterError
 from kinesym.io import save_npz
 from kinesym.options import OptionDomain, episode_rng
+from kinesym.symbols.workers import BACKENDS, WorkerPool, check_backend  # noqa: F401  (BACKENDS re-exported)
 from kinesym.types import Transition
 from kinesym.validate import (
     LIMITS,
@@ -44,7 +44,6 @@ from kinesym.validate.schema import Context
 log = logging.getLogger(__name__)
 KIND = "option-data"
 VERSION = 1
-BACKENDS = ("loky", "threading", "sequential", "ray")
 
 
 @dataclass(frozen=True, eq=False)
@@ -268,25 +267,6 @@ def _episode(domain: OptionDomain, seed: int, index: int, length: int) -> dict[s
     return out
 
 
-def _episode_batch(cls: type[OptionDomain], config: dict[str, Any], seed: int, indices: list[int], length: int):
-    domain = cls(**config)
-    return [_episode(domain, seed, i, length) for i in indices]
-
-
-def _parallel(jobs: int, backend: str) -> joblib.Parallel:
-    if backend not in BACKENDS:
-        raise InvalidParameterError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
-    if backend == "ray":
-        try:
-            from ray.util.joblib import register_ray
-        except ImportError:
-            raise DependencyError("backend 'ray' needs the [ray] extra: pip install 'kinesym[ray]'") from None
-        register_ray()
-    if backend == "sequential" or jobs == 1 and backend != "ray":
-        return joblib.Parallel(n_jobs=1)
-    return joblib.Parallel(n_jobs=jobs, backend=backend)
-
-
 def collect(
     domain: OptionDomain,
     n_samples: int,
@@ -295,7 +275,9 @@ def collect(
     *,
     episode_length: int | None = None,
     backend: str = "loky",
+    address: str | None = None,
     on_progress: Callable[[int, int], None] | None = None,
+    on_episode: Callable[[int, str], None] | None = None,
 ) -> OptionDataset:
     """Collect ``n_samples`` option executions by random exploration.
 
@@ -309,14 +291,29 @@ def collect(
     seed : int
         The data set is a deterministic function of ``seed`` (and the domain).
     jobs : int
-        Worker processes (joblib); ``-1`` uses every core. Does not change the result.
+        Persistent workers (:class:`~kinesym.symbols.workers.WorkerPool`: each holds one
+        domain, one simulator world, for the whole run); ``-1`` uses every core. Does not
+        change the result: the saved file is the same bytes for any ``jobs`` and backend.
     episode_length : int, optional
         Options per episode (default: the domain's ``episode_length``).
     backend : {"loky", "threading", "sequential", "ray"}
-        joblib backend; ``"ray"`` runs on a Ray cluster (``pip install kinesym[ray]``;
-        connect with ``ray.init(...)`` first, or Ray starts a local one).
+        Where the workers run; ``"ray"`` uses Ray actors (``pip install kinesym[ray]``): on the
+        Ray this process is already connected to, on the cluster at ``address``, or else on a
+        local Ray started (and stopped) for the run.
+    address : str, optional
+        ``"auto"`` or ``"HOST:PORT"`` of a running Ray cluster (backend ``"ray"`` only).
     on_progress : callable(done, total), optional
         Called after each batch of episodes.
+    on_episode : callable(index, worker), optional
+        Called as each episode comes back, with where it ran (``"local"``, ``"pid:…"``,
+        ``"node:…"``).
+
+    Raises
+    ------
+    DataSetError
+        A batch of episodes gave no sample at all (the domain offers no option).
+    ClusterError
+        The Ray cluster at ``address`` cannot be reached.
     """
     if not isinstance(domain, OptionDomain):
         raise InvalidParameterError(f"domain must be an OptionDomain (build one with make_domain), "
@@ -339,27 +336,29 @@ def collect(
     length = int(env.episode_length if episode_length is None else episode_length)
     if length < 1:
         raise InvalidParameterError(f"episode_length must be >= 1, got {episode_length}")
+    check_backend(backend, address)
     n_workers = (os.cpu_count() or 1) if int(jobs) == -1 else int(jobs)
-    parallel = _parallel(n_workers, backend)
     parts: list[dict[str, np.ndarray]] = []
     total, next_episode = 0, 0
-    while total < n_samples:
-        n_episodes = max(1, -(-(n_samples - total) // length))
-        n_episodes = max(n_episodes, 2 * n_workers) if n_workers > 1 else n_episodes
-        indices = list(range(next_episode, next_episode + n_episodes))
-        next_episode += n_episodes
-        chunks = [indices[i::n_workers] for i in range(min(n_workers, len(indices)))]
-        results = parallel(joblib.delayed(_episode_batch)(type(env), env.config(), int(seed), c, length)
-                           for c in chunks)
-        by_index = {int(ep["episode"][0]) if len(ep["episode"]) else -1 - j: ep
-                    for j, ep in enumerate(e for batch in results for e in batch)}
-        for ep in (by_index[k] for k in sorted(by_index) if k >= 0):
-            if total >= n_samples:
-                break
-            parts.append(ep)
-            total += len(ep["option"])
-        if on_progress is not None:
-            on_progress(min(total, n_samples), n_samples)
+    with WorkerPool(env, n_workers, backend, address=address) as pool:
+        while total < n_samples:
+            # enough episodes for what is missing at the mean episode length so far (episodes can end
+            # early), at least one per worker; which episodes are kept depends only on their indices
+            mean = total / next_episode if next_episode else length
+            n_episodes = max(n_workers, -(-(n_samples - total) // max(1, int(mean))))
+            indices = range(next_episode, next_episode + n_episodes)
+            next_episode += n_episodes
+            got = 0
+            for ep in pool.run(_episode, int(seed), indices, length, on_episode):
+                got += len(ep["option"])
+                if total < n_samples:
+                    parts.append(ep)
+                    total += len(ep["option"])
+            if got == 0:
+                raise DataSetError(f"{n_episodes} episodes of {env.name} gave no sample: no option is available "
+                                   "from its start states")
+            if on_progress is not None:
+                on_progress(min(total, n_samples), n_samples)
     cat = {k: np.concatenate([p[k] for p in parts])[:n_samples] for k in parts[0]}
     meta = {"seed": int(seed), "n_samples": int(n_samples), "episode_length": length,
             "config": env.config(), "n_episodes": int(cat["episode"].max() + 1)}
