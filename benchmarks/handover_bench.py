@@ -56,7 +56,7 @@ def main() -> None:
     parser.add_argument("--demos", type=int, default=8)
     args = parser.parse_args()
     cfg = HandoverConfig(seed=args.seed, n_demos=args.demos)
-    scene = HandoverScene.create(width=cfg.width, height=cfg.height, seed=args.seed)
+    scene = HandoverScene.create(cfg.robot, width=cfg.width, height=cfg.height, seed=args.seed)
     locate_ms: list[float] = []
     demos = demonstrate(scene, "give", motions(cfg, "give", cfg.n_demos, unseen=False), glove_perceiver(locate_ms))
     scene.close()

@@ -39,7 +39,7 @@ def _run(hz: float, iters: int, layouts: int, seed: int, skills: str | None) -> 
     p.stepSimulation = counted
     outcomes: list[tuple[int, str, bool]] = []
     try:
-        with CollabScene(Layout.random(0), dt=1.0 / hz, solver_iterations=iters) as scene:
+        with CollabScene(Layout.random(0), robot="baxter", dt=1.0 / hz, solver_iterations=iters) as scene:
             c0 = time.process_time()
             lib = SkillLibrary.load(skills) if skills else SkillLibrary().teach(scene, seed=seed)
             teach_cpu = time.process_time() - c0

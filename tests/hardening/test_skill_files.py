@@ -16,15 +16,15 @@ from hardening_mutations import TALLY
 
 from kinesym.errors import InvalidParameterError, ModelFileError
 from kinesym.promp import ProMP, ProMPMixture
+from kinesym.robots import get_robot_spec
 from kinesym.skills import SkillLibrary
 from kinesym.skills.kinds import KINDS
-from kinesym.skills.library import JOINT_NAMES
 from kinesym.skills.skill import Skill
 
 
 def _model(name: str, seed: int, mixture: bool = False):
     rng = np.random.default_rng(seed)
-    dims = (*KINDS[name].context_names, *JOINT_NAMES, "gripper")
+    dims = (*KINDS[name].context_names, *get_robot_spec("baxter").joint_names, "gripper")
     t = np.linspace(0.0, 2.0, 25)
     demos = [np.sin(t[:, None] + rng.normal(size=len(dims))) + 0.01 * rng.normal(size=(t.size, len(dims)))
              for _ in range(5)]

@@ -15,7 +15,7 @@ from kinesym.sim.handover_teacher import TeacherController
 
 @pytest.fixture(scope="module")
 def scene():
-    sc = HandoverScene.create(width=160, height=120)
+    sc = HandoverScene.create("baxter", width=160, height=120)
     yield sc
     sc.close()
 
@@ -84,7 +84,23 @@ def test_runs_of_one_motion_share_the_persons_path_and_play_the_same(scene):
     np.testing.assert_array_equal(np.array([f[2] for f in again.frames]), np.array([f[2] for f in first.frames]))
 
 
-@pytest.mark.parametrize("kwargs", [{"n_demos": 2}, {"n_trials": 0}, {"directions": ("juggle",)}, {"frame_hz": 5.0}])
+@pytest.mark.parametrize("direction", ["give", "take"])
+def test_the_panda_hands_over_in_each_direction(direction):
+    """The same scene on the Franka Panda: its own camera mount, ready yaw and joints, judged by physics."""
+    sc = HandoverScene.create("panda", width=160, height=120)
+    try:
+        assert sc.world.spec.name == "panda" and sc.q_start.shape == (sc.robot.n_joints,)
+        assert np.allclose(sc.camera.T_world_camera[:3, 3], sc.world.spec.camera_eye, atol=1e-6)
+        motion = motions(HandoverConfig(seed=5, robot="panda"), direction, 1, unseen=True)[0]
+        log = sc.run(direction, motion, TeacherController(motion), locate_glove)
+        assert log.success, log.reason
+        assert log.min_human_distance_m > 0.0 and len(log.frames[0][2]) == sc.robot.n_joints
+    finally:
+        sc.close()
+
+
+@pytest.mark.parametrize("kwargs", [{"n_demos": 2}, {"n_trials": 0}, {"directions": ("juggle",)}, {"frame_hz": 5.0},
+                                    {"robot": "ur5"}])
 def test_bad_config_raises(kwargs):
     with pytest.raises(InvalidParameterError):
         HandoverConfig(**kwargs)
@@ -94,6 +110,9 @@ def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys):
     assert main(["handover", "--out", str(tmp_path / "o"), "--demos", "2"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "n_demos" in err[0]
+    with pytest.raises(SystemExit) as exc:  # argparse refuses a robot without a spec
+        main(["handover", "--out", str(tmp_path / "o"), "--robot", "ur5"])
+    assert exc.value.code == 2 and "--robot" in capsys.readouterr().err
 
 
 def test_errors_are_kinesym_errors():

@@ -30,7 +30,7 @@ HALF = np.array([0.02, 0.02, 0.05])
 def world():
     from kinesym.sim.world import World
 
-    w = World()
+    w = World("baxter")
     yield w
     w.close()
 
@@ -89,14 +89,14 @@ def test_lying_box_closes_across_its_width_not_its_length() -> None:
 def test_a_rendered_box_is_recognised_and_beats_the_colour_mask(world) -> None:
     from kinesym.sim.camera import ChestCamera
 
-    camera = ChestCamera(640, 480, seed=0)  # a plain box needs ~3 000 pixels
+    camera = ChestCamera.for_robot("baxter", 640, 480, seed=0)  # a plain box needs ~3 000 pixels
     world.clear()
     world.reset_robot()
     body = world.add_object(BOX, Placement(0.66, -0.33, 0.76, "vertical"))
     world.settle(0.2)
-    state9, obs = perceive_recognized(camera.render(world.client), BOX)
+    state9, obs = perceive_recognized(camera.render(world.client), BOX, robot="baxter")
     position, rotation = world.object_pose(body)
-    errors = perception_errors(obs, state9, BOX, position, rotation)
+    errors = perception_errors(obs, state9, BOX, position, rotation, robot="baxter")
     assert errors["recognized_centre_error_m"] < 0.005
     assert errors["recognized_rotation_error_deg"] < 3.0
     assert errors["recognized_yaw_error_deg"] < 3.0

@@ -9,7 +9,7 @@ from kinesym.sim.world import World
 
 @pytest.fixture(scope="module")
 def world():
-    w = World()
+    w = World("baxter")
     yield w
     w.close()
 

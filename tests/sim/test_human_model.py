@@ -45,7 +45,7 @@ def test_unreachable_hand_target_raises(human):
 def test_glove_is_perceived_near_the_palm(world, human):
     target = 0.5 * (HANDOVER_BOX[0] + HANDOVER_BOX[1])
     human.set_hand(target)
-    frame = ChestCamera(160, 120).render(world.client)
+    frame = ChestCamera.for_robot("baxter", 160, 120).render(world.client)
     obs = locate(frame, GLOVE_COLOR, plan=False)
     T = frame.T_world_camera
     glove = T[:3, :3] @ obs.centroid + T[:3, 3]

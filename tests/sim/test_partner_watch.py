@@ -19,7 +19,7 @@ from kinesym.sim.partner_watch import WatchScene
 
 @pytest.fixture(scope="module")
 def scene():
-    with WatchScene(width=160, height=120) as s:
+    with WatchScene("baxter", width=160, height=120) as s:
         yield s
 
 

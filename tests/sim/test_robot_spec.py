@@ -9,6 +9,7 @@ import pytest
 
 import kinesym.sim as sim
 from kinesym.errors import InvalidParameterError
+from kinesym.robots import quaternion_from_rpy
 from kinesym.sim.robot_spec import BAXTER, PANDA, ROBOT_SPECS, RobotSpec, get_robot_spec
 
 
@@ -66,7 +67,7 @@ def test_the_world_robot_reads_its_spec(world):
     assert robot.lower.shape == (robot.n_joints,) and world.ready_q.shape == (robot.n_joints,)
     pos, _ = robot.fk(world.ready_q)
     assert np.linalg.norm(pos - np.array(BAXTER.ready_position)) < 1e-3
-    assert isinstance(robot, sim.Baxter) and sim.Baxter is sim.Robot
+    assert isinstance(robot, sim.Robot) and not hasattr(sim, "Baxter")
 
 
 def test_robot_overrides_replace_spec_fields():
@@ -124,3 +125,54 @@ def test_opening_inverts_the_finger_targets(name):
     for travel in (0.0, 0.4 * spec.finger_travel_m, spec.finger_travel_m):
         expected = spec.tip_gap_closed_m + 2.0 * travel
         assert abs(spec.opening_m(spec.finger_targets(travel)) - expected) < 1e-12
+
+
+def test_a_spec_states_every_field_and_a_missing_one_is_an_error():
+    from dataclasses import MISSING, fields
+
+    assert all(f.default is MISSING and f.default_factory is MISSING for f in fields(RobotSpec))
+    values = {f.name: getattr(PANDA, f.name) for f in fields(RobotSpec)}
+    assert RobotSpec(**values) == PANDA
+    for name in ("ready_position", "ready_yaw", "shoulder_xy", "reach_x", "camera_eye", "finger_force_n", "dt"):
+        with pytest.raises(TypeError, match=name):
+            RobotSpec(**{k: v for k, v in values.items() if k != name})
+
+
+def test_reach_box_and_shoulder_are_validated():
+    with pytest.raises(InvalidParameterError, match="reach_x"):
+        replace(PANDA, reach_x=(0.8, 0.45))
+    with pytest.raises(InvalidParameterError, match="shoulder_xy"):
+        replace(PANDA, shoulder_xy=(0.1, float("nan")))
+    assert PANDA.in_reach((0.6, -0.3)) and not PANDA.in_reach((0.95, -0.3))
+
+
+def test_the_pure_top_down_quaternion_is_pybullets_euler_convention():
+    import pybullet as p
+
+    for rpy in [(np.pi, 0.0, 0.0), (0.3, -0.7, 1.9), (-2.0, 0.4, -0.1)]:
+        ours = np.array(quaternion_from_rpy(*rpy))
+        theirs = np.array(p.getQuaternionFromEuler(rpy))
+        assert np.allclose(ours, theirs, atol=1e-12) or np.allclose(ours, -theirs, atol=1e-12)
+    for spec in ROBOT_SPECS.values():
+        R = np.array(p.getMatrixFromQuaternion(spec.top_down_quaternion(0.4))).reshape(3, 3)
+        assert np.allclose(R[:, 2], [0.0, 0.0, -1.0], atol=1e-12)  # approach straight down
+        assert np.allclose(R[:, 1], [np.sin(0.4), -np.cos(0.4), 0.0], atol=1e-12)  # closing direction
+
+
+@pytest.mark.parametrize("name", ["baxter", "panda"])
+def test_the_spec_shoulder_is_the_urdf_first_joint_axis_and_the_reach_box_is_reached(name):
+    import pybullet as p
+
+    spec = get_robot_spec(name)
+    with sim.World(name) as w:
+        robot = w.robot
+        axis = p.getJointInfo(robot.body, robot.arm[0], physicsClientId=w.client)[13]
+        origin = p.getLinkState(robot.body, robot.arm[0], physicsClientId=w.client)[4]
+        assert np.allclose(axis, [0.0, 0.0, 1.0]) and np.allclose(origin[:2], spec.shoulder_xy, atol=1e-5)
+        # the reach box's corners, top-down 3 cm above the table, over the wrist's half turn of yaws
+        c = spec.grasp_yaw_center_rad
+        for x in spec.reach_x:
+            for y in spec.reach_y:
+                for yaw in (c - np.pi / 2 + 0.01, c, c + np.pi / 2 - 0.01):
+                    q = robot.ik(np.array([x, y, -0.17]), robot.top_down(yaw), seed=w.ready_q)
+                    assert np.linalg.norm(robot.fk(q)[0] - [x, y, -0.17]) < 2e-3

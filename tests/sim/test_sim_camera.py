@@ -18,18 +18,18 @@ def _to_world(frame, rows, cols):
 
 
 def test_frame_layout_and_intrinsics():
-    cam = ChestCamera(160, 120)
+    cam = ChestCamera.for_robot("baxter", 160, 120)
     assert cam.K[0, 0] == pytest.approx(cam.K[1, 1])  # square pixels
     hfov = np.degrees(2 * np.arctan(80 / cam.K[0, 0]))
     assert hfov == pytest.approx(70.6, abs=0.01)  # Kinect v2 depth camera
     with pytest.raises(InvalidParameterError, match="camera size"):
-        ChestCamera(8, 8)
+        ChestCamera.for_robot("baxter", 8, 8)
 
 
 def test_depth_is_registered_and_lands_on_the_table_and_the_object(clean_world):
     body = clean_world.add_object(ObjectSpec(color="green"), Placement(0.65, -0.30, 0.0, "vertical"))
     clean_world.settle(0.05)
-    frame, seg = ChestCamera(160, 120).render(clean_world.client, segmentation=True)
+    frame, seg = ChestCamera.for_robot("baxter", 160, 120).render(clean_world.client, segmentation=True)
     assert frame.rgb.shape == (120, 160, 3) and frame.rgb.dtype == np.uint8
     assert frame.depth.shape == (120, 160) and frame.depth.dtype == np.float32
     rows, cols = np.nonzero((seg == clean_world.table) & (frame.depth > 0))
@@ -51,9 +51,9 @@ def test_depth_is_registered_and_lands_on_the_table_and_the_object(clean_world):
 
 
 def test_depth_noise_is_seeded(clean_world):
-    a = ChestCamera(64, 48, depth_noise=0.002, seed=3).render(clean_world.client)
-    b = ChestCamera(64, 48, depth_noise=0.002, seed=3).render(clean_world.client)
-    c = ChestCamera(64, 48, depth_noise=0.0).render(clean_world.client)
+    a = ChestCamera.for_robot("baxter", 64, 48, depth_noise=0.002, seed=3).render(clean_world.client)
+    b = ChestCamera.for_robot("baxter", 64, 48, depth_noise=0.002, seed=3).render(clean_world.client)
+    c = ChestCamera.for_robot("baxter", 64, 48, depth_noise=0.0).render(clean_world.client)
     np.testing.assert_array_equal(a.depth, b.depth)
     assert np.any(a.depth != c.depth)
 
@@ -63,7 +63,7 @@ def test_cached_camera_reuses_a_frame_only_while_nothing_moved(clean_world):
 
     body = clean_world.add_object(ObjectSpec(color="green"), Placement(0.65, -0.30, 0.0, "vertical"))
     clean_world.settle(0.05)
-    plain, cached = ChestCamera(160, 120), CachedCamera(ChestCamera(160, 120))
+    plain, cached = ChestCamera.for_robot("baxter", 160, 120), CachedCamera(ChestCamera.for_robot("baxter", 160, 120))
     first = cached.render(clean_world.client)
     again = cached.render(clean_world.client)
     assert again is first and (cached.renders, cached.reuses) == (1, 1)

@@ -66,14 +66,14 @@ def test_closing_beside_the_object_is_a_failure(clean_world):
 
 def test_grasp_pose_from_points_centres_the_fingers_and_wraps_the_yaw():
     pts = np.array([[0.6, -0.28, -0.15], [0.6, -0.32, -0.15]])  # across world y
-    pos, yaw = grasp_pose_from_points(pts)
+    pos, yaw = grasp_pose_from_points(pts, robot="baxter")
     np.testing.assert_allclose(pos, [0.6, -0.30, -0.15])
     assert np.pi / 2 <= yaw < 3 * np.pi / 2
     # fingers close along ±(sin ψ, −cos ψ) = ±y here
     assert abs(np.cos(yaw)) == pytest.approx(1.0)
-    swapped_pos, swapped_yaw = grasp_pose_from_points(pts[::-1])
+    swapped_pos, swapped_yaw = grasp_pose_from_points(pts[::-1], robot="baxter")
     assert swapped_yaw == pytest.approx(yaw) and np.allclose(swapped_pos, pos)
-    low = grasp_pose_from_points(np.array([[0.6, -0.28, TABLE_TOP_Z], [0.6, -0.32, TABLE_TOP_Z]]))[0]
+    low = grasp_pose_from_points(np.array([[0.6, -0.28, TABLE_TOP_Z], [0.6, -0.32, TABLE_TOP_Z]]), robot="baxter")[0]
     assert low[2] == pytest.approx(TABLE_TOP_Z + 0.015)
     with pytest.raises(InvalidParameterError, match="coincide"):
-        grasp_pose_from_points(np.array([[0.6, -0.3, -0.1], [0.6, -0.3, -0.15]]))
+        grasp_pose_from_points(np.array([[0.6, -0.3, -0.1], [0.6, -0.3, -0.15]]), robot="baxter")

@@ -39,7 +39,7 @@ def test_check_reachable_accepts_the_demo_region_and_rejects_the_far_corner(clea
 
 def test_teacher_raises_unreachable_even_where_the_camera_cannot_see(clean_world):
     seen = []
-    teacher = Teacher(clean_world, ChestCamera(160, 120), lambda frame: seen.append(frame) or np.zeros(9))
+    teacher = Teacher(clean_world, ChestCamera.for_robot("baxter", 160, 120), lambda frame: seen.append(frame) or np.zeros(9))
     with pytest.raises(UnreachableTarget):
         teacher.demonstrate_grasp(ObjectSpec(), Placement(1.05, 0.40), verify=False)  # far left: out of view too
     assert not seen  # refused before perceiving
@@ -83,16 +83,16 @@ def test_malformed_sim_arguments_raise_kinesym_errors(clean_world):
 
 def test_negative_seeds_are_rejected_before_numpy_sees_them(clean_world):
     with pytest.raises(InvalidParameterError, match="seed"):
-        ChestCamera(160, 120, seed=-1)
+        ChestCamera.for_robot("baxter", 160, 120, seed=-1)
     with pytest.raises(InvalidParameterError, match="seed"):
-        Teacher(clean_world, ChestCamera(160, 120), lambda frame: np.zeros(9), seed=-3)
+        Teacher(clean_world, ChestCamera.for_robot("baxter", 160, 120), lambda frame: np.zeros(9), seed=-3)
 
 
 def test_a_closed_world_says_so():
     from kinesym.errors import SimulationError
     from kinesym.sim.world import World
 
-    world = World()
+    world = World("baxter")
     world.close()
     with pytest.raises(SimulationError, match="closed"):
         world.step()

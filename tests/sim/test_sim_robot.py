@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from kinesym.errors import InvalidParameterError, UnreachableTarget
-from kinesym.sim.robot import ARM_JOINTS, top_down_quaternion
+from kinesym.sim.robot import top_down_quaternion
 from kinesym.sim.world import TABLE_TOP_Z
 
 
 def test_arm_has_the_seven_right_joints_with_urdf_limits(world):
     robot = world.robot
-    assert len(robot.arm) == len(ARM_JOINTS) == 7
+    assert len(robot.arm) == len(robot.spec.arm_joints) == 7 and robot.spec.name == "baxter"
     assert np.all(robot.lower < robot.upper)
     # right_e1 is the only joint whose range excludes large negative angles (-0.05 .. 2.618)
     assert robot.lower[3] == pytest.approx(-0.05) and robot.upper[3] == pytest.approx(2.618)

@@ -1,7 +1,8 @@
-"""One collaborative scene and one taught skill library for the whole test session.
+"""One collaborative scene and one taught skill library per robot for the whole test session.
 
-Teaching is the expensive part (about 30 demonstrations in physics), so the library is taught
-once, with a few demonstrations per skill, and every test resets the scene to its own layout.
+Teaching is the expensive part (about 30 demonstrations in physics), so each robot's library is
+taught once, with a few demonstrations per skill, and every test resets the scene to its own
+layout. Tests run on Baxter unless they parametrize ``robot`` (``"panda"`` for the Franka Panda).
 """
 
 from __future__ import annotations
@@ -16,12 +17,32 @@ TEST_DEMOS = {"pick": 12, "place": 8, "give": 9, "take": 10}
 
 
 @pytest.fixture(scope="session")
-def scene():
-    s = CollabScene(Layout.random(0), width=320, height=240)
-    yield s
-    s.close()
+def taught():
+    """``taught(robot) -> (scene, library)``, built and taught on first use."""
+    made: dict[str, tuple[CollabScene, SkillLibrary]] = {}
+
+    def get(robot: str) -> tuple[CollabScene, SkillLibrary]:
+        if robot not in made:
+            scene = CollabScene(Layout.random(0), robot=robot, width=320, height=240)
+            made[robot] = (scene, SkillLibrary().teach(scene, n_demos=TEST_DEMOS, seed=0))
+        return made[robot]
+
+    yield get
+    for scene, _ in made.values():
+        scene.close()
 
 
-@pytest.fixture(scope="session")
-def library(scene):
-    return SkillLibrary().teach(scene, n_demos=TEST_DEMOS, seed=0)
+@pytest.fixture
+def robot() -> str:
+    """The robot of a test; parametrize ``robot`` to run it on another."""
+    return "baxter"
+
+
+@pytest.fixture
+def scene(taught, robot):
+    return taught(robot)[0]
+
+
+@pytest.fixture
+def library(taught, robot):
+    return taught(robot)[1]

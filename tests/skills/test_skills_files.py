@@ -14,7 +14,7 @@ from kinesym.sim.collab_scene import Layout
 from kinesym.skills import SkillLibrary
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def saved(library, tmp_path_factory):
     path = tmp_path_factory.mktemp("lib") / "skills"
     library.save(path)

@@ -40,6 +40,15 @@ def emit_json(payload: dict[str, Any], out: str | Path | None = None) -> None:
     sys.stdout.flush()
 
 
+def add_robot(parser: argparse.ArgumentParser) -> None:
+    """Add the common ``--robot`` flag: a key of :data:`kinesym.robots.ROBOT_SPECS` (pure data, no PyBullet)."""
+    from kinesym.robots import DEFAULT_ROBOT, ROBOT_SPECS
+
+    parser.add_argument("--robot", choices=tuple(ROBOT_SPECS), default=DEFAULT_ROBOT,
+                        help="the simulated robot: Baxter's right arm, or a Franka Panda mounted beside the table "
+                             f"(kinesym.robots.ROBOT_SPECS; default {DEFAULT_ROBOT})")
+
+
 def add_seed(parser: argparse.ArgumentParser, default: int = 0) -> None:
     """Add the common ``--seed`` flag."""
     parser.add_argument("--seed", type=int, default=default, help=f"random seed (default {default})")

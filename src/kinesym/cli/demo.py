@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 from rich.table import Table
 
-from kinesym.cli._common import add_seed, console, emit_json, progress
+from kinesym.cli._common import add_robot, add_seed, console, emit_json, progress
 from kinesym.errors import InvalidParameterError
 from kinesym.io import output_directory
 
@@ -30,12 +30,10 @@ OBJECTS = {"cylinder": ("cylinder", (0.02, 0.10), "green"), "box": ("box", (0.04
 #: What ``kinesym demo`` writes into ``--out`` (an earlier version's output of only these may be rewritten).
 OUTPUTS = ("report.json", "demos.npz", "promp.npz", "demos.png", "grasp.png", "trials.png", "frames.png",
            "trial.gif", "index.html")
-#: ``--robot`` choices: the keys of :data:`kinesym.sim.ROBOT_SPECS` (spelled out so PyBullet loads lazily).
-ROBOTS = ("baxter", "panda")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("demo", help="teach, learn and reproduce reach-to-grasp in the simulated Baxter")
+    parser = subparsers.add_parser("demo", help="teach, learn and reproduce reach-to-grasp in the simulated robot")
     parser.add_argument("--out", default="kinesym-demo", help="output directory (default ./kinesym-demo)")
     add_seed(parser)
     parser.add_argument("--demos", type=int, default=None,
@@ -57,9 +55,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="fade the IK solution of the perceived grasp pose into the end of the reach and judge "
                              "that (reach_mode promp+ik; the pure ProMP reach is also run and reported). Default: the "
                              "conditioned ProMP alone decides the grasp (reach_mode promp)")
-    parser.add_argument("--robot", choices=ROBOTS, default="baxter",
-                        help="the simulated robot: Baxter's right arm, or a Franka Panda mounted beside the table "
-                             "(kinesym.sim.ROBOT_SPECS; default baxter)")
+    add_robot(parser)
     parser.add_argument("--recognize", action="store_true",
                         help="find the box by correspondence grouping of its known model: its 6-D pose gives the "
                              "grasp and the ProMP context (demonstrations and trials; needs --object box). The "

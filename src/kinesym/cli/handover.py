@@ -1,7 +1,7 @@
 """``kinesym handover``: fluent robot–human handovers with an Interaction ProMP and phase estimation.
 
 Teaches ``--demos`` kinesthetic handovers per direction with the simulated human partner,
-fits one Interaction ProMP per direction over ``[glove xyz, q1..q7]``, then runs ``--trials``
+fits one Interaction ProMP per direction over ``[glove xyz, q1..qJ]``, then runs ``--trials``
 unseen hand motions per direction with the ProMP (phase estimated every camera frame) and,
 on the same motions, the ``wait_then_reach`` and ``no_phase_estimation`` baselines. Writes
 ``report.json``, ``model/``, ``phase.png``, ``trajectories.png``, ``fluency.png``,
@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 from rich.table import Table
 
-from kinesym.cli._common import add_seed, console, emit_json, progress
+from kinesym.cli._common import add_robot, add_seed, console, emit_json, progress
 from kinesym.errors import InvalidParameterError
 from kinesym.io import output_directory
 
@@ -41,6 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="reach with the conditioned Interaction ProMP alone (no IK of the predicted goal "
                              "faded into the end); report.json names it in reach_mode")
     parser.add_argument("--no-baselines", action="store_true", help="skip the two baselines (faster)")
+    add_robot(parser)
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line on stdout")
     parser.set_defaults(handler=_run, output_kinds={"out": "dir"}, output_owned=OUTPUTS)
 
@@ -69,7 +70,7 @@ def _run(args: argparse.Namespace) -> int:
     directions = DIRECTIONS if args.direction == "both" else (args.direction,)
     cfg = HandoverConfig(seed=args.seed, n_demos=args.demos, n_trials=args.trials, directions=directions,
                          width=args.width, height=args.height, baselines=not args.no_baselines,
-                         goal_correction=not args.no_goal_correction)
+                         goal_correction=not args.no_goal_correction, robot=args.robot)
     with progress(disable=args.json and not console.is_terminal) as bar:
         tasks: dict[str, Any] = {}
 
@@ -86,6 +87,6 @@ def _run(args: argparse.Namespace) -> int:
                   f"{report.seconds:.0f} s -> {args.out}")
     if args.json:
         doc = report.to_dict()
-        emit_json({k: doc[k] for k in ("mode", "reach_mode", "n_demos", "success_rate", "success_rate_by_direction",
+        emit_json({k: doc[k] for k in ("mode", "reach_mode", "robot", "n_demos", "success_rate", "success_rate_by_direction",
                                        "median_phase_error", "human_idle_s", "handover_s", "baselines", "seconds")})
     return 0

@@ -19,6 +19,7 @@ from kinesym.errors import InvalidParameterError, KinesymError, ModelFileError, 
 from kinesym.io import load_npz, save_npz
 from kinesym.perception import locate
 from kinesym.perception.camera import camera_to_world
+from kinesym.robots import DEFAULT_ROBOT
 from kinesym.sim.collab_layout import OBJECT_COLORS
 from kinesym.sim.human import GLOVE_COLOR
 from kinesym.sim.partner_primitives import PRIMITIVES, PartnerTable, TableTargets, sample_primitive
@@ -85,16 +86,19 @@ def watch_motions(
 
 
 def cached_watch(n_per_primitive: int, seed: int, cache_dir: str | os.PathLike[str] | None = None,
-                 *, frame_hz: float = 15.0) -> list[WatchedMotion]:
-    """:func:`watch_motions` of every primitive in a new :class:`WatchScene`, kept in ``cache_dir``.
+                 *, frame_hz: float = 15.0, robot: str = DEFAULT_ROBOT) -> list[WatchedMotion]:
+    """:func:`watch_motions` of every primitive in a new :class:`WatchScene` with ``robot`` (a key of
+    :data:`kinesym.robots.ROBOT_SPECS`: its camera mount), kept in ``cache_dir``.
 
-    The file ``watched_seed{seed}_n{n}_{hz}hz.npz`` is read if it exists (watching costs ~0.1 s of
-    CPU a frame) and written otherwise; without ``cache_dir`` nothing is kept.
+    The file ``watched_seed{seed}_n{n}_{hz}hz.npz`` (``watched_{robot}_seed…`` for another robot than
+    the default) is read if it exists (watching costs ~0.1 s of CPU a frame) and written otherwise;
+    without ``cache_dir`` nothing is kept.
     """
-    path = None if cache_dir is None else Path(cache_dir) / f"watched_seed{seed}_n{n_per_primitive}_{frame_hz:g}hz.npz"
+    stem = "watched" if robot == DEFAULT_ROBOT else f"watched_{robot}"
+    path = None if cache_dir is None else Path(cache_dir) / f"{stem}_seed{seed}_n{n_per_primitive}_{frame_hz:g}hz.npz"
     if path is not None and path.is_file():
         return load_watched(path)
-    with WatchScene() as scene:
+    with WatchScene(robot) as scene:
         motions = watch_motions(scene, n_per_primitive=n_per_primitive, seed=seed, frame_hz=frame_hz)
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from kinesym.errors import InvalidParameterError, PlanningError
+from kinesym.robots import DEFAULT_ROBOT, get_robot_spec
 
 if TYPE_CHECKING:
     from kinesym.collab.runner import OptionOutcome
@@ -59,8 +60,11 @@ class CollabConfig:
     serve: str = "blue"
     regions: tuple[str, ...] = ("left_tray", "right_tray")
     min_samples: int = 5
+    #: The robot: a key of :data:`kinesym.robots.ROBOT_SPECS`.
+    robot: str = DEFAULT_ROBOT
 
     def __post_init__(self) -> None:
+        get_robot_spec(self.robot)  # an unknown robot is bad input
         for name in ("seed", "samples", "episodes", "jobs", "max_options"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
@@ -220,7 +224,7 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
         files={"model": str(out / "model"), "data": str(config.data or out / "data.npz"), "skills": str(skills)},
     )
     if plots:
-        result.files.update(write_figures(out, model, problem, episodes, film))
+        result.files.update(write_figures(out, model, problem, episodes, film, robot=config.robot))
     save_json(out / "report.json", "collab-report", result.to_dict())
     if plots:
         result.files["html"] = str(write_page(out, result))
@@ -247,15 +251,16 @@ class _Film:
             self.kept = (index, list(self.frames), list(self.labels))
 
 
-def write_figures(out: Path, model, problem, episodes: list[CollabEpisode], film: _Film) -> dict[str, str]:
-    """The symbol map, the plan graph, and keyframes + GIF of the first successful episode."""
+def write_figures(out: Path, model, problem, episodes: list[CollabEpisode], film: _Film, *,
+                  robot: str) -> dict[str, str]:
+    """The symbol map (with ``robot``'s reach), the plan graph, and keyframes + GIF of the first successful episode."""
     from kinesym.plots.collab import plot_keyframes, plot_symbol_map, write_gif
     from kinesym.plots.planning import plot_plan_graph
 
     plots = out / "plots"
     plots.mkdir(parents=True, exist_ok=True)
     files = {"symbols_png": plots / "symbols.png", "plan_graph_png": plots / "plan_graph.png"}
-    plot_symbol_map(model, files["symbols_png"])
+    plot_symbol_map(model, files["symbols_png"], robot=robot)
     plot_plan_graph(problem, files["plan_graph_png"], planner="vi")
     if film.kept is not None:
         i, frames, labels = film.kept

@@ -9,7 +9,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pybullet as p
 
 from kinesym.errors import InvalidParameterError, KinesymError, UnreachableTarget
 from kinesym.pipeline.demo_report import DemoReport, summarize
@@ -25,7 +24,7 @@ from kinesym.types import Demonstration, ObjectObservation, RGBDFrame
 
 
 class Experiment:
-    """World, camera, task and teacher of one ``kinesym demo`` run (Baxter is loaded once).
+    """World, camera, task and teacher of one ``kinesym demo`` run (the robot is loaded once).
 
     Parameters
     ----------
@@ -39,9 +38,7 @@ class Experiment:
         self.world = World(cfg.robot)
         self.camera = ChestCamera.for_robot(cfg.robot, cfg.width, cfg.height, depth_noise=cfg.depth_noise, seed=cfg.seed)
         self.eye = self.camera.T_world_camera[:3, 3]
-        robot = self.world.robot
-        shoulder = p.getLinkState(robot.body, robot.arm[0], physicsClientId=self.world.client)[4][:2]
-        self.task = task or make_task(cfg, self.camera.T_world_camera, shoulder_xy=shoulder)
+        self.task = task or make_task(cfg, self.camera.T_world_camera)
         self.context_scores: dict[str, float] | None = None
         self.teacher = Teacher(self.world, self.camera, lambda frame: self.task.perceive(frame).state9, seed=cfg.seed)
         self.promp: Any = None  #: the motion model reached with (a ProMP or a ProMP mixture)

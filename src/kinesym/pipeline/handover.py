@@ -7,7 +7,7 @@ Every chest-camera frame (:class:`InteractionController`):
 2. once the glove has started to move (:class:`~kinesym.sim.handover_teacher.OnsetDetector`,
    the rule the demonstrations were cut with), :func:`kinesym.promp.estimate_phase` finds the
    speed factor whose time scaling best explains the observations so far;
-3. the Interaction ProMP over ``[glove xyz, q1..q7]`` is conditioned on the observed glove at
+3. the Interaction ProMP over ``[glove xyz, q1..qJ]`` is conditioned on the observed glove at
    those phases (:func:`kinesym.promp.online.condition_on_estimate`); its robot dims, timed with
    the estimated duration, are the arm's new trajectory. The last part of that trajectory is
    pulled onto the IK solution of the goal the posterior predicts (the predicted final glove
@@ -39,9 +39,13 @@ from kinesym.sim.human import GLOVE_COLOR
 from kinesym.sim.min_jerk import min_jerk
 from kinesym.types import RGBDFrame
 
-#: The ProMP's human dims (glove xyz) and robot dims (7 joints).
+#: The ProMP's human dims (glove xyz); the robot's J joint dims follow them (:func:`robot_dims`).
 HUMAN_DIMS = (0, 1, 2)
-ROBOT_DIMS = tuple(range(3, 10))
+
+
+def robot_dims(n_joints: int) -> list[int]:
+    """The Interaction ProMP's robot dims: the ``n_joints`` arm joints after the glove's xyz."""
+    return list(range(len(HUMAN_DIMS), len(HUMAN_DIMS) + int(n_joints)))
 #: Perception noise variance of the glove centroid (m²): (1 cm)².
 GLOVE_NOISE_VAR = 1e-4
 #: Speed factors searched, relative to the demonstrations' mean duration.
@@ -113,7 +117,7 @@ class InteractionController:
     Parameters
     ----------
     promp : ProMP
-        Fitted on rows ``[glove xyz, q1..q7]`` with times from the detected onset.
+        Fitted on rows ``[glove xyz, q1..qJ]`` with times from the detected onset.
     goal_offset : array, shape (3,)
         Mean over the demonstrations of (final grasp point − final perceived glove), m.
     phase_estimation : bool
@@ -173,11 +177,12 @@ class InteractionController:
             grid = np.array([t, t + 0.1])
         z = np.clip((grid - onset) / est.duration_s, 0.0, 1.0)
         mean = post.mean_trajectory(z)
-        q = mean[:, list(ROBOT_DIMS)]
+        dims = robot_dims(self.scene.robot.n_joints)
+        q = mean[:, dims]
         if self.correction:
             final = post.mean_trajectory(np.array([1.0]))[0]
             goal = final[list(HUMAN_DIMS)] + self.goal_offset
-            delta = self._goal_delta(goal, final[list(ROBOT_DIMS)])
+            delta = self._goal_delta(goal, final[dims])
             q = q + min_jerk((z - 0.5) / 0.5)[:, None] * delta
         robot = self.scene.robot
         q = np.clip(q, robot.lower, robot.upper)
@@ -186,7 +191,7 @@ class InteractionController:
         self.ref.set(bt, bq)
 
     def _goal_delta(self, goal: np.ndarray, q_end: np.ndarray) -> np.ndarray:
-        """IK correction (7,) of the ProMP's final joints onto ``goal``; re-solved when the goal moves > 3 mm."""
+        """IK correction (n_joints,) of the ProMP's final joints onto ``goal``; re-solved when the goal moves > 3 mm."""
         if self.goal_cache is not None and np.linalg.norm(self.goal_cache[0] - goal) < 0.003:
             return self.goal_cache[1] - q_end
         robot = self.scene.robot

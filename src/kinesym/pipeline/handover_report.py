@@ -174,6 +174,7 @@ class HandoverReport:
 
     mode: str
     reach_mode: str
+    robot: str
     n_demos: int
     n_demos_by_direction: dict[str, int]
     success_rate: float | None
@@ -198,6 +199,7 @@ class HandoverReport:
         return {
             "mode": self.mode,
             "reach_mode": self.reach_mode,
+            "robot": self.robot,
             "n_demos": self.n_demos,
             "n_demos_by_direction": dict(self.n_demos_by_direction),
             "success_rate": self.success_rate,
@@ -230,6 +232,7 @@ def summarize(cfg: HandoverConfig, models: dict[str, HandoverModel], results: li
     return HandoverReport(
         mode="interaction_promp",
         reach_mode=reach_mode(cfg),
+        robot=cfg.robot,
         n_demos=int(sum(m.n_demos for m in models.values())),
         n_demos_by_direction={d: m.n_demos for d, m in models.items()},
         success_rate=headline.success_rate,

@@ -3,7 +3,7 @@
 Per direction (``give``, ``take``): the teacher demonstrates ``n_demos`` handovers to seeded
 hand motions (speed factors 0.7–1.4, handover points in
 :data:`~kinesym.sim.handover_sim.HANDOVER_BOX`); one ProMP is fitted on the rows ``[glove xyz,
-q1..q7]``. Then ``n_trials`` *unseen* motions (other seeds: new start and handover points,
+q1..qJ]``. Then ``n_trials`` *unseen* motions (other seeds: new start and handover points,
 curvatures, pauses, speeds 0.6–1.6) are each run three times from the same start: with the
 Interaction ProMP and phase estimation (the reported mode), and with the two baselines
 ``no_phase_estimation`` and ``wait_then_reach``.
@@ -29,6 +29,7 @@ from kinesym.pipeline.handover_report import (
     summarize,
 )
 from kinesym.promp import ProMP
+from kinesym.robots import DEFAULT_ROBOT, get_robot_spec
 from kinesym.sim.hand_motion import HandMotion, sample_hand_motion
 from kinesym.sim.handover_judge import EpisodeLog
 from kinesym.sim.handover_sim import (
@@ -66,8 +67,11 @@ class HandoverConfig:
     #: trajectory (``reach_mode`` ``"interaction_promp+ik_goal"``); False runs the conditioned ProMP alone
     #: (``"interaction_promp"``). Both baselines' modes are unchanged by it.
     goal_correction: bool = True
+    #: The robot: a key of :data:`kinesym.robots.ROBOT_SPECS` (``"baxter"``, ``"panda"``).
+    robot: str = DEFAULT_ROBOT
 
     def __post_init__(self) -> None:
+        get_robot_spec(self.robot)  # an unknown robot is bad input
         for name in ("seed", "n_demos", "n_trials", "width", "height", "n_basis"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | np.integer):
@@ -108,7 +112,7 @@ class HandoverModel:
 
 
 def teach(scene: HandoverScene, cfg: HandoverConfig, direction: str, progress: Progress | None = None) -> HandoverModel:
-    """Demonstrate ``cfg.n_demos`` handovers and fit the ProMP over ``[glove xyz, q1..q7]``.
+    """Demonstrate ``cfg.n_demos`` handovers and fit the ProMP over ``[glove xyz, q1..qJ]``.
 
     Raises
     ------
@@ -192,7 +196,7 @@ def run_handover(cfg: HandoverConfig, out: str | Path, progress: Progress | None
     models: dict[str, HandoverModel] = {}
     examples, gif, view_gif = [], None, None
     with threadpool_limits(1):  # tiny matrices: BLAS threads only contend on a shared machine
-        scene = HandoverScene.create(width=cfg.width, height=cfg.height, seed=cfg.seed)
+        scene = HandoverScene.create(cfg.robot, width=cfg.width, height=cfg.height, seed=cfg.seed)
         try:
             for direction in cfg.directions:
                 model = models[direction] = teach(scene, cfg, direction, progress)

@@ -13,8 +13,8 @@ Two workspaces (``workspace``):
 
 * ``"paper"`` — the paper-sized region (16 × 20 cm, yaw ±50°); trials: half inside it, half in
   a band up to ``margin_m`` outside it.
-* ``"table"`` — all of the table the right arm reaches top-down, x ∈ [0.45, 0.75] m,
-  y ∈ [−0.65, 0.10] m, any yaw; trials: half ``"between"`` (midpoints of neighbouring
+* ``"table"`` — all of the table the arm reaches top-down (the robot spec's reach box; Baxter's
+  right arm: x ∈ [0.45, 0.75] m, y ∈ [−0.65, 0.10] m), any yaw; trials: half ``"between"`` (midpoints of neighbouring
   demonstrated positions, jittered), half ``"anywhere"`` (stratified over the whole region).
 
 The human variant does the same with a coloured marker as the person's hand floating above
@@ -31,7 +31,7 @@ import numpy as np
 
 from kinesym.errors import InvalidParameterError
 from kinesym.pipeline.context import CONTEXTS
-from kinesym.sim.robot_spec import ROBOT_SPECS
+from kinesym.robots import DEFAULT_ROBOT, ROBOT_SPECS
 from kinesym.sim.world import TABLE_X, TABLE_Y, ObjectSpec, Placement
 
 #: Object centres stay this far inside the table's edge (:class:`~kinesym.sim.world.Placement` refuses others).
@@ -47,26 +47,26 @@ class Workspace:
 
     Attributes
     ----------
-    x_range, y_range : (float, float)
-        Object centres (m, world frame).
+    x_range, y_range : (float, float) or None
+        Object centres (m, world frame); None = the robot spec's reach box (``reach_x``, ``reach_y``).
     yaw_deg : float
         Demonstrated yaws are uniform in ±yaw_deg (180 = any yaw).
     n_demos : int
         Default number of demonstrations.
     """
 
-    x_range: tuple[float, float]
-    y_range: tuple[float, float]
+    x_range: tuple[float, float] | None
+    y_range: tuple[float, float] | None
     yaw_deg: float
     n_demos: int
 
 
-#: ``--workspace``: the paper-sized region, or the whole table reachable top-down (measured with IK
-#: at table height, yaw 0 and 90°). The table's near edge is at x = 0.44 m, so objects of the
-#: ``table`` workspace stand at x >= 0.49 m (DemoConfig clips the range to where they can stand).
+#: ``--workspace``: the paper-sized region, or the whole table the robot reaches top-down (its spec's
+#: reach box, measured with IK at table height). The table's near edge is at x = 0.44 m, so objects of
+#: the ``table`` workspace stand at x >= 0.49 m (DemoConfig clips the range to where they can stand).
 WORKSPACES = {
     "paper": Workspace((0.56, 0.72), (-0.38, -0.18), 50.0, 18),
-    "table": Workspace((0.45, 0.75), (-0.65, 0.10), 180.0, 36),
+    "table": Workspace(None, None, 180.0, 36),
 }
 #: ``reach_mode`` values: the conditioned ProMP alone, or with the final IK correction faded in.
 REACH_MODES = ("promp", "promp+ik")
@@ -128,7 +128,8 @@ class DemoConfig:
     depth_noise : float
         Kinect-like depth noise, σ = depth_noise · z² (m); 0.0015 is ~1.5 mm at 1 m.
     robot : str
-        The robot, a key of :data:`kinesym.sim.ROBOT_SPECS` (``"baxter"`` or ``"panda"``).
+        The robot, a key of :data:`kinesym.robots.ROBOT_SPECS` (``"baxter"`` or ``"panda"``; default
+        :data:`~kinesym.robots.DEFAULT_ROBOT`).
     recognize : bool
         Perceive the box by correspondence grouping of its known model
         (:mod:`kinesym.pipeline.recognition`): its 6-D pose gives the grasp and the ProMP
@@ -156,7 +157,7 @@ class DemoConfig:
     hand_tolerance_m: float = 0.02
     hand_color: str = "yellow"
     depth_noise: float = 0.0015
-    robot: str = "baxter"
+    robot: str = DEFAULT_ROBOT
     recognize: bool = False
 
     def __post_init__(self) -> None:
@@ -173,9 +174,10 @@ class DemoConfig:
         for name in ("n_demos", "yaw_deg"):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, getattr(ws, name))
-        for name, table in (("x_range", TABLE_X), ("y_range", TABLE_Y)):
+        spec = ROBOT_SPECS[self.robot]
+        for name, table, reach in (("x_range", TABLE_X, spec.reach_x), ("y_range", TABLE_Y, spec.reach_y)):
             if getattr(self, name) is None:  # the workspace's, where an object can stand (5 cm from the edge)
-                lo, hi = getattr(ws, name)
+                lo, hi = getattr(ws, name) or reach
                 object.__setattr__(self, name, (max(lo, table[0] + PLACE_MARGIN_M), min(hi, table[1] - PLACE_MARGIN_M)))
         if not (isinstance(self.yaw_deg, int | float | np.number) and 0.0 <= self.yaw_deg <= 180.0):
             raise InvalidParameterError(f"yaw_deg must be in [0, 180], got {self.yaw_deg!r}")

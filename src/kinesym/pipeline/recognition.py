@@ -34,7 +34,7 @@ from kinesym.errors import NoGraspFound
 from kinesym.perception import ObjectModel, locate
 from kinesym.perception.camera import camera_to_world
 from kinesym.pipeline.perceive import perceive_object
-from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
+from kinesym.robots import RobotSpec, get_robot_spec
 from kinesym.sim.world import ObjectSpec
 from kinesym.types import ObjectObservation, RGBDFrame
 
@@ -141,7 +141,7 @@ def state9_from_pose(T_world_box: np.ndarray, half_extents: np.ndarray, T_world_
     return (world @ T_cam_world[:3, :3].T + T_cam_world[:3, 3]).ravel()
 
 
-def perceive_recognized(frame: RGBDFrame, spec: ObjectSpec, *, robot: RobotSpec | str = BAXTER,
+def perceive_recognized(frame: RGBDFrame, spec: ObjectSpec, *, robot: RobotSpec | str,
                         seed: int = 0) -> tuple[np.ndarray, ObjectObservation]:
     """The default perception, then the box's pose by correspondence grouping → the 9 dims.
 
@@ -160,7 +160,7 @@ def perceive_recognized(frame: RGBDFrame, spec: ObjectSpec, *, robot: RobotSpec 
     """
     robot = get_robot_spec(robot)
     he = box_half_extents(spec)
-    mask_state9, obs = perceive_object(frame, spec.color)
+    mask_state9, obs = perceive_object(frame, spec.color, robot=robot)
     found = locate(frame, spec.color, model=box_model(tuple(he)), plan=False, seed=seed)
     state9 = state9_from_pose(frame.T_world_camera @ found.pose, he, frame.T_world_camera, robot)
     extra = {**obs.extra, "mask_state9": mask_state9, "fitness": found.extra["fitness"]}
@@ -168,7 +168,7 @@ def perceive_recognized(frame: RGBDFrame, spec: ObjectSpec, *, robot: RobotSpec 
 
 
 def perception_errors(obs: ObjectObservation, state9: np.ndarray, spec: ObjectSpec, true_position: np.ndarray,
-                      true_rotation: np.ndarray, *, robot: RobotSpec | str = BAXTER) -> dict[str, Any] | None:
+                      true_rotation: np.ndarray, *, robot: RobotSpec | str) -> dict[str, Any] | None:
     """Orientation (and centre) errors of this trial's perception against the true box pose.
 
     ``mask_yaw_error_deg``: the default's closing direction (its grasp points) vs the box;

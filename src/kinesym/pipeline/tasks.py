@@ -49,21 +49,21 @@ class Task(ABC):
     cfg : DemoConfig
     T_world_camera : array, shape (4, 4)
         The chest camera's pose; perception is mapped to the world with it.
-    shoulder_xy : array, shape (2,)
-        World (x, y) of the arm's first, vertical shoulder axis (origin of polar contexts); the
-        default is Baxter's right arm, the experiment passes its robot's.
+    shoulder_xy : array, shape (2,), optional
+        World (x, y) of the arm's first, vertical shoulder axis (origin of polar contexts); default
+        the robot spec's ``shoulder_xy``.
     """
 
     #: ``DemoConfig.target`` value of the task.
     name: str = ""
 
     def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray, *,
-                 shoulder_xy: np.ndarray | tuple[float, float] = (0.064, -0.259)) -> None:
+                 shoulder_xy: np.ndarray | tuple[float, float] | None = None) -> None:
         self.cfg = cfg
         self.robot = get_robot_spec(cfg.robot)
         self.T_world_camera = np.asarray(T_world_camera, float)
         self.eye = self.T_world_camera[:3, 3]
-        self.shoulder_xy = np.asarray(shoulder_xy, float)
+        self.shoulder_xy = np.asarray(self.robot.shoulder_xy if shoulder_xy is None else shoulder_xy, float)
 
     # --- what is learned -----------------------------------------------------------------
     @property
@@ -148,13 +148,13 @@ class ObjectGraspTask(Task):
         ``"auto"`` (the best of :data:`~kinesym.pipeline.context.AUTO_CONTEXTS` by leave-one-out,
         chosen by the experiment), ``"state9"`` (the paper's 9 camera-frame dims) or a key of
         :data:`~kinesym.pipeline.context.CONTEXTS`; default ``cfg.context``.
-    shoulder_xy : array, shape (2,)
+    shoulder_xy : array, shape (2,), optional
     """
 
     name = "object"
 
     def __init__(self, cfg: DemoConfig, T_world_camera: np.ndarray, *, context: str | None = None,
-                 shoulder_xy: np.ndarray | tuple[float, float] = (0.064, -0.259)) -> None:
+                 shoulder_xy: np.ndarray | tuple[float, float] | None = None) -> None:
         super().__init__(cfg, T_world_camera, shoulder_xy=shoulder_xy)
         context = context or cfg.context
         if context not in (*CONTEXTS, "state9", "auto"):

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from kinesym.plots._common import new_figure, save_figure
+from kinesym.robots import RobotSpec, get_robot_spec
 
 if TYPE_CHECKING:
     from kinesym.collab.runner import OptionOutcome
@@ -25,19 +26,22 @@ if TYPE_CHECKING:
 _COLOURS = {"green": "#1a9e2a", "blue": "#1f3fe0", "yellow": "#d8b800", "purple": "#8a1bcc"}
 
 
-def plot_symbol_map(model, path: str | os.PathLike[str]) -> None:
-    """Top view of the table with each position symbol's samples and name (module docstring)."""
+def plot_symbol_map(model, path: str | os.PathLike[str], *, robot: RobotSpec | str) -> None:
+    """Top view of the table with each position symbol's samples and name (module docstring);
+    ``robot``'s reach box is drawn dashed."""
     from matplotlib.patches import Rectangle
 
-    from kinesym.sim.collab_scene import FAR_X, FAR_Y, REACH_X, REACH_Y, REGIONS
+    from kinesym.sim.collab_scene import FAR_X, FAR_Y, REGIONS
     from kinesym.sim.world import TABLE_X, TABLE_Y
+
+    spec = get_robot_spec(robot)
+    (x0, x1), (y0, y1) = spec.reach_x, spec.reach_y
 
     fig, (ax, side) = new_figure(1, 2, figsize=(12, 6.5), gridspec_kw={"width_ratios": [2.2, 1]})
     ax.add_patch(Rectangle((TABLE_Y[0], TABLE_X[0]), TABLE_Y[1] - TABLE_Y[0], TABLE_X[1] - TABLE_X[0],
                            color="#e8dcc4", zorder=0))
-    ax.add_patch(Rectangle((REACH_Y[0], REACH_X[0]), REACH_Y[1] - REACH_Y[0], REACH_X[1] - REACH_X[0],
-                           fill=False, ls="--", ec="0.5", zorder=1))
-    ax.text(REACH_Y[0] + 0.01, REACH_X[1] - 0.02, "arm's reach", fontsize=7, color="0.4")
+    ax.add_patch(Rectangle((y0, x0), y1 - y0, x1 - x0, fill=False, ls="--", ec="0.5", zorder=1))
+    ax.text(y0 + 0.01, x1 - 0.02, f"{spec.name}'s reach", fontsize=7, color="0.4")
     ax.add_patch(Rectangle((FAR_Y[0], FAR_X[0]), FAR_Y[1] - FAR_Y[0], FAR_X[1] - FAR_X[0],
                            fill=False, ls=":", ec="0.3", zorder=1))
     ax.text(FAR_Y[0], FAR_X[1] + 0.01, "far side (human only)", fontsize=7, color="0.3")

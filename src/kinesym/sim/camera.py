@@ -1,7 +1,7 @@
 """A Kinect-2-like RGB-D camera on the robot's chest (or head), rendered with PyBullet's TinyRenderer.
 
-The mount (eye, target, field of view) is the robot spec's (:meth:`ChestCamera.for_robot`);
-the defaults are Baxter's chest.
+The mount (eye, target, field of view) is the robot spec's (:meth:`ChestCamera.for_robot`), or
+given explicitly; there is no default mount.
 
 The depth is *registered* to the colour image (same pixel grid, same intrinsics), as the
 Kinect SDK's registration delivers it. Intrinsics use the Kinect v2 depth camera's
@@ -23,15 +23,12 @@ from kinesym.perception.camera import (
     depth_from_opengl_buffer,
     intrinsics_from_projection,
 )
-from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
+from kinesym.robots import KINECT_V2_HFOV_DEG, RobotSpec, get_robot_spec
 from kinesym.types import RGBDFrame
 
 #: Kinect v2 depth camera: horizontal field of view (deg) and working range (m).
-KINECT_HFOV_DEG = BAXTER.camera_hfov_deg
+KINECT_HFOV_DEG = KINECT_V2_HFOV_DEG
 KINECT_RANGE_M = (0.5, 4.5)
-#: Baxter's chest mount: eye position and the table point it looks at (world frame, m).
-CHEST_EYE = BAXTER.camera_eye
-CHEST_TARGET = BAXTER.camera_target
 
 
 class ChestCamera:
@@ -43,7 +40,8 @@ class ChestCamera:
         Image size in pixels (the Kinect's colour stream is 1920×1080; small frames keep
         TinyRenderer fast: 320×240 renders in ~80 ms, 640×480 in ~140 ms).
     eye, target : array, shape (3,)
-        Camera position and the point on its optical axis (world frame, m).
+        Camera position and the point on its optical axis (world frame, m); a robot's mount is
+        :meth:`for_robot`.
     hfov_deg : float
         Horizontal field of view.
     depth_noise : float
@@ -62,8 +60,8 @@ class ChestCamera:
         width: int = 320,
         height: int = 240,
         *,
-        eye: tuple[float, float, float] = CHEST_EYE,
-        target: tuple[float, float, float] = CHEST_TARGET,
+        eye: tuple[float, float, float],
+        target: tuple[float, float, float],
         hfov_deg: float = KINECT_HFOV_DEG,
         near: float = 0.05,
         far: float = 6.0,

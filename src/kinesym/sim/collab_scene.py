@@ -1,4 +1,5 @@
-"""The collaborative tabletop: Baxter, a human partner's hand, three coloured objects, two trays.
+"""The collaborative tabletop: a robot (the spec it is given), a human partner's hand, three coloured
+objects, two trays.
 
 World frame as in :mod:`kinesym.sim.world` (Baxter's base; x forward, y left, z up). The
 human partner stands across the table (x ≈ 1.35 m, facing the robot) and offers a hand over
@@ -9,9 +10,10 @@ glove body (visual only) at the handover point, which *closes* on an object held
 the robot's two fingers squeeze the object it holds.
 
 What is where — objects, trays ``"left_tray"`` / ``"right_tray"`` (:class:`Region`, reported
-by name with centre and extent), the handover point, the arm's reach — is a :class:`Layout`
-(:mod:`kinesym.sim.collab_layout`, re-exported here); :class:`CollabScene` builds it in one
-PyBullet world and resets it per episode without reloading Baxter.
+by name with centre and extent), the handover point — is a :class:`Layout`
+(:mod:`kinesym.sim.collab_layout`, re-exported here); the arm's reach is its spec's
+(:meth:`CollabScene.in_reach`). :class:`CollabScene` builds it in one PyBullet world and resets it
+per episode without reloading the robot.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError
+from kinesym.robots import DEFAULT_ROBOT, RobotSpec
 from kinesym.sim.camera import CachedCamera, ChestCamera
 from kinesym.sim.collab_layout import (  # noqa: F401  (re-exported: the scene's public names)
     FAR_X,
@@ -181,8 +184,12 @@ class CollabScene:
         The start (default ``Layout.random(0)``).
     width, height : int
         Chest-camera frame size (small frames keep skills fast).
+    robot : str or RobotSpec, optional
+        The robot (a key of :data:`~kinesym.robots.ROBOT_SPECS` or a spec, by default
+        :data:`~kinesym.robots.DEFAULT_ROBOT`): the scene builds and owns a world with it. Give
+        ``robot`` or ``world``, not both.
     world : World, optional
-        Reuse a world (Baxter loads once); the scene owns it otherwise.
+        Reuse a world (the robot loads once); its robot is the scene's.
     dt, solver_iterations : optional
         Physics of a new world (default :data:`COLLAB_DT`, :data:`COLLAB_SOLVER_ITERATIONS`);
         ignored with ``world``.
@@ -199,16 +206,19 @@ class CollabScene:
     carry : Carry or None
     """
 
-    def __init__(self, layout: Layout | None = None, *, width: int = 320, height: int = 240,
-                 world: World | None = None, human: str = "static", dt: float | None = None,
+    def __init__(self, layout: Layout | None = None, *, robot: str | RobotSpec | None = None, width: int = 320,
+                 height: int = 240, world: World | None = None, human: str = "static", dt: float | None = None,
                  solver_iterations: int | None = None) -> None:
         if human != "static":
             raise InvalidParameterError(f"human must be 'static', got {human!r}")
+        if robot is not None and world is not None:
+            raise InvalidParameterError("CollabScene takes robot= (a robot spec or its name) or world=, not both")
         self._own_world = world is None
         self.world = world if world is not None else World(
-            dt=COLLAB_DT if dt is None else dt,
+            DEFAULT_ROBOT if robot is None else robot, dt=COLLAB_DT if dt is None else dt,
             solver_iterations=COLLAB_SOLVER_ITERATIONS if solver_iterations is None else solver_iterations)
-        self.camera = CachedCamera(ChestCamera(width, height))
+        self.spec: RobotSpec = self.world.spec
+        self.camera = CachedCamera(ChestCamera.for_robot(self.spec, width, height))
         #: Physics steps between two hand updates (:data:`HAND_UPDATE_HZ`).
         self.hand_every = max(1, int(round(1.0 / (HAND_UPDATE_HZ * self.world.dt))))
         self._couple_fingers()
@@ -224,7 +234,8 @@ class CollabScene:
     # --- building ------------------------------------------------------------------------
 
     def _couple_fingers(self) -> None:
-        """Gear the two finger joints together (left = −right), as Baxter's one-motor gripper is.
+        """Gear the two finger joints together (``q_right = gear · q_left``, the spec's
+        :attr:`~kinesym.robots.RobotSpec.finger_gear_ratio`), as a one-motor gripper is.
 
         The URDF's mimic tag is ignored by PyBullet, so the fingers are two independent,
         force-limited motors; squeezing an object, both saturate and the pair is neutrally
@@ -235,7 +246,8 @@ class CollabScene:
         r, c = self.world.robot, self.world.client
         gear = p.createConstraint(r.body, r.fingers[0], r.body, r.fingers[1], p.JOINT_GEAR, [0, 1, 0], [0, 0, 0],
                                   [0, 0, 0], physicsClientId=c)
-        p.changeConstraint(gear, gearRatio=1.0, maxForce=200.0, erp=0.2, physicsClientId=c)
+        # Bullet's gear holds q_B = −gearRatio · q_A (measured on both shipped grippers).
+        p.changeConstraint(gear, gearRatio=-self.spec.finger_gear_ratio, maxForce=200.0, erp=0.2, physicsClientId=c)
 
     def _add_patch(self, region: Region) -> int:
         half = [region.extent[0] / 2, region.extent[1] / 2, 0.0005]
@@ -298,6 +310,10 @@ class CollabScene:
         if color not in self._bodies:
             raise InvalidParameterError(f"no {color!r} object in the scene (colours: {list(self._bodies)})")
         return self._bodies[color]
+
+    def in_reach(self, xy: np.ndarray) -> bool:
+        """Whether a table point (x, y) in metres lies in the robot's top-down reach box (its spec's)."""
+        return self.spec.in_reach(xy)
 
     def region(self, name: str) -> Region:
         if name not in self.regions:

@@ -16,10 +16,10 @@ import numpy as np
 
 from kinesym.errors import InvalidParameterError, UnreachableTarget
 from kinesym.perception.camera import backproject, camera_to_world
+from kinesym.robots import RobotSpec, get_robot_spec
 from kinesym.sim.contacts import finger_contacts, hold_failure
 from kinesym.sim.min_jerk import min_jerk
 from kinesym.sim.robot import quaternion_from_matrix
-from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
 from kinesym.sim.world import TABLE_TOP_Z, World
 from kinesym.types import RGBDFrame
 
@@ -55,9 +55,9 @@ class GraspResult:
         return asdict(self)
 
 
-def grasp_pose_from_points(points: np.ndarray, *, centroid: np.ndarray | None = None, eye: np.ndarray | None = None,
-                           table_z: float = TABLE_TOP_Z, clearance_m: float = 0.015,
-                           robot: RobotSpec | str = BAXTER, top_z: float | None = None) -> tuple[np.ndarray, float]:
+def grasp_pose_from_points(points: np.ndarray, *, robot: RobotSpec | str, centroid: np.ndarray | None = None,
+                           eye: np.ndarray | None = None, table_z: float = TABLE_TOP_Z, clearance_m: float = 0.015,
+                           top_z: float | None = None) -> tuple[np.ndarray, float]:
     """Top-down parallel-gripper pose from two perceived grasp points (and the object's centroid).
 
     *Direction*: the fingers close along the horizontal projection of ``p2 − p1``. A parallel
@@ -93,8 +93,7 @@ def grasp_pose_from_points(points: np.ndarray, *, centroid: np.ndarray | None = 
         Table height (m).
     clearance_m : float
     robot : RobotSpec or str
-        The robot whose wrist sets the yaw range and whose palm height bounds the depth
-        (default Baxter).
+        The robot whose wrist sets the yaw range and whose palm height bounds the depth.
     top_z : float, optional
         Perceived height of the object's top, world frame (m); see :func:`perceived_top_z`.
 
@@ -103,7 +102,7 @@ def grasp_pose_from_points(points: np.ndarray, *, centroid: np.ndarray | None = 
     position : ndarray, shape (3,)
         Grasp-point target (between the fingertips), world frame.
     yaw : float
-        Gripper yaw for :func:`~kinesym.sim.robot.top_down_quaternion` (rad).
+        Gripper yaw for :meth:`RobotSpec.top_down_quaternion` (rad).
     """
     pts = np.asarray(points, dtype=float)
     if pts.shape != (2, 3) or not np.all(np.isfinite(pts)):
@@ -163,7 +162,7 @@ def perceived_top_z(frame: RGBDFrame, centre: np.ndarray, radius_m: float, *, ta
 
 
 def grasp_target(frame: RGBDFrame, points: np.ndarray, centroid: np.ndarray, *,
-                 robot: RobotSpec | str = BAXTER, table_z: float = TABLE_TOP_Z) -> tuple[np.ndarray, float]:
+                 robot: RobotSpec | str, table_z: float = TABLE_TOP_Z) -> tuple[np.ndarray, float]:
     """The top-down grasp pose for perceived grasp points and centroid (world frame) in ``frame``.
 
     :func:`grasp_pose_from_points` with the camera position from the frame's pose and the object's

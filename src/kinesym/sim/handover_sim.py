@@ -1,9 +1,9 @@
-"""One physical handover between Baxter's right arm and the simulated human, judged by physics.
+"""One physical handover between the robot's arm and the simulated human, judged by physics.
 
 :class:`HandoverScene` holds the world, the human (:class:`~kinesym.sim.human.Human`), the
 chest camera and the object. :meth:`HandoverScene.run` plays one episode:
 
-1. set-up — robot at :data:`ROBOT_START`; ``give``: the object (an upright cylinder) is
+1. set-up — robot at :data:`ROBOT_START`, gripper down at its spec's ready yaw; ``give``: the object (an upright cylinder) is
    closed in the gripper; ``take``: it rests on the human's glove, held;
 2. the human's hand follows a :class:`~kinesym.sim.hand_motion.HandMotion` (joint path by IK
    at :data:`HUMAN_IK_HZ`, interpolated every physics step);
@@ -30,20 +30,20 @@ import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError, ObjectNotFound
+from kinesym.robots import RobotSpec
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.contacts import finger_contacts
 from kinesym.sim.hand_motion import HandMotion
 from kinesym.sim.handover_judge import EpisodeLog, judge
 from kinesym.sim.human import Human
 from kinesym.sim.min_jerk import min_jerk
-from kinesym.sim.robot import top_down_quaternion
 from kinesym.sim.third_person import VIEW_HZ, third_person_camera
 from kinesym.sim.touch import TugSense
-from kinesym.sim.world import READY_YAW, ObjectSpec, Placement, World
+from kinesym.sim.world import ObjectSpec, Placement, World
 from kinesym.types import RGBDFrame
 
 DIRECTIONS = ("give", "take")
-#: Grasp-point position of the arm before a handover (world, m), gripper down at READY_YAW.
+#: Grasp-point position of the arm before a handover (world, m), gripper down at the ready yaw.
 ROBOT_START = (0.50, -0.42, 0.12)
 #: The object handed over: an upright green cylinder.
 HANDOVER_OBJECT = ObjectSpec("cylinder", (0.02, 0.12), "green", 0.1)
@@ -105,19 +105,17 @@ class EpisodeConfig:
     frames: list = field(default_factory=list)  # filled with RGB images when recording
 
 
-def cull_unseen_links(world: World, camera: ChestCamera, *, keep_prefixes: tuple[str, ...],
-                      hide: list[int]) -> list[int]:
+def cull_unseen_links(world: World, camera: ChestCamera, *, hide: list[int]) -> list[int]:
     """Stop rendering robot links the chest camera can never see (TinyRenderer draws every triangle).
 
-    A link is culled if it does not move with the arm (its name has none of ``keep_prefixes``)
-    and no pixel of it shows in a segmentation render with the arm and the ``hide`` bodies made
+    A link is culled if it does not move with the arm (no arm joint on its chain to the base,
+    :meth:`~kinesym.sim.robot.Robot.arm_links`) and no pixel of it shows in a segmentation render with the arm and the ``hide`` bodies made
     invisible, i.e. it is outside the view or behind static things. Made invisible (alpha 0)
     only if a full render is pixel-identical afterwards; returns the culled link indices.
     """
     c, robot = world.client, world.robot.body
     shapes = p.getVisualShapeData(robot, physicsClientId=c)
-    names = {j: p.getJointInfo(robot, j, physicsClientId=c)[12].decode() for j in range(p.getNumJoints(robot, physicsClientId=c))}
-    moving = {j for j, n in names.items() if n.startswith(keep_prefixes)}
+    moving = world.robot.arm_links()
     hidden_bodies = [(b, v[1], v[7]) for b in hide for v in p.getVisualShapeData(b, physicsClientId=c)]
     hidden_bodies += [(robot, v[1], v[7]) for v in shapes if v[1] in moving]
 
@@ -143,7 +141,7 @@ def cull_unseen_links(world: World, camera: ChestCamera, *, keep_prefixes: tuple
 
 
 class HandoverScene:
-    """World + human + camera + object for handover episodes (Baxter loads once).
+    """World + human + camera + object for handover episodes (the robot loads once).
 
     Parameters
     ----------
@@ -155,18 +153,19 @@ class HandoverScene:
     def __init__(self, world: World, human: Human, camera: ChestCamera) -> None:
         self.world, self.human, self.camera = world, human, camera
         self.robot = world.robot
-        self.orientation = top_down_quaternion(READY_YAW)
+        self.orientation = self.robot.top_down(world.ready_yaw)
         self.q_start = self.robot.ik(np.array(ROBOT_START), self.orientation, seed=world.ready_q)
         self.body: int | None = None
-        self.culled = cull_unseen_links(world, camera, keep_prefixes=("right_", "r_"), hide=[human.body])
+        self.culled = cull_unseen_links(world, camera, hide=[human.body])
         self._last_path: tuple[bytes, tuple[np.ndarray, np.ndarray]] | None = None
 
     @classmethod
-    def create(cls, *, width: int = 160, height: int = 120, seed: int = 0, dt: float = 1.0 / 120.0) -> HandoverScene:
-        """A new world (physics step ``dt``; 1/120 s holds objects as well as 1/240 s) with the
-        human across the table and a ``width`` x ``height`` chest camera."""
-        world = World(dt=dt)
-        return cls(world, Human(world), ChestCamera(width, height, seed=seed))
+    def create(cls, robot: str | RobotSpec, *, width: int = 160, height: int = 120, seed: int = 0,
+               dt: float = 1.0 / 120.0) -> HandoverScene:
+        """A new world with ``robot`` (a spec or its name; physics step ``dt``: 1/120 s holds objects as
+        well as 1/240 s), the human across the table and a ``width`` x ``height`` camera on the robot's mount."""
+        world = World(robot, dt=dt)
+        return cls(world, Human(world), ChestCamera.for_robot(world.spec, width, height, seed=seed))
 
     def close(self) -> None:
         self.world.close()

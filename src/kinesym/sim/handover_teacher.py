@@ -10,7 +10,7 @@ object from :data:`APPROACH_M` above it.
 
 A demonstration is the *perceived* glove trajectory (world frame, chest camera) and the
 *measured* arm joints at the camera frames from the detected onset to the hand's arrival,
-``t`` in seconds from the onset: rows ``[glove x, y, z, q1..q7]`` (:func:`demo_arrays`).
+``t`` in seconds from the onset: rows ``[glove x, y, z, q1..qJ]`` (:func:`demo_arrays`).
 """
 
 from __future__ import annotations

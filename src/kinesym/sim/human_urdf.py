@@ -15,7 +15,7 @@ import tempfile
 from pathlib import Path
 
 from kinesym.errors import SimulationError
-from kinesym.sim.robot import baxter_urdf
+from kinesym.sim.robot_spec import example_robot_data_share
 
 #: Triangles per body-part mesh after decimation.
 MESH_TRIANGLES = 800
@@ -35,7 +35,7 @@ def human_urdf() -> Path:
     if shared.exists():
         _URDF_CACHE["path"] = shared
         return shared
-    _, share = baxter_urdf()
+    share = example_robot_data_share()
     src = share / "example-robot-data" / "robots" / "human_description" / "robots" / "human.urdf"
     if not src.exists():
         raise SimulationError(f"the human model is missing: {src} (install example-robot-data)")

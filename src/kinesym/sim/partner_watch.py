@@ -27,6 +27,7 @@ import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError, ObjectNotFound, UnreachableTarget
+from kinesym.robots import RobotSpec
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.collab_layout import OBJECT_HEIGHT_M, SHAPE_SIZE_M
 from kinesym.sim.handover_sim import cull_unseen_links
@@ -91,6 +92,8 @@ class WatchScene:
 
     Parameters
     ----------
+    robot : str or RobotSpec
+        The robot at rest (its spec or name); the camera is on its mount.
     width, height : int
         Camera frame size (px); 160×120 finds the glove at the table's far side.
     dt : float
@@ -99,10 +102,11 @@ class WatchScene:
         Seed of the camera's noise (none by default).
     """
 
-    def __init__(self, *, width: int = 160, height: int = 120, dt: float = 1.0 / 120.0, seed: int = 0) -> None:
-        self.world = World(dt=dt)
+    def __init__(self, robot: str | RobotSpec, *, width: int = 160, height: int = 120, dt: float = 1.0 / 120.0,
+                 seed: int = 0) -> None:
+        self.world = World(robot, dt=dt)
         self.human = Human(self.world)
-        self.camera = ChestCamera(width, height, seed=seed)
+        self.camera = ChestCamera.for_robot(self.world.spec, width, height, seed=seed)
         self.rest = self.human.rest_hand.copy()
         c = self.world.client
         self._patches = {}
@@ -111,7 +115,7 @@ class WatchScene:
                                       rgbaColor=list(TRAY_RGBA), physicsClientId=c)
             self._patches[name] = p.createMultiBody(0, -1, vis, basePosition=[np.mean(xr), np.mean(yr), PATCH_Z],
                                                     physicsClientId=c)
-        self.culled = cull_unseen_links(self.world, self.camera, keep_prefixes=("right_", "r_"), hide=[self.human.body])
+        self.culled = cull_unseen_links(self.world, self.camera, hide=[self.human.body])
         self._bodies: dict[str, int] = {}
 
     def reachable(self, palm: np.ndarray) -> bool:

@@ -17,44 +17,23 @@ behaviour, measured first on Baxter (``SIM-NOTES.md``):
 * fingers: prismatic, position control with ``finger_force_n``, limits set at run time to the
   spec's ``finger_travel_m`` (Baxter: widened from 0.0208 to 0.03 m so 5–6 cm objects fit).
 
-:class:`Baxter` is the same class (the default spec is Baxter's).
+The spec is always given: a robot is never a default one.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError, SimulationError, UnreachableTarget
+from kinesym.robots import RobotSpec, get_robot_spec, top_down_quaternion
 from kinesym.sim._quiet import quiet_fd
-from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
+from kinesym.sim.robot_spec import urdf_path
 
-#: Baxter's right-arm joint names (kept for callers of the Baxter-only API; use ``spec.arm_joints``).
-ARM_JOINTS = BAXTER.arm_joints
-
-
-def baxter_urdf() -> tuple[Path, Path]:
-    """Paths of Baxter's URDF and of the ``share`` directory its meshes resolve against.
-
-    Raises
-    ------
-    SimulationError
-        If the ``example-robot-data`` wheel's files are not installed.
-    """
-    return BAXTER.urdf_path()
-
-
-def top_down_quaternion(yaw_rad: float) -> tuple[float, float, float, float]:
-    """Gripper orientation pointing straight down, fingers closing along ``(sin ψ, −cos ψ, 0)``.
-
-    The convention of every shipped spec (``top_down_rpy = (π, 0, 0)``); a robot with another
-    one answers :meth:`Robot.top_down`.
-    """
-    return BAXTER.top_down_quaternion(yaw_rad)
+__all__ = ["Robot", "quaternion_from_matrix", "top_down_quaternion"]
 
 
 class Robot:
@@ -65,7 +44,7 @@ class Robot:
     client : int
         PyBullet physics client id.
     spec : RobotSpec or str
-        The robot (default Baxter).
+        The robot (a spec or a key of :data:`~kinesym.robots.ROBOT_SPECS`).
     arm_force_n, finger_force_n, finger_limit_m, position_gain, velocity_gain : float, optional
         Overrides of the spec's ``arm_force_n``, ``finger_force_n``, ``finger_travel_m``,
         ``position_gain`` and ``velocity_gain``.
@@ -85,7 +64,7 @@ class Robot:
     def __init__(
         self,
         client: int,
-        spec: RobotSpec | str = BAXTER,
+        spec: RobotSpec | str,
         *,
         arm_force_n: float | None = None,
         finger_force_n: float | None = None,
@@ -103,7 +82,7 @@ class Robot:
             overrides["max_opening_m"] = min(spec.max_opening_m, spec.tip_gap_closed_m + 2 * overrides["finger_travel_m"])
         self.spec = spec = replace(spec, **overrides) if overrides else spec
         self.client = client
-        urdf, search = spec.urdf_path()
+        urdf, search = urdf_path(spec)
         p.setAdditionalSearchPath(str(search), physicsClientId=client)
         try:
             with quiet_fd("stdout"):  # Bullet's URDF importer prints link names
@@ -144,6 +123,19 @@ class Robot:
             p.changeDynamics(self.body, j, jointLowerLimit=lo, jointUpperLimit=hi, physicsClientId=client)
         for link in self.finger_links:
             p.changeDynamics(self.body, link, lateralFriction=spec.finger_friction, physicsClientId=client)
+
+    def arm_links(self) -> set[int]:
+        """Link indices that move with the arm: those with an arm joint on their chain to the base."""
+        parents = {j: p.getJointInfo(self.body, j, physicsClientId=self.client)[16]
+                   for j in range(p.getNumJoints(self.body, physicsClientId=self.client))}
+        arm, moving = set(self.arm), set()
+        for j in parents:
+            k = j
+            while k >= 0 and k not in arm:
+                k = parents[k]
+            if k >= 0:
+                moving.add(j)
+        return moving
 
     def top_down(self, yaw_rad: float) -> tuple[float, float, float, float]:
         """This gripper pointing straight down at ``yaw_rad`` (:meth:`RobotSpec.top_down_quaternion`)."""
@@ -372,10 +364,6 @@ class Robot:
     def _restore(self, saved: list[tuple[float, float]]) -> None:
         for j, (pos, vel) in zip(self.arm, saved, strict=True):
             p.resetJointState(self.body, j, pos, vel, physicsClientId=self.client)
-
-
-#: The original name of :class:`Robot` (its default spec is Baxter's).
-Baxter = Robot
 
 
 def _rotation_angle(Ra: np.ndarray, Rb: np.ndarray) -> float:

@@ -1,13 +1,12 @@
 """The tabletop scene: floor, table, a robot, pure-coloured objects, stepping.
 
 World frame = Baxter's base frame (x forward, y left, z up); the floor is at z = −0.926.
-The table top is at :data:`TABLE_TOP_Z` in front of the robot. The robot comes from a
-:class:`~kinesym.sim.robot_spec.RobotSpec` (Baxter by default; others are mounted in this
-frame by their spec's base pose). Objects are boxes or cylinders, *standing* (``"vertical"``:
+The table top is at :data:`TABLE_TOP_Z` in front of the robot. The robot comes from the
+:class:`~kinesym.robots.RobotSpec` the caller names (mounted in this frame by its base pose;
+its ready pose is the spec's). Objects are boxes or cylinders, *standing* (``"vertical"``:
 long axis up) or *lying* (``"horizontal"``: long axis along the yaw direction on the table),
-at any yaw. Physics settings come from the spec (Baxter's, measured in ``SIM-NOTES.md``: dt
-1/240 s, 50 solver iterations, finger friction 1.0), objects have friction 1.0 and mass
-0.1 kg, self-collision is off. PyBullet in DIRECT mode is deterministic: the same sequence of
+at any yaw. Physics settings come from the spec (dt, solver iterations, finger friction);
+objects have friction 1.0 and mass 0.1 kg, self-collision is off. PyBullet in DIRECT mode is deterministic: the same sequence of
 calls gives the same result; random choices (placements) take a seed.
 """
 
@@ -19,23 +18,18 @@ import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError, PlacementOffTable, SimulationError
+from kinesym.robots import RobotSpec, get_robot_spec
 from kinesym.sim.robot import Robot
-from kinesym.sim.robot_spec import BAXTER, RobotSpec, get_robot_spec
 
 FLOOR_Z = -0.926
 TABLE_TOP_Z = -0.20
 #: Table extent in x and y (m); the robot's base is at the origin.
 TABLE_X = (0.44, 1.10)
 TABLE_Y = (-0.85, 0.45)
-#: Baxter's ready pose (``BAXTER.ready_position``, ``BAXTER.ready_yaw``): the grasp point high and to
-#: the side, out of the chest camera's view, gripper pointing down (keeps ``right_w2`` mid-range).
-#: A world's own ready pose is ``world.robot.spec.ready_position`` / ``ready_yaw``.
-READY_POSITION = BAXTER.ready_position
-READY_YAW = float(BAXTER.ready_yaw)
 ORIENTATIONS = ("vertical", "horizontal")
 SHAPES = ("box", "cylinder")
 
-#: Pure colours (RGBA) by name; no red, which is Baxter's colour.
+#: Pure colours (RGBA) by name; no red (a robot's colour: Baxter renders dark red).
 COLORS = {
     "green": (0.05, 0.75, 0.10, 1.0),
     "blue": (0.05, 0.20, 0.90, 1.0),
@@ -139,7 +133,7 @@ class World:
     Parameters
     ----------
     robot : str or RobotSpec
-        ``"baxter"`` (default), ``"panda"`` or any :class:`RobotSpec`.
+        A key of :data:`~kinesym.robots.ROBOT_SPECS` (``"baxter"``, ``"panda"``) or any :class:`RobotSpec`.
     dt : float, optional
         Physics time step (s); default the spec's.
     solver_iterations : int, optional
@@ -152,15 +146,19 @@ class World:
     client : int
     robot : Robot
         ``robot.spec`` is the spec, ``robot.n_joints`` its number of arm joints.
+    spec : RobotSpec
+        The robot's spec (``robot.spec``).
     ready_position : ndarray, shape (3,)
         The spec's ready grasp-point position (m).
+    ready_yaw : float
+        The spec's ready gripper yaw (rad).
     ready_q : ndarray, shape (n_joints,)
         Arm angles of the ready pose (rad).
     time_s : float
         Simulated time since creation.
     """
 
-    def __init__(self, robot: str | RobotSpec = "baxter", *, dt: float | None = None,
+    def __init__(self, robot: str | RobotSpec, *, dt: float | None = None,
                  solver_iterations: int | None = None, robot_kwargs: dict | None = None) -> None:
         spec = get_robot_spec(robot)
         dt = spec.dt if dt is None else dt
@@ -178,9 +176,11 @@ class World:
                                     deterministicOverlappingPairs=1, physicsClientId=self.client)
         self._build_static()
         self.robot = Robot(self.client, spec, **(robot_kwargs or {}))
+        self.spec = self.robot.spec
         self.objects: dict[int, tuple[ObjectSpec, Placement]] = {}
         self.markers: list[int] = []
         self.ready_position = np.array(spec.ready_position, dtype=float)
+        self.ready_yaw = float(spec.ready_yaw)
         self.ready_q = self.robot.ik(self.ready_position, self.robot.top_down(spec.ready_yaw), seed=self.robot.home_q)
         self.reset_robot()
 

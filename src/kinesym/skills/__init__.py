@@ -1,6 +1,6 @@
 """kinesym.skills — ProMP skills the robot learned kinesthetically, run as options in physics.
 
-* :class:`Skill` (``skill.py``) — name, motion model (a ProMP over ``[context, 7 joints,
+* :class:`Skill` (``skill.py``) — name, motion model (a ProMP over ``[context, the robot's joints,
   gripper]``), ``context_dims``, ``context(scene)``, ``execute(scene, **args) -> SkillOutcome``.
 * :class:`SkillLibrary` (``library.py``) — ``teach(scene, n_demos=..., seed=...)``, ``save(dir)``,
   ``SkillLibrary.load(dir)``, ``lib[name]``, ``lib.names``, ``lib.run(name, scene, **args)``.
@@ -13,7 +13,7 @@ Typical use::
     from kinesym.sim.collab_scene import CollabScene, Layout
     from kinesym.skills import SkillLibrary
 
-    with CollabScene(Layout.random(3)) as scene:
+    with CollabScene(Layout.random(3), robot="baxter") as scene:   # or "panda"
         lib = SkillLibrary().teach(scene, n_demos=8, seed=0)
         scene.reset(Layout.random(4))
         out = lib.run("pick", scene, color="blue")      # SkillOutcome(success, reason, duration_s)

@@ -25,7 +25,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import pybullet as p
 
 from kinesym.errors import InvalidParameterError, KinesymError
 from kinesym.sim.collab_scene import (
@@ -38,10 +37,9 @@ from kinesym.sim.collab_scene import (
     OBJECT_SHAPES,
     Carry,
     CollabScene,
-    in_reach,
 )
 from kinesym.sim.contacts import hold_failure
-from kinesym.sim.world import READY_YAW, TABLE_TOP_Z
+from kinesym.sim.world import TABLE_TOP_Z
 from kinesym.skills.motion import Grip, Move
 from kinesym.skills.percepts import (
     check_color,
@@ -107,16 +105,15 @@ class NotStarted(KinesymError):
 
 
 def polar_features(scene: CollabScene, target: np.ndarray) -> np.ndarray:
-    """Azimuth φ (rad) and radius r (m) of a world target about the arm's first (vertical) joint axis.
+    """Azimuth φ (rad) and radius r (m) of a world target about the arm's first (vertical) joint axis
+    (the robot spec's ``shoulder_xy``).
 
     The shoulder's yaw follows φ and the other joints mostly r, so these two perceived
     features make the joints far more linear in the context than Cartesian coordinates
     alone: on 12 pick demonstrations the ProMP's grasp-point error on new layouts fell
     from 7.8 mm median (12.8 max) with the 9 object dims to 4.8 mm (6.1 max).
     """
-    robot = scene.world.robot
-    axis = np.array(p.getLinkState(robot.body, robot.arm[0], physicsClientId=scene.world.client)[4][:2])
-    d = np.asarray(target, float)[:2] - axis
+    d = np.asarray(target, float)[:2] - np.asarray(scene.world.spec.shoulder_xy, float)
     return np.array([np.arctan2(d[1], d[0]), np.hypot(d[0], d[1])])
 
 
@@ -182,8 +179,8 @@ class Pick(SkillKind):
         scene.body(color)  # a colour the scene has no object of is bad input
         if scene.carry is not None:
             raise NotStarted("gripper not empty")
-        o = perceive_object_pose(frame, color)
-        if not in_reach(o.grasp_target[:2]) or o.centroid[2] > TABLE_TOP_Z + OBJECT_HEIGHT_M + 0.03:
+        o = perceive_object_pose(frame, color, robot=scene.spec)
+        if not scene.in_reach(o.grasp_target[:2]) or o.centroid[2] > TABLE_TOP_Z + OBJECT_HEIGHT_M + 0.03:
             raise NotStarted("target out of reach")
         rest_z = float(scene.object_position(color)[2])  # for the judge only
         return Target(np.concatenate([o.state9, polar_features(scene, o.grasp_target)]), o.grasp_target, o.yaw,
@@ -194,7 +191,7 @@ class Pick(SkillKind):
         lifted = target.position + np.array([0.0, 0.0, LIFT_M])
         return [a, Grip(0.0, DURATIONS["close"] * speed),
                 vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed),
-                home_move(lifted, speed, rng)]
+                home_move(scene, lifted, speed, rng)]
 
     def setup_demo(self, scene, seed, index, teach_pick):
         xy = design_point(index, (NEAR_X[0] - 0.01, NEAR_Y[0] - 0.01), (NEAR_X[1] + 0.01, NEAR_Y[1] + 0.01))
@@ -235,14 +232,15 @@ class Place(SkillKind):
             spot = free_spot(region, [c for c in others.values() if c[2] < TABLE_TOP_Z + OBJECT_HEIGHT_M + 0.03])
         pos = np.array([spot[0], spot[1], TABLE_TOP_Z + scene.carry.grasp_height_m + RELEASE_DROP_M])
         hand = _hand_start(scene)
-        return Target(np.concatenate([pos, polar_features(scene, pos), hand]), pos, READY_YAW,
+        return Target(np.concatenate([pos, polar_features(scene, pos), hand]), pos, scene.world.ready_yaw,
                       scene.carry.color, region=region.name)
 
     def script(self, scene, target, speed, rng):
         a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
         up = target.position + np.array([0.0, 0.0, LIFT_M])
         return [a, Grip(scene.world.robot.finger_limit_m, DURATIONS["open"] * speed),
-                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed), home_move(up, speed, rng)]
+                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed),
+                home_move(scene, up, speed, rng)]
 
     def setup_demo(self, scene, seed, index, teach_pick):
         teach_pick(seed, None)
@@ -277,14 +275,15 @@ class Give(SkillKind):
             raise NotStarted("nothing held")
         _, point = perceive_glove(frame)
         hand = _hand_start(scene)
-        return Target(np.concatenate([point, polar_features(scene, point), hand]), point, READY_YAW,
+        return Target(np.concatenate([point, polar_features(scene, point), hand]), point, scene.world.ready_yaw,
                       scene.carry.color)
 
     def script(self, scene, target, speed, rng):
         a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
         up = target.position + np.array([0.0, 0.0, LIFT_M])
         return [a, Grip(0.0, DURATIONS["wait"] * speed), Grip(scene.world.robot.finger_limit_m, DURATIONS["open"] * speed),
-                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed), home_move(up, speed, rng)]
+                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed),
+                home_move(scene, up, speed, rng)]
 
     def setup_demo(self, scene, seed, index, teach_pick):
         teach_pick(seed, design_point(index, (HAND_X[0], HAND_Y[0], HAND_Z[0]), (HAND_X[1], HAND_Y[1], HAND_Z[1])))
@@ -327,7 +326,7 @@ class Take(SkillKind):
             scene.body(args["color"])
         _, point = perceive_glove(frame)
         color = args.get("color") or self._offered(scene, frame, point)
-        o = perceive_object_pose(frame, color, table_z=None)
+        o = perceive_object_pose(frame, color, robot=scene.spec, table_z=None)
         if np.linalg.norm(o.centroid - point) > 0.10:
             raise NotStarted(f"the {color} object is not in the hand")
         return Target(np.concatenate([o.state9, polar_features(scene, o.grasp_target)]), o.grasp_target, o.yaw,
@@ -347,7 +346,8 @@ class Take(SkillKind):
         a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
         up = target.position + np.array([0.0, 0.0, LIFT_M])
         return [a, Grip(0.0, DURATIONS["close"] * speed),
-                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed), home_move(up, speed, rng)]
+                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed),
+                home_move(scene, up, speed, rng)]
 
     def setup_demo(self, scene, seed, index, teach_pick):
         hand = design_point(index, (HAND_X[0], HAND_Y[0], HAND_Z[0]), (HAND_X[1], HAND_Y[1], HAND_Z[1]))

@@ -6,10 +6,10 @@ on the chest camera, and the teacher (:meth:`SkillKind.script`, IK allowed) move
 and the gripper while the measured joints and the gripper command are recorded. A
 demonstration whose outcome the skill's own physics judge rejects is discarded (the person
 teaching would redo it). A :class:`~kinesym.promp.ProMP` is fitted to the kept ones over
-``[context, 7 joints, gripper]``.
+``[context, joints, gripper]`` (the scene's robot's joints, channels ``q1 .. qJ``).
 
 Files: ``DIR/skills.json`` (kind ``"skill-library"``: names, context names, demo counts,
-seed) and one versioned ``DIR/<name>.npz`` per skill (the ProMP file). ``DIR`` is written as
+seed, the robot taught on) and one versioned ``DIR/<name>.npz`` per skill (the ProMP file). ``DIR`` is written as
 a unit (:func:`kinesym.io.atomic_directory`).
 """
 
@@ -27,7 +27,6 @@ from kinesym.blas import single_threaded_blas, small_blas
 from kinesym.errors import DemonstrationError, InvalidParameterError, KinesymError, ModelFileError
 from kinesym.promp import ProMP, ProMPMixture, load_motion_model
 from kinesym.safe_open import read_bytes
-from kinesym.sim.world import READY_POSITION
 from kinesym.skills.kinds import KINDS, NotStarted
 from kinesym.skills.motion import script_to_joints, track
 from kinesym.skills.skill import Skill, SkillOutcome
@@ -56,7 +55,8 @@ class SkillLibrary:
     ----------
     skills : mapping of str to Skill, optional
     meta : dict, optional
-        Teaching record (seed, demos kept/attempted per skill).
+        Teaching record (seed, demos kept/attempted per skill, ``robot``: the name of the robot spec
+        the skills were taught on; a library runs only on that robot).
     """
 
     def __init__(self, skills: dict[str, Skill] | None = None, meta: dict[str, Any] | None = None) -> None:
@@ -81,8 +81,27 @@ class SkillLibrary:
     def __repr__(self) -> str:
         return f"SkillLibrary({list(self._skills)})"
 
+    @property
+    def robot(self) -> str | None:
+        """Name of the robot spec the skills were taught on (``None`` for a library without that record)."""
+        robot = self.meta.get("robot")
+        return robot if isinstance(robot, str) else None
+
+    def check_robot(self, scene) -> None:
+        """Raise :class:`InvalidParameterError` unless ``scene``'s robot is the one the skills were taught on."""
+        name = scene.world.spec.name
+        if self.robot is not None and self.robot != name:
+            raise InvalidParameterError(f"these skills were taught on the {self.robot!r} robot, the scene has {name!r}")
+
     def run(self, name: str, world, **args: Any) -> SkillOutcome:
-        """Execute skill ``name`` in ``world`` (a :class:`~kinesym.sim.collab_scene.CollabScene`)."""
+        """Execute skill ``name`` in ``world`` (a :class:`~kinesym.sim.collab_scene.CollabScene`) with its robot.
+
+        Raises
+        ------
+        InvalidParameterError
+            Unknown skill or argument, or a scene whose robot is not the one the skills were taught on.
+        """
+        self.check_robot(world)
         return self[name].execute(world, **args)
 
     # --- teaching ------------------------------------------------------------------------
@@ -124,6 +143,8 @@ class SkillLibrary:
         if n_demos is not None and not isinstance(n_demos, int | np.integer | dict):
             raise InvalidParameterError(f"n_demos must be an integer or a dict of skill -> integer, "
                                         f"got {type(n_demos).__name__} {n_demos!r}"[:200])
+        self.check_robot(world)
+        spec = world.world.spec
         for name in skills:
             if name not in KINDS:
                 raise InvalidParameterError(f"unknown skill {name!r} (skills: {sorted(KINDS)})")
@@ -132,10 +153,11 @@ class SkillLibrary:
                 raise InvalidParameterError(f"n_demos must be an integer in 3..{MAX_DEMOS}, got {want!r}"[:200])
             demos, attempts = self._demonstrate(world, name, int(want), seed, on_progress)
             with single_threaded_blas():
-                model = _fit_model(motion, name, demos, n_basis, seed)
+                model = _fit_model(motion, name, demos, n_basis, seed, spec.joint_names)
             self._skills[name] = Skill(name, model)
             self.meta.setdefault("skills", {})[name] = {"n_demos": len(demos), "attempts": attempts}
         self.meta["seed"] = int(seed)
+        self.meta["robot"] = spec.name
         world.reset(world.layout)
         return self
 
@@ -193,7 +215,7 @@ class SkillLibrary:
         return target
 
     @classmethod
-    @small_blas  # the model files' validation decomposes (c + 8)K-square covariances
+    @small_blas  # the model files' validation decomposes (c + J + 1)K-square covariances
     def load(cls, path: str | os.PathLike[str]) -> SkillLibrary:
         """Read a directory written by :meth:`save`.
 
@@ -259,8 +281,9 @@ def _load_skill(file: Path, e: dict) -> Skill:
         raise ModelFileError(f"{file}: field 'label': missing; not a skill file of this library")
     model = load_motion_model(file)  # a ProMP or a mixture file
     expected = _label(name, model, KINDS[name].context_names)
-    dims = [*KINDS[name].context_names, *JOINT_NAMES, "gripper"]
-    if list(model.dim_names_) != dims:
+    n_joints = len(model.dim_names_) - len(KINDS[name].context_names) - 1  # the taught robot's joint count
+    dims = [*KINDS[name].context_names, *(f"q{i}" for i in range(1, n_joints + 1)), "gripper"]
+    if n_joints < 1 or list(model.dim_names_) != dims:
         raise ModelFileError(f"{file}: field 'dim_names': is {list(model.dim_names_)[:12]} but skill {name!r} "
                              f"moves {dims}")
     for key in ("skill", "model", "dim_names", "context_names"):
@@ -300,12 +323,10 @@ def _digest(file: Path) -> str:
 MAX_SKILL_FILE_BYTES = 256 << 20
 
 
-JOINT_NAMES = tuple(f"q{i}" for i in range(1, 8))
-
-
-def _fit_model(motion: str, name: str, demos: list[tuple[np.ndarray, np.ndarray]], n_basis: int, seed: int):
+def _fit_model(motion: str, name: str, demos: list[tuple[np.ndarray, np.ndarray]], n_basis: int, seed: int,
+               joint_names: Sequence[str]):
     """A ProMP (or mixture) over ``[context, joints, gripper]`` fitted to ``(y, t)`` demonstrations."""
-    names = (*KINDS[name].context_names, *JOINT_NAMES, "gripper")
+    names = (*KINDS[name].context_names, *joint_names, "gripper")
     arrays, times = [d[0] for d in demos], [d[1] for d in demos]
     if motion == "mixture":
         c = len(KINDS[name].context_names)
@@ -315,7 +336,7 @@ def _fit_model(motion: str, name: str, demos: list[tuple[np.ndarray, np.ndarray]
 
 
 def _teacher_run(scene, kind, target, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray] | None:
-    """Run the teacher's script for ``target``; the recorded ``(y (T, c + 8), t (T,))`` or None if judged failed."""
+    """Run the teacher's script for ``target``; the recorded ``(y (T, c + J + 1), t (T,))`` or None if judged failed."""
     robot = scene.world.robot
     speed = float(rng.uniform(0.9, 1.1))
     segments = kind.script(scene, target, speed, rng)
@@ -335,11 +356,11 @@ def _teacher_pick(scene, seed: int, hand: np.ndarray | None) -> None:
     """The teacher hands an object to the robot (not recorded) so a place or a give can be
     demonstrated; the layout puts the partner's hand at ``hand``.
 
-    The arm starts within ±3 cm of the ready pose (the hand-start context varies); the grasp
+    The arm starts within ±3 cm of the robot's ready pose (the hand-start context varies); the grasp
     height is drawn like what pick produces (5.5–7.5 cm above the object's base).
     """
     rng = np.random.default_rng([seed, 99])
     layout, color = demo_layout(seed, seed, hand=hand)
     scene.reset(layout)
-    start = np.asarray(READY_POSITION) + rng.uniform(-0.03, 0.03, size=3)
+    start = np.asarray(scene.world.ready_position) + rng.uniform(-0.03, 0.03, size=3)
     put_in_gripper(scene, color, grasp_height_m=float(rng.uniform(0.055, 0.075)), start=start)

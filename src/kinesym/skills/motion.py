@@ -1,8 +1,8 @@
 """Joint + gripper trajectories: the teacher's Cartesian scripts and their tracking in physics.
 
-A skill's state trajectory has 8 robot channels: the 7 right-arm joints (rad) and the
-gripper *command* (opening of each finger from closed, m), as a person teaching Baxter
-kinesthetically moves the arm and presses the cuff's gripper button. The teacher (IK is
+A skill's state trajectory has ``n_joints + 1`` robot channels: the arm joints of the robot's spec
+(rad) and the gripper *command* (opening of each finger from closed, m), as a person teaching a
+robot kinesthetically moves the arm and presses the cuff's gripper button. The teacher (IK is
 allowed only here) turns a script of Cartesian :class:`Move` and :class:`Grip` segments into
 such a trajectory; :func:`track` executes any of them — the teacher's, or a conditioned
 ProMP's mean — with the position controllers, reading the gripper channel as open/closed
@@ -19,7 +19,7 @@ import pybullet as p
 
 from kinesym.errors import InvalidParameterError, UnreachableTarget
 from kinesym.sim.min_jerk import min_jerk
-from kinesym.sim.robot import Baxter, quaternion_from_matrix
+from kinesym.sim.robot import Robot, quaternion_from_matrix
 
 #: Rate at which :func:`track` records the measured joints by default (Hz).
 RECORD_HZ = 60.0
@@ -33,15 +33,17 @@ class Move:
     ----------
     points : ndarray, shape (n, 3)
         The path, world (m); the first point is where the previous segment ended.
-    orientation : quaternion (x, y, z, w)
-        Gripper orientation reached at ``turn`` of the arc length and kept after it.
+    yaw : float
+        Gripper yaw (rad) of the robot's top-down orientation
+        (:meth:`~kinesym.robots.RobotSpec.top_down_quaternion`), reached at ``turn`` of the arc
+        length and kept after it.
     duration_s : float
     turn : float
         Fraction of the arc over which the orientation is slerped (min-jerk weighted).
     """
 
     points: np.ndarray
-    orientation: tuple[float, float, float, float]
+    yaw: float
     duration_s: float
     turn: float = 1.0
 
@@ -60,7 +62,7 @@ def _arc(points: np.ndarray) -> np.ndarray:
     return arc / arc[-1] if arc[-1] > 0 else np.linspace(0.0, 1.0, len(points))
 
 
-def script_to_joints(robot: Baxter, q0: np.ndarray, grip0: float, segments: Sequence[Move | Grip], *,
+def script_to_joints(robot: Robot, q0: np.ndarray, grip0: float, segments: Sequence[Move | Grip], *,
                      ik_hz: float = 20.0, max_joint_step_rad: float = 0.35) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Joint waypoints of a Cartesian script by IK seeded with the previous solution.
 
@@ -68,7 +70,7 @@ def script_to_joints(robot: Baxter, q0: np.ndarray, grip0: float, segments: Sequ
     -------
     t : ndarray, shape (n,)
         Seconds from the start.
-    q : ndarray, shape (n, 7)
+    q : ndarray, shape (n, n_joints)
     grip : ndarray, shape (n,)
         Gripper command (m per finger).
 
@@ -91,19 +93,19 @@ def script_to_joints(robot: Baxter, q0: np.ndarray, grip0: float, segments: Sequ
         pts = np.asarray(seg.points, float)
         arc = _arc(pts)
         n = max(int(seg.duration_s * ik_hz), 4)
-        start_orn = orn
+        start_orn, goal_orn = orn, robot.top_down(seg.yaw)
         for k in range(1, n + 1):
             s = float(min_jerk(k / n))
             pos = np.array([np.interp(s, arc, pts[:, i]) for i in range(3)])
             w = float(min_jerk(min(s / max(seg.turn, 1e-6), 1.0)))
-            o = p.getQuaternionSlerp(start_orn, seg.orientation, w)
+            o = p.getQuaternionSlerp(start_orn, goal_orn, w)
             q = robot.ik(pos, o, seed=qs[-1], tol_m=2e-3)
             if np.max(np.abs(q - qs[-1])) > max_joint_step_rad:
                 raise UnreachableTarget(f"teacher: IK changed branch at {np.round(pos, 3).tolist()}")
             ts.append(t0 + seg.duration_s * k / n)
             qs.append(q)
             gs.append(gs[-1])
-        orn = tuple(seg.orientation)
+        orn = tuple(goal_orn)
     return np.array(ts), np.array(qs), np.array(gs)
 
 
@@ -114,7 +116,7 @@ class Tracked:
     Attributes
     ----------
     t : ndarray, shape (m,)
-    joints : ndarray, shape (m, 7)
+    joints : ndarray, shape (m, n_joints)
     grip : ndarray, shape (m,)
     duration_s : float
         Simulated time spent, waits included.
@@ -132,7 +134,7 @@ class Tracked:
 def track(scene, t: np.ndarray, q: np.ndarray, grip: np.ndarray, *, gate: Callable[[], bool] | None = None,
           max_wait_s: float = 1.5, record_every: int | None = None, ease_s: float = 0.3,
           monitor: Callable[[float, float], float] | None = None, max_stop_s: float = 10.0) -> Tracked:
-    """Follow ``q`` (n, 7) and the gripper channel ``grip`` (n,) at times ``t`` (n,), stepping ``scene``.
+    """Follow ``q`` (n, n_joints) and the gripper channel ``grip`` (n,) at times ``t`` (n,), stepping ``scene``.
 
     Targets are interpolated at every physics step with finite-difference velocity
     feed-forward. If the arm is away from ``q[0]`` it first eases there over ``ease_s``. The

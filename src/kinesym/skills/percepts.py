@@ -19,6 +19,7 @@ from kinesym.errors import InvalidParameterError, KinesymError
 from kinesym.perception import locate
 from kinesym.perception.camera import camera_to_world, point_cloud
 from kinesym.perception.object_state import perceive_hand, perceive_object
+from kinesym.robots import RobotSpec
 from kinesym.sim.collab_scene import (
     GLOVE_COLOR,
     GLOVE_HALF_EXTENTS,
@@ -27,7 +28,6 @@ from kinesym.sim.collab_scene import (
     Region,
 )
 from kinesym.sim.grasp_exec import grasp_pose_from_points
-from kinesym.sim.robot_spec import BAXTER
 from kinesym.sim.world import TABLE_TOP_Z
 from kinesym.types import RGBDFrame
 
@@ -66,13 +66,16 @@ def check_color(color: str) -> str:
     return color
 
 
-def perceive_object_pose(frame: RGBDFrame, color: str, *, table_z: float | None = TABLE_TOP_Z) -> ObjectPercept:
-    """Locate the ``color`` object, plan its grasp and estimate its bottom.
+def perceive_object_pose(frame: RGBDFrame, color: str, *, robot: RobotSpec,
+                         table_z: float | None = TABLE_TOP_Z) -> ObjectPercept:
+    """Locate the ``color`` object, plan its grasp for ``robot``'s gripper and estimate its bottom.
 
     Parameters
     ----------
     frame : RGBDFrame
     color : str
+    robot : RobotSpec
+        Its gripper's opening and friction bound the planned grasp; its wrist sets the yaw range.
     table_z : float or None
         Keep the grasp point above this table height (``None`` for an object held in the air).
 
@@ -81,13 +84,13 @@ def perceive_object_pose(frame: RGBDFrame, color: str, *, table_z: float | None 
     ObjectNotFound, NoGraspFound, ContourError
         From perception.
     """
-    state9, obs = perceive_object(frame, check_color(color), max_width_m=BAXTER.max_opening_m,
-                                  friction=BAXTER.planner_friction)
+    state9, obs = perceive_object(frame, check_color(color), max_width_m=robot.max_opening_m,
+                                  friction=robot.planner_friction)
     T = frame.T_world_camera
     centroid = camera_to_world(T, obs.centroid)
     points = camera_to_world(T, obs.grasp_points)
     kwargs = {} if table_z is not None else {"table_z": -np.inf}
-    target, yaw = grasp_pose_from_points(points, centroid=centroid, eye=T[:3, 3], **kwargs)
+    target, yaw = grasp_pose_from_points(points, robot=robot, centroid=centroid, eye=T[:3, 3], **kwargs)
     cloud, _ = point_cloud(frame.depth, frame.K, obs.mask)
     bottom = float(np.percentile(camera_to_world(T, cloud)[:, 2], 3)) if cloud.shape[0] else float(centroid[2])
     return ObjectPercept(color, state9, centroid, target, float(yaw), bottom)

@@ -1,8 +1,8 @@
-"""A skill: a name, a ProMP over ``[context, 7 joints, gripper]``, its perceived context, executor, judge.
+"""A skill: a name, a ProMP over ``[context, joints, gripper]``, its perceived context, executor, judge.
 
 Execution (no IK): render the chest camera, build the context (:mod:`kinesym.skills.kinds`),
 condition the motion model on it (static context, Paraschos et al. 2013 eq. 5–6 as
-:meth:`kinesym.promp.ProMP.condition_context`), take the posterior mean of the 7 joints
+:meth:`kinesym.promp.ProMP.condition_context`), take the posterior mean of the arm's joints
 (clipped to the joint limits) and of the gripper channel over the mean demonstrated
 duration, track it in physics (:func:`kinesym.skills.motion.track`), and let the skill's
 physics judge decide.
@@ -70,13 +70,16 @@ class Skill:
     name : str
         ``"pick"``, ``"place"``, ``"give"`` or ``"take"``.
     model : ProMP
-        Fitted over ``[context (c), joints (7), gripper (1)]``.
+        Fitted over ``[context (c), joints (J), gripper (1)]``: J is the arm's joint count of the
+        robot it was taught on.
 
     Attributes
     ----------
     context_dims : tuple of int
         Indices of the model's dims the skill conditions on (``range(c)``).
     context_names : tuple of str
+    n_joints : int
+        J, the model's joint dims (``c .. c + J - 1``); executing needs a robot with that many.
     """
 
     def __init__(self, name: str, model: Any) -> None:
@@ -88,9 +91,15 @@ class Skill:
         self.context_names = self.kind.context_names
         self.context_dims = tuple(range(len(self.context_names)))
         n_dims = getattr(model, "n_dims_", None)
-        if n_dims is not None and n_dims != len(self.context_dims) + 8:
-            raise InvalidParameterError(f"skill {name!r}: the model has {n_dims} dims, expected "
-                                        f"{len(self.context_dims) + 8} (context, 7 joints, gripper)")
+        c = len(self.context_dims)
+        if not isinstance(n_dims, int | np.integer) or n_dims < c + 2:
+            raise InvalidParameterError(f"skill {name!r}: the model has {n_dims} dims, expected at least "
+                                        f"{c + 2} ({c} context, >= 1 joint, gripper)")
+        names = tuple(getattr(model, "dim_names_", ()) or ())
+        if names and (names[:c] != tuple(self.context_names) or names[-1] != "gripper"):
+            raise InvalidParameterError(f"skill {name!r}: the model's dims {list(names)} are not "
+                                        f"[{', '.join(self.context_names)}, joints..., gripper]")
+        self.n_joints = int(n_dims) - c - 1
 
     def __repr__(self) -> str:
         return f"Skill({self.name!r}, context={list(self.context_names)})"
@@ -110,7 +119,7 @@ class Skill:
 
     @small_blas
     def plan(self, target: Target) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Posterior-mean trajectory for ``target``: times (n,), joints (n, 7) clipped, gripper (n,)."""
+        """Posterior-mean trajectory for ``target``: times (n,), joints (n, n_joints), gripper (n,)."""
         c = len(self.context_dims)
         post = self.model.condition_context(target.context, dims=list(self.context_dims), noise=CONTEXT_NOISE_VAR)
         if hasattr(post, "most_probable"):
@@ -118,7 +127,8 @@ class Skill:
         duration = float(self.model.duration_mean_)
         n = max(int(round(duration * RATE_HZ)), 10)
         y = post.mean_trajectory(np.linspace(0.0, 1.0, n))
-        return np.linspace(0.0, duration, n), y[:, c:c + 7], y[:, c + 7]
+        j = self.n_joints
+        return np.linspace(0.0, duration, n), y[:, c:c + j], y[:, c + j]
 
     def execute(self, scene, **args: Any) -> SkillOutcome:
         """Perceive, condition, track and judge in ``scene``'s physics.
@@ -126,8 +136,13 @@ class Skill:
         Raises
         ------
         InvalidParameterError
-            Unknown colour, region or argument (bad input, not a physical failure).
+            Unknown colour, region or argument (bad input, not a physical failure), or a robot
+            with another joint count than the skill's.
         """
+        robot = scene.world.robot
+        if robot.n_joints != self.n_joints:
+            raise InvalidParameterError(f"skill {self.name!r} moves {self.n_joints} joints; the scene's robot "
+                                        f"{robot.spec.name!r} has {robot.n_joints}")
         wall, cpu = time.perf_counter(), time.process_time()
         t0 = scene.world.time_s
         args = self.kind.check_args(args)
@@ -147,7 +162,6 @@ class Skill:
                 raise
             return not_started(f"not perceived: {exc}")
         t, q, grip = self.plan(target)
-        robot = scene.world.robot
         q = np.clip(q, robot.lower, robot.upper)
         tracked = track(scene, t, q, grip, gate=self.kind.gate(scene, target))
         reason = self.kind.judge(scene, target, tracked.aborted)

@@ -18,9 +18,7 @@ import numpy as np
 import pybullet as p
 
 from kinesym.sim.collab_scene import FAR_X, FAR_Y, OBJECT_HEIGHT_M, Carry, Layout, ObjectLayout
-from kinesym.sim.robot import top_down_quaternion
 from kinesym.sim.teacher import reach_path
-from kinesym.sim.world import READY_POSITION, READY_YAW
 from kinesym.skills.motion import Move
 
 #: The teacher's variation between demonstrations: final approach length and rise of the path's
@@ -83,16 +81,17 @@ def demo_layout(seed: int, index: int, *, target_xy: np.ndarray | None = None, h
     return layout, objs[k].color
 
 
-def home_move(start: np.ndarray, speed: float, rng: np.random.Generator | None) -> Move:
-    """Rise and swing back to the ready pose (jittered by ±3 cm for the teacher)."""
-    goal = np.asarray(READY_POSITION, float)
+def home_move(scene, start: np.ndarray, speed: float, rng: np.random.Generator | None) -> Move:
+    """Rise and swing back to the scene's robot's ready pose (jittered by ±3 cm for the teacher)."""
+    world = scene.world
+    goal = np.asarray(world.ready_position, float)
     if rng is not None:
         goal = goal + rng.uniform(-0.03, 0.03, size=3)
     c1 = start + np.array([0.0, 0.0, 0.10])
     c2 = goal + np.array([0.15, 0.10, 0.0])
     s = np.linspace(0.0, 1.0, 60)[:, None]
     pts = (1 - s) ** 3 * start + 3 * (1 - s) ** 2 * s * c1 + 3 * (1 - s) * s**2 * c2 + s**3 * goal
-    return Move(pts, top_down_quaternion(READY_YAW), DURATIONS["home"] * speed)
+    return Move(pts, world.ready_yaw, DURATIONS["home"] * speed)
 
 
 def approach_move(start: np.ndarray, target: np.ndarray, yaw: float, speed: float, rng: np.random.Generator) -> Move:
@@ -101,16 +100,16 @@ def approach_move(start: np.ndarray, target: np.ndarray, yaw: float, speed: floa
     pts, _, pre = reach_path(start, target, np.array([0.0, 0.0, -1.0]), approach_m=float(rng.uniform(lo, hi)),
                              lift_m=float(rng.uniform(*TEACHER_LIFT_M)),
                              via_offset=rng.uniform(-TEACHER_VIA_M, TEACHER_VIA_M, size=3), n=200)
-    return Move(pts, top_down_quaternion(yaw), DURATIONS["reach"] * speed, turn=pre)
+    return Move(pts, float(yaw), DURATIONS["reach"] * speed, turn=pre)
 
 
 def vertical_move(start: np.ndarray, dz: float, yaw: float, duration_s: float) -> Move:
-    return Move(np.array([start, start + np.array([0.0, 0.0, dz])]), top_down_quaternion(yaw), duration_s)
+    return Move(np.array([start, start + np.array([0.0, 0.0, dz])]), float(yaw), duration_s)
 
 
 
 def put_in_gripper(scene, color: str, *, grasp_height_m: float = 0.065, start: np.ndarray | None = None) -> None:
-    """Hand the ``color`` object to the robot: arm at ``start`` (default the ready pose), object
+    """Hand the ``color`` object to the robot: arm at ``start`` (default its ready pose), object
     standing in the gripper with its base ``grasp_height_m`` below the grasp point, faces along
     the fingers, fingers closed on it; the robot's belief ``scene.carry`` is set.
 
@@ -123,9 +122,10 @@ def put_in_gripper(scene, color: str, *, grasp_height_m: float = 0.065, start: n
     """
     from kinesym.skills.kinds import NotStarted
 
-    robot, c = scene.world.robot, scene.world.client
-    goal = np.asarray(READY_POSITION if start is None else start, float)
-    robot.reset_arm(robot.ik(goal, top_down_quaternion(READY_YAW), seed=scene.world.ready_q))
+    world = scene.world
+    robot, c = world.robot, world.client
+    goal = np.asarray(world.ready_position if start is None else start, float)
+    robot.reset_arm(robot.ik(goal, robot.top_down(world.ready_yaw), seed=world.ready_q))
     grasp, R = robot.grasp_pose()
     yaw = float(np.arctan2(R[1, 0], R[0, 0]))
     centre = grasp - np.array([0.0, 0.0, grasp_height_m - OBJECT_HEIGHT_M / 2])
