@@ -41,11 +41,11 @@ def test_report_has_the_contract_keys():
     summary = summarize(HandoverConfig(), {"give": _Model(), "take": _Model()}, _results(), 12.0)
     assert isinstance(summary, HandoverReport) and summary.n_demos == 36 and summary.success_rate == 1.0
     report = json.loads(to_json(summary.to_dict()))  # what report.json holds
-    assert list(report) == ["mode", "reach_mode", "n_demos", "n_demos_by_direction", "success_rate",
+    assert list(report) == ["mode", "reach_mode", "robot", "n_demos", "n_demos_by_direction", "success_rate",
                             "success_rate_by_direction", "median_phase_error", "human_idle_s", "handover_s",
                             "min_human_distance_m", "median_update_ms", "median_locate_ms", "trials", "baselines",
                             "paired", "baseline_trials", "by_direction", "seconds", "config", "definitions"]
-    assert report["n_demos"] == 36 and report["success_rate"] == 1.0
+    assert report["n_demos"] == 36 and report["success_rate"] == 1.0 and report["robot"] == "baxter"
     assert all(set(t) == TRIAL_KEYS for t in report["trials"]) and len(report["trials"]) == 6
     assert set(report["baselines"]) == {"wait_then_reach", "no_phase_estimation"}
     for b in report["baselines"].values():
