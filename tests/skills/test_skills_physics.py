@@ -1,13 +1,12 @@
 """Each skill, executed by its ProMP in physics, does what its name says (judged here from the
-simulator's own state, independently of the skill's judge), on Baxter and on the Franka Panda
-(the Panda with one case per skill: its library is taught once more)."""
+simulator's own state, independently of the skill's judge). The same on the Franka Panda:
+``test_skills_robots.py``."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from kinesym.errors import InvalidParameterError
 from kinesym.sim.collab_scene import HAND_GRASP_RADIUS_M, OBJECT_HEIGHT_M, Layout
 from kinesym.sim.world import TABLE_TOP_Z
 from kinesym.skills.teaching import put_in_gripper
@@ -23,7 +22,7 @@ def _lifted_in_gripper(scene, color: str, rest_z: float) -> bool:
     return bool(all(scene.finger_contacts(color)) and scene.object_position(color)[2] > rest_z + 0.05)
 
 
-@pytest.mark.parametrize(("robot", "seed"), [*(("baxter", s) for s in SEEDS), ("panda", 14)])
+@pytest.mark.parametrize("seed", SEEDS)
 def test_pick_lifts_the_named_object(scene, library, seed):
     scene.reset(Layout.random(seed, n_far=0))
     color = _near(scene, seed % 3)
@@ -48,8 +47,7 @@ def _handed_over(scene, seed: int, k: int) -> str:
     return color
 
 
-@pytest.mark.parametrize(("robot", "seed", "region"), [("baxter", 21, "left_tray"), ("baxter", 22, "right_tray"),
-                                                      ("panda", 22, "right_tray")])
+@pytest.mark.parametrize(("seed", "region"), [(21, "left_tray"), (22, "right_tray")])
 def test_place_puts_the_held_object_in_the_region(scene, library, seed, region):
     color = _handed_over(scene, seed, 0)
     out = library.run("place", scene, region=region)
@@ -62,7 +60,7 @@ def test_place_puts_the_held_object_in_the_region(scene, library, seed, region):
     assert (out.color, out.region) == (color, region)
 
 
-@pytest.mark.parametrize(("robot", "seed"), [("baxter", 31), ("baxter", 32), ("panda", 33)])
+@pytest.mark.parametrize("seed", (31, 32))
 def test_give_leaves_the_object_in_the_partners_hand(scene, library, seed):
     color = _handed_over(scene, seed, 1)
     out = library.run("give", scene)
@@ -73,7 +71,7 @@ def test_give_leaves_the_object_in_the_partners_hand(scene, library, seed):
     assert not any(scene.finger_contacts(color))
 
 
-@pytest.mark.parametrize(("robot", "seed"), [("baxter", 41), ("baxter", 42), ("panda", 43)])
+@pytest.mark.parametrize("seed", (41, 42))
 def test_take_gets_the_object_from_the_partner(scene, library, seed):
     scene.reset(Layout.random(seed, n_far=0))
     color = _near(scene, 2)
@@ -100,7 +98,6 @@ def test_pick_then_place_next_to_an_object_already_in_the_tray(scene, library):
     assert np.linalg.norm(a[:2] - b[:2]) > 0.04  # not stacked or knocked over each other
 
 
-@pytest.mark.parametrize("robot", ["baxter", "panda"])
 def test_far_object_is_out_of_reach_and_the_arm_stays(scene, library):
     scene.reset(Layout.random(5, n_far=1))
     far = scene.layout.objects[0]
@@ -137,27 +134,3 @@ def test_an_episode_does_not_remember_the_steps_before_its_reset(scene, library)
 
     first = take_after(0)
     assert take_after(1) == first and take_after(3) == first
-
-
-@pytest.mark.parametrize("robot", ["baxter", "panda"])
-def test_the_coupled_fingers_open_as_the_spec_says(scene, robot):
-    """The gear between the two fingers follows the spec's signs: both open together, symmetric."""
-    scene.reset(Layout.random(7, n_far=0))
-    spec = scene.world.spec
-    for opening in (0.01, 0.02):
-        scene.command_gripper(opening)
-        scene.step(120)
-        fq = scene.world.robot.finger_positions()
-        assert np.allclose(fq, spec.finger_targets(opening), atol=1e-3)
-        assert spec.opening_m(fq) == pytest.approx(spec.tip_gap_closed_m + 2 * opening, abs=2e-3)
-
-
-def test_skills_run_only_on_the_robot_they_were_taught_on(taught):
-    baxter_scene, baxter_skills = taught("baxter")
-    panda_scene, panda_skills = taught("panda")
-    assert baxter_skills.robot == "baxter" and panda_skills.robot == "panda"
-    panda_scene.reset(Layout.random(6, n_far=0))
-    with pytest.raises(InvalidParameterError, match="taught on the 'baxter' robot"):
-        baxter_skills.run("pick", panda_scene, color=panda_scene.layout.objects[0].color)
-    with pytest.raises(InvalidParameterError, match="taught on the 'panda' robot"):
-        panda_skills.teach(baxter_scene, skills=["pick"])
