@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from kinesym.cli._common import add_seed, console, emit_json, progress
+from kinesym.cli._common import add_robot, add_seed, console, emit_json, progress
 from kinesym.cli.symbols import os_errors_as_kinesym
 from kinesym.errors import InvalidParameterError
 from kinesym.io import output_directory
@@ -36,6 +36,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--skills", type=Path, default=None, metavar="DIR", help="reuse a skill library")
     p.add_argument("--planner", default="vi", choices=("vi", "fd", "pyperplan"), help="planner (default vi)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures and the HTML page")
+    add_robot(p)
     p.set_defaults(handler=os_errors_as_kinesym(run), output_kinds={"out": "dir"}, output_owned=OUTPUTS)
 
 
@@ -60,8 +61,7 @@ def _run(args: argparse.Namespace, out: Path) -> int:
 
     config = CollabConfig(out=out, seed=args.seed, task=args.task, samples=args.samples or 1000,
                           episodes=args.episodes, jobs=args.jobs, backend=args.backend, address=args.address,
-                          data=args.data,
-                          skills=args.skills, planner=args.planner)
+                          data=args.data, skills=args.skills, planner=args.planner, robot=args.robot)
     with progress() as bar:
         tasks: dict[str, int] = {}
 

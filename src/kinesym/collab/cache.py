@@ -18,6 +18,8 @@ import hashlib
 import os
 from pathlib import Path
 
+from kinesym.robots import DEFAULT_ROBOT
+
 #: Demonstrations per skill (the teacher's kinesthetic demos).
 N_DEMOS = 8
 
@@ -39,20 +41,20 @@ def skills_code_digest() -> str:
     return h.hexdigest()[:12]
 
 
-def cached_skills_path(seed: int = 0, n_demos: int = N_DEMOS) -> Path:
-    """Where the cache keeps the library taught from ``seed`` with ``n_demos`` (it may not exist yet)."""
-    return default_cache() / f"tabletop-skills-{skills_code_digest()}-seed{int(seed)}-n{int(n_demos)}"
+def cached_skills_path(seed: int = 0, n_demos: int = N_DEMOS, *, robot: str = DEFAULT_ROBOT) -> Path:
+    """Where the cache keeps the library taught on ``robot`` from ``seed`` with ``n_demos`` (it may not exist yet)."""
+    return default_cache() / f"tabletop-skills-{robot}-{skills_code_digest()}-seed{int(seed)}-n{int(n_demos)}"
 
 
-def cached_skills(seed: int = 0, n_demos: int = N_DEMOS) -> Path:
-    """The cached library of ``seed`` and ``n_demos``, taught into the cache first if it is missing."""
-    path = cached_skills_path(seed, n_demos)
+def cached_skills(seed: int = 0, n_demos: int = N_DEMOS, *, robot: str = DEFAULT_ROBOT) -> Path:
+    """The cached library of ``robot``, ``seed`` and ``n_demos``, taught into the cache first if it is missing."""
+    path = cached_skills_path(seed, n_demos, robot=robot)
     if not (path / "skills.json").is_file():
-        teach_skills(path, seed=seed, n_demos=n_demos)
+        teach_skills(path, robot=robot, seed=seed, n_demos=n_demos)
     return path
 
 
-def teach_skills(path: str | os.PathLike[str], *, seed: int = 0, n_demos: int = N_DEMOS,
+def teach_skills(path: str | os.PathLike[str], *, robot: str, seed: int = 0, n_demos: int = N_DEMOS,
                  on_progress=None) -> Path:
     """Teach pick, place, give and take in a fresh scene and save the library to ``path``.
 
@@ -60,6 +62,8 @@ def teach_skills(path: str | os.PathLike[str], *, seed: int = 0, n_demos: int = 
     ----------
     path : path-like
         Library directory (``skills.json`` plus one npz per skill).
+    robot : str
+        The robot taught (a key of :data:`kinesym.robots.ROBOT_SPECS`); the library runs only on it.
     seed : int
         Seeds the demonstrations' layouts and motions.
     n_demos : int
@@ -72,7 +76,7 @@ def teach_skills(path: str | os.PathLike[str], *, seed: int = 0, n_demos: int = 
     from kinesym.skills import SkillLibrary
 
     target = Path(path)
-    with CollabScene() as scene:
+    with CollabScene(robot=robot) as scene:
         lib = SkillLibrary().teach(scene, n_demos=n_demos, seed=seed, on_progress=on_progress)
         with atomic_directory(target) as tmp:
             lib.save(tmp)

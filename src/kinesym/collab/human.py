@@ -6,7 +6,7 @@ the table); the robot's state still comes only from its perception
 (:mod:`kinesym.collab.state`).
 
 Behaviour: among the objects standing on the far side of the table (beyond the arm's
-workspace, ``x > REACH_X[1]``), the partner takes the one nearest to their body
+workspace, beyond its spec's ``reach_x``), the partner takes the one nearest to their body
 (:data:`HUMAN_BODY_XY`), carries it over the table and stands it on a free spot of the
 robot's near zone, then returns the hand to the handover point. The hand is the scene's
 orange glove, moved kinematically along minimum-jerk segments; the object follows it
@@ -22,7 +22,7 @@ import numpy as np
 import pybullet as p
 
 from kinesym.collab.tasks import NEAR_X, NEAR_Y
-from kinesym.sim.collab_scene import GLOVE_OFFSET, OBJECT_HEIGHT_M, REACH_X, CollabScene
+from kinesym.sim.collab_scene import GLOVE_OFFSET, OBJECT_HEIGHT_M, CollabScene
 from kinesym.sim.min_jerk import min_jerk
 from kinesym.sim.world import TABLE_TOP_Z
 
@@ -40,7 +40,7 @@ def far_objects(scene: CollabScene) -> list[str]:
     out = []
     for c in scene.colors:
         pos = scene.object_position(c)
-        if pos[0] > REACH_X[1] and pos[2] < TABLE_TOP_Z + OBJECT_HEIGHT_M:
+        if pos[0] > scene.spec.reach_x[1] and pos[2] < TABLE_TOP_Z + OBJECT_HEIGHT_M:
             out.append((float(np.hypot(pos[0] - HUMAN_BODY_XY[0], pos[1] - HUMAN_BODY_XY[1])), c))
     return [c for _, c in sorted(out)]
 

@@ -31,7 +31,7 @@ import numpy as np
 from kinesym.collab.human import human_passes_nearest
 from kinesym.collab.state import StateLayout
 from kinesym.collab.tasks import ON_TABLE_MAX_Z
-from kinesym.sim.collab_scene import REACH_X, in_reach
+from kinesym.robots import RobotSpec
 
 #: A perceived glove height above this (m, world z) is a sighting; the sentinel sits at -1.
 HAND_SEEN_MIN_Z = -0.9
@@ -40,16 +40,16 @@ HAND_SEEN_MIN_Z = -0.9
 SkillsSource = Callable[[], Any]
 
 
-def reachable(layout: StateLayout, s: np.ndarray, color: str) -> bool:
-    """Whether ``color`` is perceived standing on the table inside the arm's workspace."""
+def reachable(layout: StateLayout, s: np.ndarray, color: str, robot: RobotSpec) -> bool:
+    """Whether ``color`` is perceived standing on the table inside ``robot``'s workspace (its spec's reach box)."""
     pos = layout.position(s, color)
-    return (layout.visible(s, color) and pos[2] < ON_TABLE_MAX_Z and in_reach(pos[:2])
+    return (layout.visible(s, color) and pos[2] < ON_TABLE_MAX_Z and robot.in_reach(pos[:2])
             and not layout.near_hand(s, color))
 
 
-def far_object_seen(layout: StateLayout, s: np.ndarray) -> bool:
-    """Whether some object is perceived standing beyond the arm's reach (only the partner reaches it)."""
-    return any(layout.visible(s, c) and layout.position(s, c)[0] > REACH_X[1]
+def far_object_seen(layout: StateLayout, s: np.ndarray, robot: RobotSpec) -> bool:
+    """Whether some object is perceived standing beyond ``robot``'s reach box (only the partner reaches it)."""
+    return any(layout.visible(s, c) and layout.position(s, c)[0] > robot.reach_x[1]
                and layout.position(s, c)[2] < ON_TABLE_MAX_Z for c in layout.colors)
 
 
@@ -100,12 +100,12 @@ class PickOption(SkillOption):
 
     skill = "pick"
 
-    def __init__(self, color: str) -> None:
+    def __init__(self, color: str, robot: RobotSpec) -> None:
         super().__init__(f"pick_{color}", color=color)
-        self.color = color
+        self.color, self.robot = color, robot
 
     def available(self, layout: StateLayout, s: np.ndarray) -> bool:
-        return not layout.gripper_held(s) and reachable(layout, s, self.color)
+        return not layout.gripper_held(s) and reachable(layout, s, self.color, self.robot)
 
 
 class PlaceOption(SkillOption):
@@ -150,15 +150,19 @@ class PartnerPassOption(TabletopOption):
 
     name = "human_passes_nearest"
 
+    def __init__(self, robot: RobotSpec) -> None:
+        self.robot = robot
+
     def available(self, layout: StateLayout, s: np.ndarray) -> bool:
-        return far_object_seen(layout, s) and not layout.hand_holding(s)
+        return far_object_seen(layout, s, self.robot) and not layout.hand_holding(s)
 
     def run(self, scene: Any, skills: SkillsSource, rng: random.Random) -> dict[str, Any]:
         passed, _ = human_passes_nearest(scene, rng)
         return {"success": passed is not None, "reason": "" if passed else "nothing to pass", "passed": passed}
 
 
-def tabletop_options(colors: Sequence[str], regions: Sequence[str]) -> tuple[TabletopOption, ...]:
-    """The grounded options for objects ``colors`` and trays ``regions``, in the domain's order."""
-    return (tuple(PickOption(c) for c in colors) + tuple(PlaceOption(r) for r in regions)
-            + (GiveOption(), TakeOption(), PartnerPassOption()))
+def tabletop_options(colors: Sequence[str], regions: Sequence[str], robot: RobotSpec) -> tuple[TabletopOption, ...]:
+    """The grounded options for objects ``colors`` and trays ``regions``, in the domain's order (``robot``'s
+    reach box decides what it can pick and what only the partner reaches)."""
+    return (tuple(PickOption(c, robot) for c in colors) + tuple(PlaceOption(r) for r in regions)
+            + (GiveOption(), TakeOption(), PartnerPassOption(robot)))

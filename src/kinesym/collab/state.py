@@ -33,8 +33,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from kinesym.errors import FrameError, ObjectNotFound
+from kinesym.robots import RobotSpec
 from kinesym.sim.human import GLOVE_COLOR
-from kinesym.sim.robot_spec import BAXTER, RobotSpec
 from kinesym.types import RGBDFrame
 
 #: Position reported for an object (or the hand) the camera does not see (world frame, m).
@@ -124,10 +124,10 @@ class StateEstimator:
     colors : sequence of str
         Object colours, in state order.
     robot : RobotSpec
-        The robot whose finger joints give the gripper opening (the collaborative scene's Baxter).
+        The robot whose finger joints give the gripper opening (the collaborative scene's).
     """
 
-    def __init__(self, colors: Sequence[str], robot: RobotSpec = BAXTER) -> None:
+    def __init__(self, colors: Sequence[str], robot: RobotSpec) -> None:
         self.layout = StateLayout(colors)
         self.robot = robot
         self._last: np.ndarray | None = None

@@ -41,8 +41,9 @@ from kinesym.collab.options import reachable, tabletop_options
 from kinesym.collab.runner import MAX_RETRIES, OptionOutcome, OptionRunner
 from kinesym.collab.state import StateEstimator, StateLayout, state_names
 from kinesym.collab.tasks import HUMAN, OBJECTS, REGIONS, draw_layout, make_task
-from kinesym.errors import DomainError
+from kinesym.errors import DomainError, InvalidParameterError
 from kinesym.options import OptionDomain
+from kinesym.robots import DEFAULT_ROBOT, get_robot_spec
 from kinesym.sim.contacts import finger_contacts
 from kinesym.validate import LIMITS, check_count
 
@@ -65,6 +66,9 @@ class Tabletop(OptionDomain):
         Seed of the teaching when no ``skills_dir`` is given.
     skill_demos : int
         Demonstrations per skill of that teaching.
+    robot : str
+        The robot (a key of :data:`kinesym.robots.ROBOT_SPECS`, default
+        :data:`~kinesym.robots.DEFAULT_ROBOT`): its scene, skills, reach and gripper.
     regions : sequence of str
         Trays the robot may place into (one ``place_<region>`` option each); fewer regions
         make a smaller domain (e.g. ``()`` for a pass-pick-give chain).
@@ -75,7 +79,8 @@ class Tabletop(OptionDomain):
 
     def __init__(self, task: str = "sort", *, colors: tuple[str, ...] | list[str] = ("green", "blue", "yellow"),
                  serve: str = "blue", skills_dir: str | None = None, skill_seed: int = 0,
-                 skill_demos: int = N_DEMOS, regions: tuple[str, ...] | list[str] = REGIONS) -> None:
+                 skill_demos: int = N_DEMOS, regions: tuple[str, ...] | list[str] = REGIONS,
+                 robot: str = DEFAULT_ROBOT) -> None:
         known = dict(OBJECTS)
         if isinstance(colors, str):
             colors = (colors,)
@@ -97,12 +102,17 @@ class Tabletop(OptionDomain):
         if missing:
             raise DomainError(f"task {task!r} needs region(s) {missing}, which the domain leaves out")
         self.serve = serve
+        try:
+            self.spec = get_robot_spec(robot)
+        except InvalidParameterError as exc:
+            raise DomainError(str(exc)) from None
+        self.robot = self.spec.name
         self.layout_vars = StateLayout(colors)
-        self.runner = OptionRunner(tabletop_options(colors, regions), self.layout_vars)
+        self.runner = OptionRunner(tabletop_options(colors, regions, self.spec), self.layout_vars)
         self.options = self.runner.names
         self.state_names = state_names(colors)
         super().__init__()
-        self.estimator = StateEstimator(colors)
+        self.estimator = StateEstimator(colors, self.spec)
         #: The task's goal, grounded conjunct by conjunct from option data (:meth:`TaskGoal.ground`).
         self.goal = TaskGoal(self.task, self.layout_vars)
         # checked here, before any teaching: a skill library asks for skill_demos demonstrations per skill
@@ -120,12 +130,12 @@ class Tabletop(OptionDomain):
         """Keyword arguments that rebuild this domain; ``skills_dir`` is None until it is resolved."""
         return {"task": self.task.name, "colors": list(self.colors), "serve": self.serve,
                 "skills_dir": self._skills_dir, "skill_seed": self.skill_seed, "skill_demos": self.skill_demos,
-                "regions": list(self.regions)}
+                "regions": list(self.regions), "robot": self.robot}
 
     def skills_dir(self) -> str:
         """The skill library's directory: the given one, or the skill cache's (taught there if missing)."""
         if self._skills_dir is None:
-            self._skills_dir = str(cached_skills(self.skill_seed, self.skill_demos))
+            self._skills_dir = str(cached_skills(self.skill_seed, self.skill_demos, robot=self.robot))
         return self._skills_dir
 
     @property
@@ -139,7 +149,7 @@ class Tabletop(OptionDomain):
         if self._scene is None:
             from kinesym.sim.collab_scene import CollabScene
 
-            self._scene = CollabScene(draw_layout(random.Random(0), self.colors))
+            self._scene = CollabScene(draw_layout(random.Random(0), self.colors), robot=self.spec)
         return self._scene
 
     @property
@@ -185,7 +195,7 @@ class Tabletop(OptionDomain):
 
     def reachable(self, s: np.ndarray, color: str) -> bool:
         """Whether ``color`` is perceived standing on the table inside the arm's workspace."""
-        return reachable(self.layout_vars, s, color)
+        return reachable(self.layout_vars, s, color, self.spec)
 
     def available(self, s: np.ndarray | None = None) -> np.ndarray:
         s = self.state if s is None else self.check_state(s)

@@ -17,8 +17,9 @@ import numpy as np
 from kinesym.collab.state import StateLayout
 from kinesym.errors import DomainError
 from kinesym.registry import Registry
-from kinesym.sim.collab_scene import REACH_X, Layout, ObjectLayout
+from kinesym.robots import get_robot_spec
 from kinesym.sim.collab_scene import REGIONS as SCENE_REGIONS
+from kinesym.sim.collab_scene import Layout, ObjectLayout
 
 #: Object colours and their shapes, in state order.
 OBJECTS = (("green", "box"), ("blue", "cylinder"), ("yellow", "prism"))
@@ -103,8 +104,9 @@ def make_task(name: str, colors: tuple[str, ...], serve: str) -> TabletopTask:
     return TASKS[name](colors, serve)
 
 
-def read_symbol(model: Any, sym: Any) -> str:
-    """A plain-words reading of a learned symbol, from where its grounding samples lie.
+def read_symbol(model: Any, sym: Any, robot: Any) -> str:
+    """A plain-words reading of a learned symbol, from where its grounding samples lie (``robot``: the
+    spec or name of the robot whose reach box tells "in reach" from "on the far side").
 
     Only for reports and figures: the learner named the symbol after its factor
     (``green_s2``); this says what its samples have in common ("green in right_tray").
@@ -126,7 +128,8 @@ def read_symbol(model: Any, sym: Any) -> str:
         else:
             region = next((r for r, reg in SCENE_REGIONS.items() if reg.contains((x, y))), None)
             parts.append(f"{c} in {region}" if region else
-                         f"{c} on the far side" if x > REACH_X[1] else f"{c} on the table in reach")
+                         f"{c} on the far side" if x > get_robot_spec(robot).reach_x[1] else
+                         f"{c} on the table in reach")
     for n in names:
         if n.endswith("_visible") and not xs:
             parts.append(f"{n[:-8]} {'visible' if med[n] > 0.5 else 'not visible'}")

@@ -148,7 +148,7 @@ def teach_or_load_skills(config: CollabConfig, progress: Progress | None = None)
         return Path(config.skills)
     path = Path(config.out) / "skills"
     _stage(progress, "teach skills", 0, 1)
-    taught = cached_skills(seed=config.seed)
+    taught = cached_skills(seed=config.seed, robot=config.robot)
     with atomic_directory(path) as tmp:
         for item in sorted(Path(taught).iterdir()):
             if item.is_file():
@@ -178,7 +178,7 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
     skills = teach_or_load_skills(config, progress)
     seconds["skills"] = time.perf_counter() - t
     domain = make_domain("tabletop", task=config.task, colors=config.colors, serve=config.serve,
-                         regions=config.regions, skills_dir=str(skills))
+                         regions=config.regions, skills_dir=str(skills), robot=config.robot)
 
     t = time.perf_counter()
     if config.data is not None:
@@ -220,7 +220,7 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
         success_rate=float(np.mean([e.success for e in episodes])),
         predicted_success=float(np.mean([e.predicted_success for e in episodes])),
         episodes=episodes, seconds=time.perf_counter() - t_start, stage_seconds=seconds,
-        goal=sorted(problem.goal), symbols={sym.name: read_symbol(model, sym) for sym in model.symbols},
+        goal=sorted(problem.goal), symbols={sym.name: read_symbol(model, sym, config.robot) for sym in model.symbols},
         files={"model": str(out / "model"), "data": str(config.data or out / "data.npz"), "skills": str(skills)},
     )
     if plots:

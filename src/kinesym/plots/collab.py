@@ -58,7 +58,7 @@ def plot_symbol_map(model, path: str | os.PathLike[str], *, robot: RobotSpec | s
         xs = [v for v in var if v.endswith("_x")]
         ys = [v for v in var if v.endswith("_y")]
         if not xs or not ys or xs[0].startswith("hand"):
-            lines.append(f"{sym.name}: {read_symbol(model, sym)}")
+            lines.append(f"{sym.name}: {read_symbol(model, sym, spec)}")
             if not xs or not ys:
                 continue
         X = sym.examples
@@ -66,7 +66,7 @@ def plot_symbol_map(model, path: str | os.PathLike[str], *, robot: RobotSpec | s
         xi, yi = var.index(xs[0]), var.index(ys[0])
         on_table = X[:, xi] > 0.2
         if not on_table.any():
-            lines.append(f"{sym.name}: {read_symbol(model, sym)}")
+            lines.append(f"{sym.name}: {read_symbol(model, sym, spec)}")
             continue
         pts = X[on_table]
         ax.scatter(pts[:, yi], pts[:, xi], s=6, alpha=0.35, color=_COLOURS.get(colour, "0.3"), zorder=2)

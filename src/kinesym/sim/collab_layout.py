@@ -30,14 +30,8 @@ NEAR_X, NEAR_Y = (0.55, 0.72), (-0.40, -0.15)
 FAR_X, FAR_Y = (0.93, 1.00), (-0.45, -0.10)
 #: Handover points the partner offers (grasp point of a held object; world, m).
 HAND_X, HAND_Y, HAND_Z = (0.60, 0.70), (-0.40, -0.22), (TABLE_TOP_Z + 0.24, TABLE_TOP_Z + 0.32)
-#: The robot's table workspace for top-down grasps (SIM-NOTES, measured with Baxter.ik).
-REACH_X, REACH_Y = (0.45, 0.80), (-0.65, 0.10)
-
-
-def in_reach(xy: np.ndarray) -> bool:
-    """Whether a table point (x, y) in metres lies in the arm's top-down workspace."""
-    x, y = float(xy[0]), float(xy[1])
-    return REACH_X[0] <= x <= REACH_X[1] and REACH_Y[0] <= y <= REACH_Y[1]
+#: The robot's table workspace for top-down grasps is its spec's (``RobotSpec.reach_x``, ``reach_y``):
+#: every shipped robot reaches the near zone, the trays and the handover points above.
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError
-from kinesym.robots import DEFAULT_ROBOT, RobotSpec
+from kinesym.robots import RobotSpec
 from kinesym.sim.camera import CachedCamera, ChestCamera
 from kinesym.sim.collab_layout import (  # noqa: F401  (re-exported: the scene's public names)
     FAR_X,
@@ -38,14 +38,11 @@ from kinesym.sim.collab_layout import (  # noqa: F401  (re-exported: the scene's
     OBJECT_COLORS,
     OBJECT_HEIGHT_M,
     OBJECT_SHAPES,
-    REACH_X,
-    REACH_Y,
     REGIONS,
     SHAPE_SIZE_M,
     Layout,
     ObjectLayout,
     Region,
-    in_reach,
 )
 from kinesym.sim.contacts import finger_contacts
 from kinesym.sim.world import COLORS, TABLE_TOP_Z, World
@@ -185,9 +182,8 @@ class CollabScene:
     width, height : int
         Chest-camera frame size (small frames keep skills fast).
     robot : str or RobotSpec, optional
-        The robot (a key of :data:`~kinesym.robots.ROBOT_SPECS` or a spec, by default
-        :data:`~kinesym.robots.DEFAULT_ROBOT`): the scene builds and owns a world with it. Give
-        ``robot`` or ``world``, not both.
+        The robot (a key of :data:`~kinesym.robots.ROBOT_SPECS` or a spec): the scene builds and
+        owns a world with it. Give ``robot`` or ``world``, not both.
     world : World, optional
         Reuse a world (the robot loads once); its robot is the scene's.
     dt, solver_iterations : optional
@@ -211,11 +207,12 @@ class CollabScene:
                  solver_iterations: int | None = None) -> None:
         if human != "static":
             raise InvalidParameterError(f"human must be 'static', got {human!r}")
-        if robot is not None and world is not None:
-            raise InvalidParameterError("CollabScene takes robot= (a robot spec or its name) or world=, not both")
+        if (robot is None) == (world is None):
+            raise InvalidParameterError("CollabScene needs robot= (a robot spec or its name) or world=, not "
+                                        f"{'both' if world is not None else 'neither'}")
         self._own_world = world is None
         self.world = world if world is not None else World(
-            DEFAULT_ROBOT if robot is None else robot, dt=COLLAB_DT if dt is None else dt,
+            robot, dt=COLLAB_DT if dt is None else dt,
             solver_iterations=COLLAB_SOLVER_ITERATIONS if solver_iterations is None else solver_iterations)
         self.spec: RobotSpec = self.world.spec
         self.camera = CachedCamera(ChestCamera.for_robot(self.spec, width, height))
@@ -398,4 +395,4 @@ def hexagonal_prism(circumradius: float, height: float) -> tuple[np.ndarray, np.
 
 
 __all__ = ["GLOVE_COLOR", "REGIONS", "Carry", "CollabScene", "Layout", "ObjectLayout", "Region", "StaticHand",
-           "hexagonal_prism", "in_reach"]
+           "hexagonal_prism"]
