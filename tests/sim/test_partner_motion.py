@@ -15,7 +15,7 @@ CYL = ObjectSpec("cylinder", (0.02, 0.10), "green", 0.1)
 
 @pytest.fixture(scope="module")
 def setup():
-    w = World(dt=1.0 / 120.0)
+    w = World("baxter", dt=1.0 / 120.0)
     h = Human(w)
     yield w, h
     w.close()
@@ -61,7 +61,7 @@ def test_partner_does_not_grasp_what_it_does_not_touch(setup):
 
 def test_moves_are_min_jerk_and_speeds_vary():
     speeds = []
-    with World(dt=1.0 / 120.0) as world:
+    with World("baxter", dt=1.0 / 120.0) as world:
         human = Human(world)
         arm = PartnerArm(human, world.dt, np.random.default_rng(3))
         for _ in range(6):

@@ -10,7 +10,7 @@ from kinesym.sim.world import World
 
 
 def test_view_frames_robot_and_whole_partner():
-    with World(dt=1.0 / 120.0) as world:
+    with World("baxter", dt=1.0 / 120.0) as world:
         human = Human(world)
         cam = third_person_camera()
         frame, seg = cam.render(world.client, segmentation=True)

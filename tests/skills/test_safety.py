@@ -6,7 +6,7 @@ import pytest
 from kinesym.errors import InvalidParameterError
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.human import Human
-from kinesym.sim.world import READY_YAW, World
+from kinesym.sim.world import World
 from kinesym.skills.motion import track
 from kinesym.skills.safety import (
     SLOW_M,
@@ -36,7 +36,7 @@ class _Scene:
     """What :func:`track` needs of a scene: a world with the partner, a camera, stepping and the gripper."""
 
     def __init__(self, world: World) -> None:
-        self.world, self.camera = world, ChestCamera(160, 120)
+        self.world, self.camera = world, ChestCamera.for_robot(world.spec, 160, 120)
 
     def step(self, n: int = 1) -> None:
         self.world.step(n)
@@ -49,9 +49,9 @@ class _Scene:
 
 
 def test_arm_stops_for_a_hand_in_its_way_and_resumes_after():
-    with World(dt=1.0 / 120.0) as world:
+    with World("baxter", dt=1.0 / 120.0) as world:
         human, scene, robot = Human(world), _Scene(world), world.robot
-        q0 = robot.ik(np.array([0.74, -0.25, 0.0]), robot.top_down(READY_YAW), seed=robot.joint_positions())
+        q0 = robot.ik(np.array([0.74, -0.25, 0.0]), robot.top_down(world.ready_yaw), seed=robot.joint_positions())
         robot.reset_arm(q0)
         t = np.linspace(0.0, 1.0, 20)
         q = q0 + np.linspace(0.0, 1.0, 20)[:, None] * np.array([0.2, 0, 0, 0, 0, 0, 0])
