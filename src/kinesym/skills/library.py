@@ -143,21 +143,21 @@ class SkillLibrary:
         if n_demos is not None and not isinstance(n_demos, int | np.integer | dict):
             raise InvalidParameterError(f"n_demos must be an integer or a dict of skill -> integer, "
                                         f"got {type(n_demos).__name__} {n_demos!r}"[:200])
-        self.check_robot(world)
-        spec = world.world.spec
         for name in skills:
             if name not in KINDS:
                 raise InvalidParameterError(f"unknown skill {name!r} (skills: {sorted(KINDS)})")
             want = (n_demos or DEFAULT_DEMOS).get(name, DEFAULT_DEMOS[name]) if not isinstance(n_demos, int) else n_demos
             if not (isinstance(want, int | np.integer) and not isinstance(want, bool) and 3 <= want <= MAX_DEMOS):
                 raise InvalidParameterError(f"n_demos must be an integer in 3..{MAX_DEMOS}, got {want!r}"[:200])
+            self.check_robot(world)
+            spec = world.world.spec
             demos, attempts = self._demonstrate(world, name, int(want), seed, on_progress)
             with single_threaded_blas():
                 model = _fit_model(motion, name, demos, n_basis, seed, spec.joint_names)
             self._skills[name] = Skill(name, model)
             self.meta.setdefault("skills", {})[name] = {"n_demos": len(demos), "attempts": attempts}
         self.meta["seed"] = int(seed)
-        self.meta["robot"] = spec.name
+        self.meta["robot"] = world.world.spec.name
         world.reset(world.layout)
         return self
 
