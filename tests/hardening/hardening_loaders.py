@@ -30,6 +30,7 @@ from hardening_mutations import (  # noqa: F401  (re-exported for the tests)
 from kinesym.domains import make_domain
 from kinesym.errors import ContourError, DataSetError, ModelFileError
 from kinesym.grasp.contour import as_contour, load_contour
+from kinesym.pipeline.domains import load_option_data
 from kinesym.planning.planfile import read_plan_file, write_plan_file
 from kinesym.planning.problem_io import SCHEMA as PROBLEM_SCHEMA
 from kinesym.planning.problem_io import load_problem
@@ -44,7 +45,7 @@ from kinesym.promp import (
 from kinesym.promp import dataset as demo_store
 from kinesym.promp import store as promp_store
 from kinesym.promp.synthetic import reach_demos
-from kinesym.symbols import OptionDataset, SymbolicModel, collect, learn_model, model_schema
+from kinesym.symbols import SymbolicModel, collect, learn_model, model_schema
 from kinesym.symbols import data as option_store
 from kinesym.symbols.ppddl import write_planning_files
 
@@ -290,7 +291,7 @@ def loaders(root: Path, made: dict[str, Any]) -> list[Loader]:
         ("promp", root / "promp.npz", promp_store.SCHEMA, lambda p: ProMP.load(p), model_errors, _promp_semantic()),
         ("promp-mixture", root / "mixture.npz", mixture_store.SCHEMA, load_motion_model, model_errors, []),
         ("demonstrations", root / "demos.npz", demo_store.SCHEMA, load_demonstrations, model_errors, _demo_semantic()),
-        ("option-data", root / "data.npz", option_store.SCHEMA, OptionDataset.load,
+        ("option-data", root / "data.npz", option_store.SCHEMA, load_option_data,
          {"container": (ModelFileError,), "content": (DataSetError,)}, _data_semantic()),
         ("symbolic-model", made["model_dir"] / "model.npz", model_schema.SCHEMA, SymbolicModel.load, model_errors,
          _symbolic_semantic()),

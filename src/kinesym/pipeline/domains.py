@@ -8,6 +8,7 @@ recorded domain) into one happens here.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from typing import Any
 
@@ -56,6 +57,29 @@ def dataset_domain(data: Any) -> OptionDomain:
         return make_domain(data.domain, **(config if isinstance(config, dict) else {}))
     except (TypeError, KinesymError) as exc:
         raise DataSetError(f"data set's domain configuration {config!r} does not fit {data.domain!r}: {exc}") from None
+
+
+def load_option_data(path: str | os.PathLike[str]) -> tuple[Any, OptionDomain]:
+    """An option data set from ``path`` and the registered domain it was collected in.
+
+    :meth:`~kinesym.symbols.data.OptionDataset.load` reads a data set of any domain (symbols
+    know no domain names); this checks the name and the recorded configuration too.
+
+    Raises
+    ------
+    ModelFileError
+        A file that is not a valid data set.
+    DataSetError
+        A data set of an unknown domain, or whose configuration does not fit it (the
+        message names the file).
+    """
+    from kinesym.symbols.data import OptionDataset
+
+    data = OptionDataset.load(path)
+    try:
+        return data, dataset_domain(data)
+    except DataSetError as exc:
+        raise DataSetError(f"{path}: {exc}") from None
 
 
 def goal_grounder(domain: OptionDomain) -> Callable[[Any, Any], tuple[frozenset[str], str]] | None:
