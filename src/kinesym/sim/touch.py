@@ -61,11 +61,15 @@ class TugSense:
     checks: int = TUG_CHECKS
     _ref: np.ndarray | None = field(default=None, repr=False)
     _count: int = 0
+    _touched: bool = False
 
     def __call__(self) -> bool:
         f = finger_force(self.robot)
         if self._ref is None:
             self._ref = f
+            self._touched = any(finger_touch(self.robot))
             return False
-        self._count = self._count + 1 if np.linalg.norm(f - self._ref) > self.threshold_n else 0
+        # a pull changes the force; an object pulled out of the fingers leaves them touching nothing
+        gone = self._touched and not any(finger_touch(self.robot))
+        self._count = self._count + 1 if gone or np.linalg.norm(f - self._ref) > self.threshold_n else 0
         return self._count >= self.checks
