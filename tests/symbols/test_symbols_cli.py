@@ -38,12 +38,13 @@ def test_collect_then_learn_from_the_file(tmp_path, capsys):
 def test_bad_inputs_exit_2_with_one_line(tmp_path, capsys):
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"garbage")
-    assert main(["symbols", "learn", "--domain", "playroom", "--data", str(bad), "--out", str(tmp_path)]) == 2
+    out = tmp_path / "model"
+    assert main(["symbols", "learn", "--domain", "playroom", "--data", str(bad), "--out", str(out)]) == 2
     assert "error" in capsys.readouterr().err
     data_path = tmp_path / "t.npz"
     assert main(["symbols", "collect", "--domain", "treasure", "--samples", "50", "--out", str(data_path)]) == 0
     capsys.readouterr()
-    assert main(["symbols", "learn", "--domain", "playroom", "--data", str(data_path), "--out", str(tmp_path)]) == 2
+    assert main(["symbols", "learn", "--domain", "playroom", "--data", str(data_path), "--out", str(out)]) == 2
     assert "treasure" in capsys.readouterr().err
     assert main(["symbols", "collect", "--domain", "playroom", "--samples", "0", "--out", str(data_path)]) == 2
 
