@@ -37,24 +37,56 @@ class Child:
     cpu_seconds: float = 0.0
 
 
+def _hwm_mb(pid: int) -> float:
+    """The process's own peak RSS since its ``exec`` (``VmHWM``), 0 once it is gone."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return float(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return 0.0
+
+
+def _peak_mb(usage_mb: float, polled_mb: float, parent_peak_mb: float) -> float:
+    """The child's own peak RSS.
+
+    A child's ``ru_maxrss`` is at least its parent's peak RSS when it was spawned (the kernel
+    carries the pre-``exec`` address space's high-water mark over), so in a long test session it
+    reads the session's peak. Above that it is the child's own; otherwise the child's own
+    high-water mark, polled from ``/proc`` while it ran, is the figure.
+    """
+    return usage_mb if usage_mb > parent_peak_mb + 1.0 else polled_mb
+
+
 def _wait(p: subprocess.Popen, timeout: float) -> tuple[int, float]:
+    import resource
+
+    parent_peak = getattr(p, "parent_peak_mb", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0)
     deadline = time.monotonic() + timeout
+    polled = 0.0
     while True:
+        polled = max(polled, _hwm_mb(p.pid))
         pid, status, usage = os.wait4(p.pid, os.WNOHANG)
         if pid:
             p.returncode = os.waitstatus_to_exitcode(status)
-            return p.returncode, usage.ru_maxrss / 1024.0
+            return p.returncode, _peak_mb(usage.ru_maxrss / 1024.0, polled, parent_peak)
         if time.monotonic() > deadline:
             p.kill()
             _, status, usage = os.wait4(p.pid, 0)
             p.returncode = os.waitstatus_to_exitcode(status)
-            return -9, usage.ru_maxrss / 1024.0
-        time.sleep(0.02)
+            return -9, _peak_mb(usage.ru_maxrss / 1024.0, polled, parent_peak)
+        time.sleep(0.005)
 
 
 def start(argv, cwd) -> subprocess.Popen:
-    return subprocess.Popen([str(KINESYM), *map(str, argv)], cwd=cwd, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, stdin=subprocess.DEVNULL)
+    import resource
+
+    parent_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    p = subprocess.Popen([str(KINESYM), *map(str, argv)], cwd=cwd, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, stdin=subprocess.DEVNULL)
+    p.parent_peak_mb = parent_peak
+    return p
 
 
 def finish(p: subprocess.Popen, t0: float, timeout: float = 120.0) -> Child:
@@ -128,9 +160,13 @@ def run_cases(cases: list[list[str]], cwd, *, timeout: float = 120.0) -> tuple[l
 
     A case that hangs makes the child time out: the cases after it are reported as exit -9.
     """
+    import resource
+
     t0 = time.monotonic()
+    parent_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     p = subprocess.Popen([sys.executable, "-c", _RUNNER], cwd=cwd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE)
+    p.parent_peak_mb = parent_peak
     p.stdin.write(json.dumps([[str(a) for a in argv] for argv in cases]).encode())
     p.stdin.close()
     child = finish(p, t0, timeout)

@@ -11,7 +11,8 @@ def test_ray_backend_gives_the_same_data_as_loky():
     from kinesym.domains import make_domain
     from kinesym.symbols import collect
 
-    ray.init(num_cpus=2, include_dashboard=False, ignore_reinit_error=True)
+    # a new local instance: never join a cluster another test (or user) left running here
+    ray.init(address="local", num_cpus=2, include_dashboard=False, ignore_reinit_error=True)
     try:
         a = collect(make_domain("treasure"), 400, seed=2, jobs=2, backend="ray", episode_length=40)
     finally:

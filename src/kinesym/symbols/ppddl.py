@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.errors import InvalidParameterError, PlanningError
+from kinesym.errors import InvalidParameterError, KinesymError, PlanningError
 from kinesym.io import atomic_write_text
 from kinesym.planning.pddl_text import pddl_domain, pddl_names, pddl_problem, ppddl_domain
 from kinesym.planning.problem_io import save_problem
@@ -183,6 +183,22 @@ def split_goal_states(
     return states[is_goal], others
 
 
+def _separating_variables(goal_states: np.ndarray, other_states: np.ndarray) -> list[int]:
+    """Variables whose values over the goal states and over the other states do not overlap."""
+    G, R = np.asarray(goal_states, float), np.asarray(other_states, float)
+    if len(G) == 0 or R.ndim != 2 or len(R) == 0 or R.shape[1] != G.shape[1]:
+        return []
+    apart = (G.min(axis=0) > R.max(axis=0)) | (G.max(axis=0) < R.min(axis=0))
+    return [int(v) for v in np.flatnonzero(apart)]
+
+
+def _symbol_variables(model: Any, name: str) -> tuple[int, ...]:
+    try:
+        return tuple(model.symbol(name).variables)
+    except (AttributeError, KeyError, KinesymError):
+        return ()
+
+
 def unmodelled_goal_variables(model: Any, goal_states: np.ndarray, other_states: np.ndarray) -> list[str]:
     """Names of variables that separate goal from other states but lie in no factor of ``model``.
 
@@ -238,10 +254,12 @@ def ground_goal(
     ok = None if achievable is None else set(achievable)
     rest = set(abstract_states(model, other_states))
     if ok is not None:
+        apart = set(_separating_variables(goal_states, other_states))
         for x in sorted(freq):
             common = freq[x] >= min_fraction * len(goal_abs)
             rare_elsewhere = sum(x in a for a in rest) <= (1.0 - min_fraction) * max(len(rest), 1)
-            if common and rare_elsewhere and x not in ok:
+            telling = bool(apart & set(_symbol_variables(model, x)))
+            if common and rare_elsewhere and telling and x not in ok:
                 raise PlanningError(
                     f"the goal states are told apart by the symbol {x}, which no learned operator "
                     f"makes true (the option that reaches it was seen too rarely: {len(goal_states)} "
