@@ -23,7 +23,8 @@ lemma (Bishop 2006, eq. C.7 and C.14) with ``Sigma_oo = F F^T``:
     e^T S^-1 e = sum e^2 / r - |L_M^-1 b|^2,   b = sum_d F_d^T Phi^T e_d / r_d
 
 so the cost is O(C n K^2 q + C (q K)^3) for C candidates, n observations, independent of
-n beyond the Gram matrices. All candidates are evaluated in one batched numpy call.
+n beyond the Gram matrices. All candidates are evaluated in one batched numpy call
+(:class:`BatchScorer`, for H models at once; one model is the case H = 1).
 
 **Search.** A coarse grid of ``n_grid`` = 21 speeds over ``speeds = (lo, hi)`` (default
 0.6–1.6 x nominal, step 0.05, linear in speed, i.e. in phase), then one refinement grid of
@@ -178,94 +179,148 @@ def estimate_phase(
     nominal = promp.duration_mean_
     elapsed = (t[used] - t0_s) / nominal  # phase per unit speed, shape (n,)
     check_elapsed(elapsed, t[used], t0_s)
-    score = _Scorer(promp, idx, y[used], r, elapsed)
-
-    coarse = np.linspace(lo, hi, int(n_grid))
-    coarse_ll = score(coarse)
-    best = int(np.argmax(coarse_ll))
-    step = coarse[1] - coarse[0]
-    fine = np.linspace(max(lo, coarse[best] - step), min(hi, coarse[best] + step), int(n_refine))
-    fine_ll = score(fine)
-    speed = _parabola_vertex(fine, fine_ll, lo, hi)
-    speed_ll = float(score(np.array([speed]))[0])
-    j = int(np.argmax(fine_ll))
-    if fine_ll[j] > speed_ll:  # the parabola is a guess; never return a worse candidate
-        speed, speed_ll = float(fine[j]), float(fine_ll[j])
-
-    if not np.isfinite(speed_ll):
+    score = BatchScorer([promp], idx, y[used][None], r[None], elapsed[None])
+    (estimate,) = search_speeds(score, lo, hi, n_grid, n_refine, t, t0_s, np.array([nominal]), used)
+    if not np.isfinite(estimate.log_likelihood):
         raise PhaseEstimationError("the observations have no finite likelihood under the model at any speed")
-    all_speeds = np.concatenate([coarse, fine, [speed]])
-    all_ll = np.concatenate([coarse_ll, fine_ll, [speed_ll]])
-    order = np.argsort(all_speeds, kind="stable")
-    duration = nominal / speed
-    phases = np.clip((t - t0_s) / duration, 0.0, 1.0)
-    return PhaseEstimate(
-        speed=speed,
-        duration_s=float(duration),
-        phase_now=float(phases[-1]),
-        phases=phases,
-        log_likelihood=speed_ll,
-        used=used,
-        candidate_speeds=all_speeds[order],
-        candidate_log_likelihoods=all_ll[order],
-        t0_s=float(t0_s),
-    )
+    return estimate
 
 
-class _Scorer:
-    """Batched log-likelihood of fixed observations over candidate speeds (module docstring)."""
+def search_speeds(
+    score: BatchScorer,
+    lo: float,
+    hi: float,
+    n_grid: int,
+    n_refine: int,
+    t: np.ndarray,
+    t0_s: float,
+    nominal: np.ndarray,
+    used: np.ndarray,
+) -> list[PhaseEstimate]:
+    """The search of the module docstring for H models at once: coarse grid, refinement, vertex.
 
-    def __init__(self, promp: ProMP, idx: np.ndarray, y: np.ndarray, r: np.ndarray, elapsed: np.ndarray) -> None:
-        k = promp.n_basis
-        cols = idx[:, None] * k + np.arange(k)[None, :]  # (q, K)
-        self.basis = promp._basis
-        self.mean = promp.weight_mean[cols]  # (q, K)
-        block = promp.weight_cov[cols.reshape(-1)[:, None], cols.reshape(-1)[None, :]]
-        try:  # F with F F^T = Sigma_oo, (q K, s); a fitted model's block is positive definite
-            root = np.linalg.cholesky(block)
-        except np.linalg.LinAlgError:  # a conditioned model can be singular: eigen root
-            root = _traj.psd_root(block)
-        self.root_t = np.ascontiguousarray(root.T)
-        self.white = root / np.repeat(r, k)[:, None]  # F_d / r_d stacked, (q K, s)
-        self.y, self.r, self.elapsed = y, r, elapsed
-        n, q = y.shape
-        self.const = n * q * _LOG_2PI + n * float(np.sum(np.log(r)))
+    Parameters
+    ----------
+    score : BatchScorer
+        Log-likelihoods of the H models' observations.
+    lo, hi : float
+        Speed range.
+    n_grid, n_refine : int
+        Candidates of the coarse and of the refinement grid.
+    t : ndarray, shape (n_obs,)
+        All time stamps (s), missed frames included.
+    t0_s : float
+    nominal : ndarray, shape (H,)
+        Each model's nominal duration (s).
+    used : ndarray of bool, shape (n_obs,)
+
+    Returns
+    -------
+    list of PhaseEstimate, length H
+    """
+    h = nominal.shape[0]
+    coarse = np.tile(np.linspace(lo, hi, int(n_grid)), (h, 1))
+    coarse_ll = score(coarse)
+    step = coarse[0, 1] - coarse[0, 0]
+    best = coarse[np.arange(h), np.argmax(coarse_ll, axis=1)]
+    fine = np.linspace(np.maximum(lo, best - step), np.minimum(hi, best + step), int(n_refine), axis=1)
+    fine_ll = score(fine)
+    vertex = np.array([[_parabola_vertex(fine[i], fine_ll[i], lo, hi)] for i in range(h)])
+    vertex_ll = score(vertex)
+    out = []
+    for i in range(h):
+        speed, speed_ll = float(vertex[i, 0]), float(vertex_ll[i, 0])
+        j = int(np.argmax(fine_ll[i]))
+        if fine_ll[i, j] > speed_ll:  # the parabola is a guess; never return a worse candidate
+            speed, speed_ll = float(fine[i, j]), float(fine_ll[i, j])
+        all_speeds = np.concatenate([coarse[i], fine[i], [speed]])
+        all_ll = np.concatenate([coarse_ll[i], fine_ll[i], [speed_ll]])
+        order = np.argsort(all_speeds, kind="stable")
+        duration = nominal[i] / speed
+        phases = np.clip((t - t0_s) / duration, 0.0, 1.0)
+        out.append(PhaseEstimate(speed=speed, duration_s=float(duration), phase_now=float(phases[-1]),
+                                 phases=phases, log_likelihood=speed_ll, used=used,
+                                 candidate_speeds=all_speeds[order], candidate_log_likelihoods=all_ll[order],
+                                 t0_s=float(t0_s)))
+    return out
+
+
+class BatchScorer:
+    """Log-likelihoods of fixed observations under H models over H × C candidate speeds.
+
+    The likelihood of the module docstring (Woodbury identity and determinant lemma), one
+    numpy evaluation for all H × C candidates; :func:`estimate_phase` is the case H = 1.
+
+    Parameters
+    ----------
+    promps : sequence of ProMP, length H
+        Fitted models with one basis.
+    idx : ndarray, shape (q,)
+        Observed dims (the same in every model).
+    ys : ndarray, shape (H, n, q)
+        Used observations per model.
+    rs : ndarray, shape (H, q)
+        Noise variances per model (Sigma_y + perception noise).
+    elapsed : ndarray, shape (H, n)
+        Seconds since the start over each model's nominal duration (phase per unit speed).
+    """
+
+    def __init__(self, promps: Sequence[ProMP], idx: np.ndarray, ys: np.ndarray, rs: np.ndarray,
+                 elapsed: np.ndarray) -> None:
+        k = promps[0].n_basis
+        cols = (idx[:, None] * k + np.arange(k)[None, :]).reshape(-1)  # (q K,)
+        self.basis = promps[0]._basis
+        self.mean = np.stack([m.weight_mean[cols].reshape(idx.shape[0], k) for m in promps])  # (H, q, K)
+        roots = []
+        for m in promps:  # F with F F^T = Sigma_oo, (q K, s); a fitted model's block is positive definite
+            block = m.weight_cov[cols[:, None], cols[None, :]]
+            try:
+                root = np.linalg.cholesky(block)
+            except np.linalg.LinAlgError:  # a conditioned model can be singular: eigen root, zero-padded
+                root = _traj.psd_root(block)
+                root = np.hstack([root, np.zeros((root.shape[0], cols.shape[0] - root.shape[1]))])
+            roots.append(root)
+        root = np.stack(roots)  # (H, q K, s)
+        self.root_t = np.ascontiguousarray(root.transpose(0, 2, 1))
+        self.white = root / np.repeat(rs, k, axis=1)[:, :, None]  # F_d / r_d stacked
+        self.y, self.r, self.elapsed = ys, rs, elapsed
+        n, q = ys.shape[1], ys.shape[2]
+        self.const = n * q * _LOG_2PI + n * np.sum(np.log(rs), axis=1)  # (H,)
 
     def __call__(self, speeds: np.ndarray) -> np.ndarray:
-        """Log-likelihood (nats) per candidate, shape (C,)."""
-        c = speeds.shape[0]
-        n, q = self.y.shape
-        z = np.minimum(speeds[:, None] * self.elapsed[None, :], 1.0)  # (C, n)
-        phi = self.basis(z.reshape(-1)).reshape(c, n, -1)  # (C, n, K)
-        k = phi.shape[2]
-        resid = self.y[None] - phi @ self.mean.T  # (C, n, q)
-        phi_t = phi.transpose(0, 2, 1)
-        gram = phi_t @ phi  # (C, K, K)
-        proj = phi_t @ resid  # Phi^T e_d, (C, K, q)
-        s = self.white.shape[1]
-        # sum_d F_d^T G F_d / r_d as one (s, qK) @ (C, qK, s) product
-        g_white = (gram[:, None] @ self.white.reshape(1, q, k, s)).reshape(c, q * k, s)
+        """Log-likelihood (nats) per model and candidate, shape (H, C), for ``speeds`` of shape (H, C)."""
+        h, c = speeds.shape
+        _, n, q = self.y.shape
+        k = self.mean.shape[2]
+        z = np.minimum(speeds[:, :, None] * self.elapsed[:, None, :], 1.0)  # (H, C, n)
+        phi = self.basis(z.reshape(-1)).reshape(h, c, n, k)
+        resid = self.y[:, None] - phi @ self.mean.transpose(0, 2, 1)[:, None]  # (H, C, n, q)
+        phi_t = phi.swapaxes(-1, -2)
+        gram = phi_t @ phi  # (H, C, K, K)
+        proj = phi_t @ resid  # Phi^T e_d, (H, C, K, q)
+        s = self.white.shape[2]
+        # sum_d F_d^T G F_d / r_d as one product per model and candidate
+        g_white = (gram[:, :, None] @ self.white.reshape(h, 1, q, k, s)).reshape(h, c, q * k, s)
         # bordered matrix [[M, b], [b^T, e^T R^-1 e]]: its Cholesky factor's last row is
         # [(L^-1 b)^T, sqrt(e^T R^-1 e - |L^-1 b|^2)] = [., sqrt(e^T S^-1 e)] (one factorization)
-        aug = np.empty((c, s + 1, s + 1))
-        aug[:, :s, :s] = self.root_t @ g_white
-        aug[:, np.arange(s), np.arange(s)] += 1.0
-        b = (proj.transpose(0, 2, 1).reshape(c, 1, q * k) @ self.white)[:, 0]  # (C, s)
-        aug[:, :s, s] = b
-        aug[:, s, :s] = b
-        energy = (resid * resid).reshape(c, -1) @ np.tile(1.0 / self.r, n)
+        aug = np.empty((h, c, s + 1, s + 1))
+        aug[:, :, :s, :s] = self.root_t[:, None] @ g_white
+        aug[:, :, np.arange(s), np.arange(s)] += 1.0
+        b = (proj.swapaxes(-1, -2).reshape(h, c, 1, q * k) @ self.white[:, None])[:, :, 0]  # (H, C, s)
+        aug[:, :, :s, s] = b
+        aug[:, :, s, :s] = b
+        energy = np.sum(resid * resid / self.r[:, None, None, :], axis=(2, 3))  # (H, C)
         # e^T S^-1 e >= 0 is the difference of two nearly equal numbers when the observations sit on
         # the mean; a relative jitter of 1e-10 keeps the bordered matrix positive definite.
-        aug[:, s, s] = energy + 1e-10 * (1.0 + energy)
+        aug[:, :, s, s] = energy + 1e-10 * (1.0 + energy)
         try:
             chol = np.linalg.cholesky(aug)
         except np.linalg.LinAlgError:
             raise PhaseEstimationError("the phase likelihood is numerically singular for these observations "
                                        "(try a larger noise)") from None
-        diag = np.diagonal(chol, axis1=1, axis2=2)
-        logdet = 2.0 * np.sum(np.log(diag[:, :s]), axis=1)
-        quad = diag[:, s] ** 2
-        return -0.5 * (self.const + logdet + quad)
+        diag = np.diagonal(chol, axis1=2, axis2=3)
+        logdet = 2.0 * np.sum(np.log(diag[:, :, :s]), axis=2)
+        return -0.5 * (self.const[:, None] + logdet + diag[:, :, s] ** 2)
 
 
 def _parabola_vertex(x: np.ndarray, f: np.ndarray, lo: float, hi: float) -> float:
