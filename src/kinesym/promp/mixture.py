@@ -15,10 +15,18 @@ mixture's moments (``mean = sum pi'_k m_k``, ``var = sum pi'_k (v_k + m_k^2) - m
 :meth:`most_probable` returns the best component's posterior ProMP. With one component the
 mixture *is* the ProMP (same weights, same posterior).
 
-**Choosing K** (``n_components="auto"``): cross-validated held-out likelihood, not BIC —
-see :mod:`.mixture_select` (with ``context_dims`` the held-out *predictive* likelihood of the
-other dims given the context, i.e. what the model is used for). ``selection_`` of a fitted
-model holds both scores.
+**Posture families** (``partition="trajectories"``, and a candidate of ``"auto"``): the
+components are the clusters of the demos' standardized trajectories of the non-context dims
+(:mod:`.mixture_cluster`), and conditioning on exactly the context dims (the object) first asks
+the *context gate* for the responsibilities, ``pi'_k = p(k | context)`` (a softmax fitted to
+the clusters, :mod:`.mixture_gate`: a family switch is sharp, which Gaussian evidence is not),
+then conditions each component as above. Any other observation, or a second one, is gated by
+its evidence as above.
+
+**Choosing K** (``n_components="auto"``): cross-validated held-out *predictive* likelihood,
+not BIC — see :mod:`.mixture_select` (with ``context_dims`` the held-out log density of the
+other dims given the context, i.e. what the model is used for). Every (M, partition) pair
+competes; ``selection_`` of a fitted model holds the scores, the BIC and the winner.
 """
 
 from __future__ import annotations
@@ -34,9 +42,13 @@ import numpy as np
 from kinesym.blas import small_blas
 from kinesym.errors import DemonstrationError, InvalidParameterError, ModelNotFittedError
 from kinesym.promp import mixture_em as _em
+from kinesym.promp import mixture_select as _select
 from kinesym.promp.fit import prior_target
+from kinesym.promp.mixture_cluster import family_responsibilities, trajectory_features
 from kinesym.promp.mixture_em import log_sum_exp
+from kinesym.promp.mixture_gate import fit_gate
 from kinesym.promp.mixture_select import select_components
+from kinesym.promp.mixture_store import PARTITION_CHOICES
 from kinesym.promp.model import DEFAULT_NOISE, ProMP
 from kinesym.promp.validate import check_dims
 
@@ -71,6 +83,12 @@ class ProMPMixture:
         EM iterations per initialization.
     seed : int
         Seed of the initializations and of the cross-validation folds.
+    partition : {"auto", "weights", "trajectories"}
+        How the components are found: ``"weights"``, EM over the standardized weights
+        (:mod:`.mixture_em`); ``"trajectories"``, posture families clustered on the standardized
+        trajectories of the non-context dims, then one ProMP M-step (:mod:`.mixture_cluster`);
+        ``"auto"``, with ``n_components="auto"`` every (M, partition) pair competes on the
+        held-out score (:mod:`.mixture_select`), with a fixed M the weights' EM.
     """
 
     def __init__(
@@ -88,6 +106,7 @@ class ProMPMixture:
         n_init: int = 5,
         max_iter: int = 300,
         seed: int = 0,
+        partition: str = "auto",
     ) -> None:
         if not (n_components == "auto" or _is_count(n_components)):
             raise InvalidParameterError(f"n_components must be an integer >= 1 or 'auto', got {n_components!r}")
@@ -101,6 +120,9 @@ class ProMPMixture:
             raise InvalidParameterError(f"pooling must be a finite number >= 0, got {pooling!r}")
         if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
             raise InvalidParameterError(f"seed must be an integer, got {seed!r}")
+        if partition not in PARTITION_CHOICES:
+            raise InvalidParameterError(f"partition must be one of {', '.join(PARTITION_CHOICES)}, got {partition!r}"[:200])
+        self.partition = partition
         self._template = ProMP(n_basis, width=width, ridge=ridge, prior_strength=prior_strength, dim_names=dim_names)
         self.n_components = n_components if n_components == "auto" else int(n_components)
         self.n_basis, self.width = self._template.n_basis, self._template.width
@@ -134,24 +156,36 @@ class ProMPMixture:
         flat = data.weights.reshape(n, d * k)
         rng = np.random.default_rng(self.seed)
         if self.n_components == "auto":
-            m, fit, sub, self.selection_ = select_components(
+            m, fit, gate, sub, self.selection_ = select_components(
                 data.weights, data.dim_names, self._template._basis, data.noise_var / data.scale**2,
                 context_dims=self.context_dims, prior_strength=self.prior_strength, pooling=self.pooling,
-                max_components=self.max_components, n_init=self.n_init, max_iter=self.max_iter, rng=rng)
+                max_components=self.max_components, n_init=self.n_init, max_iter=self.max_iter, rng=rng,
+                partitions=_select.PARTITIONS if self.partition == "auto" else (self.partition,),
+                cluster_rng=np.random.default_rng([self.seed, 1]))
         else:
             m = self.n_components
             if m > n:
                 raise DemonstrationError(f"{m} components need at least {m} demonstrations, got {n}")
-            self.selection_ = None
+            self.selection_, gate = None, None
             sub = _em.make_subspace(flat, prior_target(data.weights), k)
-            fit = _em.fit_mixture(sub.coordinates(flat), sub, m, self.prior_strength, pooling=self.pooling,
-                                  rng=rng, n_init=self.n_init, max_iter=self.max_iter)
+            if self.partition == "trajectories":
+                dims = np.setdiff1d(np.arange(d), self.context_dims or [])
+                features = trajectory_features(data.weights, self._template._basis, dims)
+                resp = family_responsibilities(features, m, np.random.default_rng([self.seed, 1]), n_init=self.n_init)
+                fit = _em.from_responsibilities(sub.coordinates(flat), resp, sub, self.prior_strength, self.pooling)
+                if self.context_dims:
+                    ctx = np.asarray(self.context_dims)
+                    gate = fit_gate(ctx, data.weights[:, ctx, :] @ self._template._basis(0.0)[0], resp)
+            else:
+                fit = _em.fit_mixture(sub.coordinates(flat), sub, m, self.prior_strength, pooling=self.pooling,
+                                      rng=rng, n_init=self.n_init, max_iter=self.max_iter)
         means, covs = fit.full(sub)
         components = []
         for j in range(m):
             comp = copy.copy(self._template)
             comp._set_distribution(*data.to_original(means[j], covs[j]), *data.bookkeeping())
             components.append(comp)
+        self.gate_ = None if gate is None else gate.rescaled(data.offset[gate.dims], data.scale[gate.dims])
         self._install(components, fit.gating, [])
         self.em_ = {"n_iter": fit.n_iter, "converged": fit.converged, "log_likelihood": fit.log_likelihood}
         return self
@@ -190,16 +224,29 @@ class ProMPMixture:
         """
         self._require_fitted()
         results = [c._condition_with_evidence(dims, values, phases, noise) for c in self.components_]
-        return self._gate(results, results[0][0].conditioned_on[-1])
+        gated = np.size(phases) == 1 and self._gates(dims)
+        return self._gate(results, results[0][0].conditioned_on[-1], values if gated else None)
 
     def condition_context(self, values: Any, dims: Any = range(9), noise: Any = DEFAULT_NOISE) -> ProMPMixture:
         """Static-context conditioning of every component (:meth:`ProMP.condition_context`), gated."""
         self._require_fitted()
         results = [c._condition_context_with_evidence(values, dims, noise) for c in self.components_]
-        return self._gate(results, results[0][0].conditioned_on[-1])
+        return self._gate(results, results[0][0].conditioned_on[-1], values if self._gates(dims) else None)
 
-    def _gate(self, results: list[tuple[ProMP, float]], record: dict[str, Any]) -> ProMPMixture:
-        log_post = np.log(np.maximum(self.gating_, 1e-300)) + np.array([ev for _, ev in results])
+    def _gates(self, dims: Any) -> bool:
+        """Whether an observation of ``dims`` is the context gate's: exactly its dims, on the unconditioned model."""
+        gate = getattr(self, "gate_", None)
+        if gate is None or self.conditioned_on:
+            return False
+        idx = self.dim_index(dims)
+        return idx.shape == gate.dims.shape and bool(np.all(idx == gate.dims))
+
+    def _gate(self, results: list[tuple[ProMP, float]], record: dict[str, Any], context: Any = None) -> ProMPMixture:
+        if context is not None:  # p(k | context) of the gate (mixture_gate), then each component's conditional
+            values = np.asarray(context, dtype=float).reshape(-1)
+            log_post = self.gate_.log_probs(values)
+        else:
+            log_post = np.log(np.maximum(self.gating_, 1e-300)) + np.array([ev for _, ev in results])
         gating = np.exp(log_post - log_sum_exp(log_post))
         return self._copy_with([p for p, _ in results], gating, {**record, "gating": gating.tolist()})
 

@@ -160,8 +160,10 @@ class MixtureFit:
         return means, covs
 
 
-def _m_step(c: np.ndarray, resp: np.ndarray, sub: Subspace, prior_strength: float, pooling: float) -> MixtureFit:
+def _m_step(c: np.ndarray, resp: np.ndarray, sub: Subspace, prior_strength: float, pooling: float,
+            shared: np.ndarray | None = None) -> MixtureFit:
     n, r = c.shape
+    shared = c.T @ c if shared is None else shared  # the scatter a component borrows from
     m = resp.shape[1]
     u, k = sub.basis, sub.n_basis
     n_k = resp.sum(axis=0)
@@ -181,9 +183,9 @@ def _m_step(c: np.ndarray, resp: np.ndarray, sub: Subspace, prior_strength: floa
         targets[j] = (n_k[j] * local + prior_strength) / (n_k[j] + prior_strength)
         a = scatters[j] + prior_strength * ((u * targets[j][:, None]).T @ u)  # S + nu_0 U^T T_k U
         beta = pooling * (n - n_k[j])  # + beta A_global (module docstring)
-        a = a + beta * (c.T @ c + prior_strength * np.eye(r)) / (n + prior_strength)
+        a = a + beta * (shared + prior_strength * np.eye(r)) / (n + prior_strength)
         covs[j] = 0.5 * (a + a.T) / (n_k[j] + prior_strength + beta)
-    return MixtureFit(n_k / n, means, covs, scatters, targets, n_k, prior_strength, pooling, c.T @ c)
+    return MixtureFit(n_k / n, means, covs, scatters, targets, n_k, prior_strength, pooling, shared)
 
 
 def span_log_densities(fit: MixtureFit, c: np.ndarray) -> np.ndarray:
@@ -236,6 +238,28 @@ def kmeans_pp_labels(c: np.ndarray, n_components: int, rng: np.random.Generator,
             if np.any(labels == k):
                 cen[k] = c[labels == k].mean(axis=0)
     return labels
+
+
+def from_responsibilities(c: np.ndarray, resp: np.ndarray, sub: Subspace, prior_strength: float,
+                          pooling: float = 0.2) -> MixtureFit:
+    """One M-step (module docstring) from given responsibilities ``resp`` (N, M), scored on c (N, r).
+
+    The components of a partition found elsewhere (:mod:`.mixture_cluster`), regularized as
+    EM's, except that the pooled prior borrows the *within-component* scatter
+    ``S_W = sum_k S_k`` (the classes' pooled covariance, as in linear discriminant analysis;
+    Hastie et al. 2009, eq. 4.10) instead of the all-demo scatter: where the components are
+    posture families the all-demo covariance holds the switch itself (the swivel's jump
+    correlated with the object's y), and borrowing it would tilt every family's swivel with y.
+    With one component the two are the same. ``log_likelihood`` is that of the training
+    coordinates.
+    """
+    n_k = np.maximum(resp.sum(axis=0), 1e-300)
+    means = (resp.T @ c) / n_k[:, None]
+    within = sum(((c - mu) * r[:, None]).T @ (c - mu) for mu, r in zip(means, resp.T, strict=True))
+    fit = _m_step(c, resp, sub, prior_strength, pooling, shared=0.5 * (within + within.T))
+    loglik = float(log_sum_exp(span_log_densities(fit, c), axis=1).sum())
+    return MixtureFit(fit.gating, fit.means, fit.covs, fit.scatters, fit.targets, fit.counts,
+                      prior_strength, pooling, fit.global_scatter, loglik, 1, True)
 
 
 def fit_mixture(

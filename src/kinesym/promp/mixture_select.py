@@ -1,20 +1,29 @@
 """Choosing the number of mixture components by cross-validated held-out likelihood.
 
-For each candidate M = 1..``max_components`` (at most N / 4), 5-fold cross-validation fits
-the mixture (:mod:`.mixture_em`) on the training folds and scores every held-out demo:
+The candidates are M = 1 (the single ProMP) and, for each M = 2..``max_components`` (at most
+N / 4), one mixture per partition: ``"weights"``, EM over the standardized weights
+(:mod:`.mixture_em`); ``"trajectories"``, posture families clustered on the standardized
+trajectories of the non-context dims (:mod:`.mixture_cluster`) with a context gate
+(:mod:`.mixture_gate`). 5-fold cross-validation fits every candidate on the training folds
+(clustering included) and scores every held-out demo i:
 
 * with ``context_dims`` (how the model is used — e.g. the 9 object dims): the held-out
-  demo's context dims are observed at phase 0 with the model's own noise ``Sigma_y``, the
-  mixture is conditioned (each component by the same Gaussian update as :meth:`ProMP.condition`
-  and gated by its evidence), and the score is the log density of the demo's other dims under
-  the conditioned mixture's per-step marginals, ``sum_{t,d} log sum_k pi'_k N(y_td | m_ktd,
-  v_ktd)`` at 20 phases (its fitted trajectory, standardized units);
-* without: the log density ``log p(w)`` of its weights under the mixture.
+  demo's context dims are observed at phase 0 with the model's own noise ``Sigma_y``, each
+  component is conditioned by the same Gaussian update as :meth:`ProMP.condition`, and the
+  score is the log density of the demo's other dims under the conditioned mixture's per-step
+  marginals at 20 phases ``z_t`` (its fitted trajectory ``y_itd``, standardized units):
 
-The M with the highest total wins. BIC (span coordinates, ``r + r(r+1)/2`` parameters per
-component) is recorded for comparison only: with ~36 demos and r ~ 35 it charges ~1200 nats
-per component and always chose M = 1 in our measurements, also where held-out prediction
-clearly preferred more.
+      score_i = sum_{t,d} log sum_k pi'_ik N(y_itd | m_iktd, v_iktd)
+
+  with ``pi'_ik ∝ pi_k N(y_i,ctx | H mu_k, H Sigma_k H^T + R)`` (the evidence) for a
+  weights mixture and ``pi'_ik = p(k | y_i,ctx)`` (the gate, fitted on the training folds)
+  for a family mixture — each candidate scored the way it conditions;
+* without: the log density ``log p(w_i)`` of its weights under the mixture.
+
+The candidate with the highest total ``sum_i score_i`` wins. BIC (span coordinates,
+``r + r(r+1)/2`` parameters per component) is recorded for comparison only: with ~36 demos
+and r ~ 35 it charges ~1200 nats per component and always chose M = 1 in our measurements,
+also where held-out prediction clearly preferred more.
 """
 
 from __future__ import annotations
@@ -28,12 +37,15 @@ from kinesym.promp import condition as _cond
 from kinesym.promp import mixture_em as _em
 from kinesym.promp.basis import RBFBasis
 from kinesym.promp.fit import prior_target
+from kinesym.promp.mixture_cluster import family_responsibilities, trajectory_features
 from kinesym.promp.mixture_em import log_sum_exp
+from kinesym.promp.mixture_gate import ContextGate, fit_gate
 from kinesym.promp.validate import check_dims
 
 MIN_DEMOS_PER_COMPONENT = 4  #: "auto" tries M <= N / this
 CV_FOLDS = 5
 _N_SCORE_PHASES = 20
+PARTITIONS = ("weights", "trajectories")  #: how candidates with M >= 2 find their components
 
 
 def select_components(
@@ -49,8 +61,10 @@ def select_components(
     n_init: int,
     max_iter: int,
     rng: np.random.Generator,
-) -> tuple[int, _em.MixtureFit, _em.Subspace, dict[str, Any]]:
-    """Best M, its fit on all demos (and their subspace), and a JSON-ready record of the scores.
+    partitions: Sequence[str] = PARTITIONS,
+    cluster_rng: np.random.Generator | None = None,
+) -> tuple[int, _em.MixtureFit, ContextGate | None, _em.Subspace, dict[str, Any]]:
+    """Best (M, partition), its fit and gate on all demos, their subspace, and a JSON-ready record.
 
     Parameters
     ----------
@@ -61,38 +75,62 @@ def select_components(
     noise_var : ndarray, shape (D,)
         ``Sigma_y`` in standardized units.
     context_dims : int, str, sequence or None
+    partitions : sequence of {"weights", "trajectories"}
+        How the M >= 2 candidates find their components (module docstring).
+    cluster_rng : numpy Generator, optional
+        Seeds of the trajectory clustering (its own stream, so the EM's draws from ``rng``
+        and thus its fits do not depend on whether trajectories are tried too).
     """
     n, d, k = weights.shape
-    candidates = list(range(1, max(1, min(max_components, n // MIN_DEMOS_PER_COMPONENT)) + 1))
+    counts = list(range(1, max(1, min(max_components, n // MIN_DEMOS_PER_COMPONENT)) + 1))
+    candidates = [(1, "weights")] + [(m, how) for how in partitions for m in counts[1:]]
     flat = weights.reshape(n, d * k)
     ctx = None if context_dims is None else check_dims(context_dims, names)
+    family_dims = np.arange(d) if ctx is None else np.setdiff1d(np.arange(d), ctx)
+    features = trajectory_features(weights, basis, family_dims)
+    context = None if ctx is None else weights[:, ctx, :] @ basis(0.0)[0]  # (N, c): the context at phase 0
+    cluster_rng = np.random.default_rng(0) if cluster_rng is None else cluster_rng
     folds = np.array_split(rng.permutation(n), min(CV_FOLDS, n))
-    heldout = {m: 0.0 for m in candidates}
+    heldout = dict.fromkeys(candidates, 0.0)
+
+    def fits(rows: np.ndarray, sub: _em.Subspace) -> dict[tuple[int, str], tuple[_em.MixtureFit, ContextGate | None]]:
+        c = sub.coordinates(flat[rows])
+        out: dict[tuple[int, str], tuple[_em.MixtureFit, ContextGate | None]] = {}
+        for m, how in candidates:  # the weights' EM first, in the order of its rng draws
+            if how == "weights":
+                out[m, how] = (_em.fit_mixture(c, sub, m, prior_strength, pooling=pooling, rng=rng,
+                                               n_init=n_init, max_iter=max_iter), None)
+        for m, how in candidates:
+            if how == "trajectories":
+                resp = family_responsibilities(features[rows], m, cluster_rng, n_init=n_init)
+                gate = None if ctx is None else fit_gate(ctx, context[rows], resp)
+                out[m, how] = (_em.from_responsibilities(c, resp, sub, prior_strength, pooling), gate)
+        return out
+
     for test in folds:
         train = np.setdiff1d(np.arange(n), test)
         sub = _em.make_subspace(flat[train], prior_target(weights[train]), k)
-        c = sub.coordinates(flat[train])
-        for m in candidates:
-            fit = _em.fit_mixture(c, sub, m, prior_strength, pooling=pooling, rng=rng, n_init=n_init,
-                                  max_iter=max_iter)
+        for key, (fit, gate) in fits(train, sub).items():
             if ctx is None:
-                heldout[m] += float(_em.mixture_log_density(fit, sub, flat[test]).sum())
+                heldout[key] += float(_em.mixture_log_density(fit, sub, flat[test]).sum())
             else:
-                heldout[m] += predictive_log_likelihood(fit, sub, weights[test], ctx, basis, noise_var)
+                heldout[key] += predictive_log_likelihood(fit, sub, weights[test], ctx, basis, noise_var, gate)
     sub = _em.make_subspace(flat, prior_target(weights), k)
-    c = sub.coordinates(flat)
-    full = {m: _em.fit_mixture(c, sub, m, prior_strength, pooling=pooling, rng=rng, n_init=n_init,
-                               max_iter=max_iter) for m in candidates}
-    bic = {m: _em.bic(fit, n) for m, fit in full.items()}
-    best = max(candidates, key=lambda m: heldout[m])
-    return best, full[best], sub, {
+    full = fits(np.arange(n), sub)
+    bic = {m: _em.bic(full[m, "weights"][0], n) for m in counts if (m, "weights") in full}
+    best = max(candidates, key=lambda key: heldout[key])
+    per_m = {str(m): max(v for (mm, _), v in heldout.items() if mm == m) / n for m in counts}
+    return best[0], *full[best], sub, {
         "method": "heldout_loglik" if ctx is None else "heldout_predictive_loglik",
         "context_dims": None if ctx is None else ctx.tolist(),
         "folds": len(folds),
-        "heldout_loglik_per_demo": {str(m): heldout[m] / n for m in candidates},
-        "bic": {str(m): bic[m] for m in candidates},
-        "bic_choice": min(candidates, key=lambda m: bic[m]),
-        "chosen": best,
+        "heldout_loglik_per_demo": per_m,
+        "heldout_loglik_per_demo_by_partition": {
+            how: {str(m): v / n for (m, h), v in heldout.items() if h == how or m == 1} for how in partitions},
+        "bic": {str(m): v for m, v in bic.items()},
+        "bic_choice": min(bic, key=lambda m: bic[m]) if bic else 1,
+        "chosen": best[0],
+        "partition": best[1],
     }
 
 
@@ -103,8 +141,13 @@ def predictive_log_likelihood(
     ctx: np.ndarray,
     basis: RBFBasis,
     noise_var: np.ndarray,
+    gate: ContextGate | None = None,
 ) -> float:
-    """Sum over held-out demos (weights (n, D, K)) of the conditioned per-step log density."""
+    """Sum over held-out demos (weights (n, D, K)) of the conditioned per-step log density.
+
+    The gating is the evidence of the context (module docstring) or, given, the ``gate``'s
+    ``p(k | context)`` (:mod:`.mixture_gate`, on standardized context values).
+    """
     n, d, k = weights.shape
     means, covs = fit.full(sub)
     phi0 = basis(0.0)
@@ -123,6 +166,9 @@ def predictive_log_likelihood(
             m = phi @ mean.reshape(d, k)[rest].T
             terms.append(-0.5 * (np.log(2.0 * np.pi * var) + (target - m) ** 2 / var))
             log_gate.append(log_gate0[j] + evidence)
-        gate = np.array(log_gate) - log_sum_exp(log_gate)
-        total += float(log_sum_exp(gate[:, None, None] + np.array(terms), axis=0).sum())
+        if gate is None:
+            log_post = np.array(log_gate) - log_sum_exp(log_gate)
+        else:
+            log_post = gate.log_probs(phi0[0] @ weights[i, ctx].T)
+        total += float(log_sum_exp(log_post[:, None, None] + np.array(terms), axis=0).sum())
     return total

@@ -6,7 +6,8 @@ symmetric PSD), ``noise_var`` (D,), ``durations`` (N,). The header a ProMP file 
 ``durations``): ``n_basis``, ``width``, ``ridge``, ``prior_strength``, ``dim_names``,
 ``n_demos``, ``conditioned_on``; then ``n_components`` (M) and the fit settings
 ``requested_components`` (an int or ``"auto"``), ``context_dims``, ``pooling``, ``selection``
-(the scores of ``"auto"``). Loading goes through
+(the scores of ``"auto"``), ``partition`` and ``gate`` (the context gate of a family
+mixture, :mod:`kinesym.promp.mixture_gate`, as lists; absent in older files). Loading goes through
 :data:`SCHEMA` (:mod:`kinesym.validate`); every defect raises
 :class:`~kinesym.errors.ModelFileError` naming the field. :func:`load_motion_model` reads
 either a ``promp`` or a ``promp-mixture`` file.
@@ -23,8 +24,9 @@ import numpy as np
 
 from kinesym.errors import KinesymError, ModelFileError
 from kinesym.io import file_kind, save_npz
+from kinesym.promp.mixture_gate import ContextGate
 from kinesym.promp.store import FIT_ARRAYS, FIT_META_FIELDS, durations_match_demos, fit_meta
-from kinesym.validate import Anything, Array, Int, ListOf, MapOf, Opt, Real, Schema, Struct
+from kinesym.validate import Anything, Array, Int, ListOf, MapOf, Opt, Real, Schema, Str, Struct
 from kinesym.validate.fields import check_symmetric_psd
 from kinesym.validate.schema import Context
 
@@ -33,6 +35,7 @@ if TYPE_CHECKING:
     from kinesym.promp.model import ProMP
 
 KIND = "promp-mixture"
+PARTITION_CHOICES = ("auto", "weights", "trajectories")  # ProMPMixture's partition
 VERSION = 1
 
 
@@ -52,6 +55,8 @@ def save_mixture(model: ProMPMixture, path: str | os.PathLike[str]) -> Path:
         "context_dims": model.context_dims,
         "pooling": model.pooling,
         "selection": getattr(model, "selection_", None),
+        "partition": model.partition,
+        "gate": None if getattr(model, "gate_", None) is None else model.gate_.to_dict(),
     }
     return save_npz(path, KIND, arrays, meta, version=VERSION)
 
@@ -64,6 +69,27 @@ def _consistent(arrays: dict, meta: dict, ctx: Context) -> None:
         ctx.fail("gating", f"must sum to 1, sums to {float(arrays['gating'].sum()):.6g}")
     for k, cov in enumerate(arrays["weight_covs"]):
         check_symmetric_psd(cov, ctx, f"weight_covs[{k}]")
+    gate = meta.get("gate")
+    if gate is not None:
+        _check_gate(gate, ctx)
+
+
+def _check_gate(gate: dict, ctx: Context) -> None:
+    """The context gate (kinesym.promp.mixture_gate): c distinct dims of the model, finite (M, c) coefficients."""
+    m = ctx.symbols["M"]
+    try:
+        dims = np.asarray(gate["dims"], dtype=int)
+        parts = [np.asarray(gate[key], dtype=float) for key in ("center", "spread", "coef", "intercept")]
+    except (KeyError, TypeError, ValueError):
+        ctx.fail("gate", "must hold dims, center, spread, coef and intercept as numbers")
+    c = dims.shape[0] if dims.ndim == 1 else -1
+    shapes = [(c,), (c,), (m, c), (m,)]
+    if c < 1 or any(p.shape != want for p, want in zip(parts, shapes, strict=True)):
+        ctx.fail("gate", f"must have {m} components over c >= 1 context dims (shapes {shapes})")
+    if np.any(dims < 0) or np.any(dims >= ctx.symbols["D"]) or np.unique(dims).shape[0] != c:
+        ctx.fail("gate", "dims must be distinct dims of the model")
+    if not all(np.all(np.isfinite(p)) for p in parts) or np.any(parts[1] <= 0):
+        ctx.fail("gate", "must be finite, with a positive spread")
 
 
 #: What a ``promp-mixture`` file holds (module docstring); ``Schema.load`` checks all of it.
@@ -77,6 +103,8 @@ SCHEMA = Schema(
         "context_dims": Opt(ListOf(Int(ge=0, index_of="D"), unique=True)),
         "pooling": Opt(Real(ge=0)),
         "selection": Opt(MapOf()),
+        "partition": Opt(Str(choices=PARTITION_CHOICES)),
+        "gate": Opt(MapOf()),
     }),
     arrays={
         "gating": Array("real", shape=("M",), ge=0, le=1),
@@ -110,6 +138,7 @@ def load_mixture(path: str | os.PathLike[str]) -> ProMPMixture:
             dim_names=meta["dim_names"],
             context_dims=meta["context_dims"],
             pooling=float(meta["pooling"] or 0.0),
+            partition=meta.get("partition") or "auto",
         )
     except KinesymError as exc:
         raise ModelFileError(f"{path}: promp-mixture file has invalid parameters ({exc})") from None
@@ -123,6 +152,7 @@ def load_mixture(path: str | os.PathLike[str]) -> ProMPMixture:
         components.append(comp)
     model._install(components, np.array(arrays["gating"], dtype=float), list(meta["conditioned_on"] or []))
     model.selection_ = meta["selection"]
+    model.gate_ = None if meta.get("gate") is None else ContextGate.from_dict(meta["gate"])
     return model
 
 

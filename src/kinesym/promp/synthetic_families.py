@@ -12,8 +12,11 @@ the switch; a mixture whose components are the families does not. Demonstrations
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+from kinesym.errors import InvalidParameterError
 from kinesym.promp.synthetic import goal_joints, reach_demos
 from kinesym.types import Demonstration
 
@@ -35,24 +38,42 @@ def two_family_goal(state9: np.ndarray, *, swivel: float = 0.9, switch_width: fl
     return q
 
 
-def two_family_demos(
-    n_demos: int = 36,
-    *,
-    seed: int = 0,
-    steps: tuple[int, int] = (50, 70),
-    noise_std: float = 2e-3,
-    variability: float = 0.02,
-) -> list[Demonstration]:
+def one_family_goal(state9: np.ndarray, *, swivel: float = 0.9) -> np.ndarray:
+    """Joint goal (rad), shape (7,): :func:`two_family_goal` with the swivel out everywhere."""
+    q = goal_joints(state9)
+    q[SWIVEL_JOINT] = swivel
+    return q
+
+
+def two_family_demos(n_demos: int = 36, *, seed: int = 0, families: int = 2, **kwargs: Any) -> list[Demonstration]:
     """Reach-to-grasp demonstrations over :data:`FAMILY_REGION` with :func:`two_family_goal`.
+
+    Parameters
+    ----------
+    n_demos, seed
+    families : {2, 1}
+        1 gives the control data: the same reaches with :func:`one_family_goal` (no switch).
+    **kwargs
+        ``steps`` (default (50, 70)), ``noise_std`` (2e-3), ``variability`` (0.02), as for
+        :func:`kinesym.promp.synthetic.reach_demos`.
 
     Returns
     -------
     list of Demonstration
         9 context dims (the object state; its three z dims are a fixed height plus noise) and
-        7 joints; ``meta["family"]`` is the posture family (0 or 1).
+        7 joints; ``meta["family"]`` is the posture family (0 or 1; 1 throughout for one family).
     """
-    demos = reach_demos(n_demos, steps, seed=seed, region=FAMILY_REGION, goal=two_family_goal,
-                        noise_std=noise_std, variability=variability)
+    if families not in (1, 2):
+        raise InvalidParameterError(f"families must be 1 or 2, got {families!r}")
+    options = {"steps": (50, 70), "noise_std": 2e-3, "variability": 0.02, **kwargs}
+    goal = two_family_goal if families == 2 else one_family_goal
+    demos = reach_demos(n_demos, seed=seed, region=FAMILY_REGION, goal=goal, **options)
     for demo in demos:
-        demo.meta["family"] = int(demo.meta["centroid"][1] > SWITCH_Y)
+        demo.meta["family"] = int(families == 1 or demo.meta["centroid"][1] > SWITCH_Y)
     return demos
+
+
+def one_family_demos(n_demos: int = 36, *, seed: int = 0, **kwargs: Any) -> list[Demonstration]:
+    """The control of :func:`two_family_demos`: the same region, goal, noise-only heights and
+    variability, one posture family (``two_family_demos(..., families=1)``)."""
+    return two_family_demos(n_demos, seed=seed, families=1, **kwargs)
