@@ -18,8 +18,9 @@ y in [-0.65, 0.10] m, any yaw; joints an IK-like nonlinear function of the objec
   ProMP (``condition_position``, on ``--peer-folds`` folds), nearest-demonstration replay;
 - the same for two posture families (``kinesym.promp.synthetic_families``: the elbow swivel
   switches sharply across the table, the object height is fixed): what "auto" chooses there
-  and its leave-one-out error beside the single ProMP's (one family, the table demos, must
-  give 1 component; two families at least 2).
+  and its leave-one-out error beside the single ProMP's (two families: at least 2 components),
+  and the same reaches with one family (``families=1``, no switch: 1 component). The table
+  demos are one posture family too, but curved: "auto" may prefer 2 there for prediction.
 
 BLAS pinned to one thread. Prints ONE JSON line.
 
@@ -193,10 +194,17 @@ def main() -> None:
     heldout = heldout_vs_sklearn(demos, args.seed, (1, 2, 3))
 
     families = two_family_demos(36, seed=args.seed)
+    cpu = time.process_time()
     family_auto = auto().fit(families)
-    family_loo = leave_one_out(families, {"promp": makers["promp"], "mixture_auto": auto,
-                                          "mixture_2": makers["mixture_2"]}, folds)
+    family_cpu = time.process_time() - cpu
+    family_loo = leave_one_out(families, {
+        "promp": makers["promp"], "mixture_auto": auto, "mixture_2": makers["mixture_2"],
+        "mixture_2_trajectories": lambda: ProMPMixture(2, K, context_dims=range(N_OBJ), partition="trajectories",
+                                                       seed=args.seed)}, folds)
     family_single = family_loo["promp"]["joint_rmse_rad"]
+    control = two_family_demos(36, seed=args.seed, families=1)
+    control_auto = auto().fit(control)
+    control_loo = leave_one_out(control, {"promp": makers["promp"], "mixture_auto": auto}, folds)
 
     single = loo["promp"]["joint_rmse_rad"]
     best_mix = min(("mixture_auto", "mixture_2", "mixture_3"), key=lambda k: loo[k]["joint_rmse_rad"])
@@ -218,10 +226,19 @@ def main() -> None:
         "nearest_demo_replay": nearest_replay(demos),
         "two_family": {
             "generator": "kinesym.promp.synthetic_families.two_family_demos", "n_demos": 36,
-            "auto_chose": family_auto.n_components_,
+            "auto_chose": family_auto.n_components_, "auto_partition": family_auto.selection_["partition"],
+            "fit_cpu_s_auto": family_cpu,
             "heldout_loglik_per_demo": family_auto.selection_["heldout_loglik_per_demo"],
+            "heldout_loglik_per_demo_by_partition": family_auto.selection_["heldout_loglik_per_demo_by_partition"],
             "loo": family_loo,
             "loo_rmse_ratio_vs_promp": {k: v["joint_rmse_rad"] / family_single for k, v in family_loo.items()},
+        },
+        "one_family_control": {
+            "generator": "kinesym.promp.synthetic_families.two_family_demos(families=1)", "n_demos": 36,
+            "auto_chose": control_auto.n_components_,
+            "heldout_loglik_per_demo_by_partition": control_auto.selection_["heldout_loglik_per_demo_by_partition"],
+            "loo": control_loo,
+            "loo_rmse_ratio_vs_promp": control_loo["mixture_auto"]["joint_rmse_rad"] / control_loo["promp"]["joint_rmse_rad"],
         },
     }
     result["targets_met"] = {
@@ -234,7 +251,8 @@ def main() -> None:
         "best_mixture_rmse_le_0.7x_promp": loo[best_mix]["joint_rmse_rad"] <= 0.7 * single,
         "auto_mixture_rmse_le_0.7x_promp": loo["mixture_auto"]["joint_rmse_rad"] <= 0.7 * single,
         "auto_coverage_0.85_0.99": 0.85 <= loo["mixture_auto"]["coverage_2sigma"] <= 0.99,
-        "one_family_auto_chooses_1": chosen.n_components_ == 1,
+        "one_family_auto_chooses_1": chosen.n_components_ == 1,  # the table demos (curved, one posture)
+        "one_family_control_auto_chooses_1": control_auto.n_components_ == 1,
         "two_family_auto_chooses_2_or_more": family_auto.n_components_ >= 2,
         "two_family_auto_rmse_le_0.7x_promp": family_loo["mixture_auto"]["joint_rmse_rad"] <= 0.7 * family_single,
         "two_family_auto_coverage_0.85_0.99": 0.85 <= family_loo["mixture_auto"]["coverage_2sigma"] <= 0.99,

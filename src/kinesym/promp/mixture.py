@@ -89,6 +89,15 @@ class ProMPMixture:
         trajectories of the non-context dims, then one ProMP M-step (:mod:`.mixture_cluster`);
         ``"auto"``, with ``n_components="auto"`` every (M, partition) pair competes on the
         held-out score (:mod:`.mixture_select`), with a fixed M the weights' EM.
+
+    Attributes
+    ----------
+    gate_ : ContextGate or None
+        After fitting: the context gate of a family mixture with ``context_dims``
+        (:mod:`.mixture_gate`), else None (gating by the evidence).
+    selection_ : dict or None
+        The scores of ``"auto"`` (``heldout_loglik_per_demo``, ``..._by_partition``, ``bic``,
+        ``chosen``, ``partition``).
     """
 
     def __init__(
@@ -161,7 +170,7 @@ class ProMPMixture:
                 context_dims=self.context_dims, prior_strength=self.prior_strength, pooling=self.pooling,
                 max_components=self.max_components, n_init=self.n_init, max_iter=self.max_iter, rng=rng,
                 partitions=_select.PARTITIONS if self.partition == "auto" else (self.partition,),
-                cluster_rng=np.random.default_rng([self.seed, 1]))
+                cluster_rng=np.random.default_rng([self.seed, 1]), scale=data.scale)
         else:
             m = self.n_components
             if m > n:
@@ -175,7 +184,8 @@ class ProMPMixture:
                 fit = _em.from_responsibilities(sub.coordinates(flat), resp, sub, self.prior_strength, self.pooling)
                 if self.context_dims:
                     ctx = np.asarray(self.context_dims)
-                    gate = fit_gate(ctx, data.weights[:, ctx, :] @ self._template._basis(0.0)[0], resp)
+                    gate = fit_gate(ctx, data.weights[:, ctx, :] @ self._template._basis(0.0)[0], resp,
+                                    data.scale[ctx])
             else:
                 fit = _em.fit_mixture(sub.coordinates(flat), sub, m, self.prior_strength, pooling=self.pooling,
                                       rng=rng, n_init=self.n_init, max_iter=self.max_iter)

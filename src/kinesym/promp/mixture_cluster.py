@@ -114,10 +114,12 @@ def _em(x: np.ndarray, resp: np.ndarray, max_iter: int, tol: float) -> tuple[np.
 def _split_1d(values: np.ndarray, n_components: int, n_lloyd: int = 20) -> np.ndarray:
     """1-D k-means labels (N,) of one feature, started at its quantiles."""
     centers = np.quantile(values, (np.arange(n_components) + 0.5) / n_components)
-    labels = np.zeros(values.shape[0], dtype=int)
+    labels = np.full(values.shape[0], -1)
     for _ in range(n_lloyd):
-        labels = np.argmin(np.abs(values[:, None] - centers[None, :]), axis=1)
-        for k in range(n_components):
-            if np.any(labels == k):
-                centers[k] = values[labels == k].mean()
+        previous, labels = labels, np.argmin(np.abs(values[:, None] - centers[None, :]), axis=1)
+        if np.array_equal(labels, previous):
+            break
+        counts = np.bincount(labels, minlength=n_components)
+        sums = np.bincount(labels, weights=values, minlength=n_components)
+        centers = np.where(counts > 0, sums / np.maximum(counts, 1), centers)
     return labels

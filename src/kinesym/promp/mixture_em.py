@@ -231,9 +231,11 @@ def kmeans_pp_labels(c: np.ndarray, n_components: int, rng: np.random.Generator,
         centers.append(c[pick])
         dist = np.minimum(dist, np.sum((c - c[pick]) ** 2, axis=1))
     cen = np.array(centers)
-    labels = np.zeros(n, dtype=int)
+    labels = np.full(n, -1)
     for _ in range(n_lloyd):
-        labels = np.argmin(np.sum((c[:, None, :] - cen[None]) ** 2, axis=2), axis=1)
+        previous, labels = labels, np.argmin(np.sum((c[:, None, :] - cen[None]) ** 2, axis=2), axis=1)
+        if np.array_equal(labels, previous):  # converged: further steps change nothing
+            break
         for k in range(n_components):
             if np.any(labels == k):
                 cen[k] = c[labels == k].mean(axis=0)

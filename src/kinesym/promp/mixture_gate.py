@@ -13,7 +13,16 @@ noise directions. The gate is instead the discriminative softmax of a mixture of
 fitted to the partition's responsibilities ``r_ik`` by minimizing the L2-penalized cross
 entropy ``- sum_ik r_ik log p(k | x_i) + lambda / 2 sum_k |a_k|^2`` (Bishop 2006, eq. 4.108;
 L-BFGS, analytic gradient ``sum_i (p_ik - r_ik) z_i + lambda a_k``). ``x`` is the context at
-phase 0 (the object state), ``center``/``spread`` its training mean and standard deviation.
+phase 0 (the object state) and ``center`` its training mean.
+
+**One spread for all context dims**, in the model's units (the rms deviation over all of
+them), not one per dim: a noise-only dim such as a fixed object height would, standardized on
+its own, weigh as much as the object's position across the table, and with ~36 demos in 9
+dims a separating softmax finds in-sample use for it. Measured on the two-family reaches
+(:mod:`kinesym.promp.synthetic_families`, 12 leave-one-out folds, seeds 0/1/2): per-dim
+standardization gave 0.53/0.95/0.54 of the single ProMP's joint RMSE (on seed 1 the height
+got a coefficient as large as y's), one spread 0.54/0.58/0.51. ``lambda`` = 0.1 (1
+gave 0.66/0.66/0.61 and softer gates).
 """
 
 from __future__ import annotations
@@ -38,7 +47,8 @@ class ContextGate:
     dims : ndarray of int, shape (c,)
         The context dims the gate reads.
     center, spread : ndarray, shape (c,)
-        Standardization of the context values (model units).
+        Standardization of the context values (model units; ``spread`` is one number in the
+        model's units, module docstring).
     coef : ndarray, shape (M, c)
     intercept : ndarray, shape (M,)
     """
@@ -71,13 +81,18 @@ class ContextGate:
                                                        for k in ("center", "spread", "coef", "intercept")))
 
 
-def fit_gate(dims: np.ndarray, x: np.ndarray, resp: np.ndarray, penalty: float = GATE_PENALTY) -> ContextGate:
-    """Softmax gate of context values x (N, c) on responsibilities ``resp`` (N, M) (module docstring)."""
+def fit_gate(dims: np.ndarray, x: np.ndarray, resp: np.ndarray, units: np.ndarray,
+             penalty: float = GATE_PENALTY) -> ContextGate:
+    """Softmax gate of context values x (N, c) on responsibilities ``resp`` (N, M) (module docstring).
+
+    ``units`` (c,) converts x to the model's units (``x * units``: the ProMP's per-dim scale
+    for standardized values); the gate's spread is one number in those units.
+    """
     n, c = x.shape
     m = resp.shape[1]
     center = x.mean(axis=0)
-    spread = x.std(axis=0)
-    spread = np.where(spread > 1e-12 * np.maximum(1.0, np.abs(center)), spread, 1.0)
+    common = float(np.sqrt(np.mean(((x - center) * units) ** 2)))
+    spread = (common if common > 0 else 1.0) / units
     z = (x - center) / spread
 
     def loss(theta: np.ndarray) -> tuple[float, np.ndarray]:

@@ -63,6 +63,7 @@ def select_components(
     rng: np.random.Generator,
     partitions: Sequence[str] = PARTITIONS,
     cluster_rng: np.random.Generator | None = None,
+    scale: np.ndarray | None = None,
 ) -> tuple[int, _em.MixtureFit, ContextGate | None, _em.Subspace, dict[str, Any]]:
     """Best (M, partition), its fit and gate on all demos, their subspace, and a JSON-ready record.
 
@@ -80,6 +81,9 @@ def select_components(
     cluster_rng : numpy Generator, optional
         Seeds of the trajectory clustering (its own stream, so the EM's draws from ``rng``
         and thus its fits do not depend on whether trajectories are tried too).
+    scale : ndarray, shape (D,), optional
+        The per-dim scale of the standardization (model units per standardized unit), for
+        the context gate (:func:`.mixture_gate.fit_gate`); default ones.
     """
     n, d, k = weights.shape
     counts = list(range(1, max(1, min(max_components, n // MIN_DEMOS_PER_COMPONENT)) + 1))
@@ -90,6 +94,7 @@ def select_components(
     features = trajectory_features(weights, basis, family_dims)
     context = None if ctx is None else weights[:, ctx, :] @ basis(0.0)[0]  # (N, c): the context at phase 0
     cluster_rng = np.random.default_rng(0) if cluster_rng is None else cluster_rng
+    scale = np.ones(d) if scale is None else np.asarray(scale, dtype=float)
     folds = np.array_split(rng.permutation(n), min(CV_FOLDS, n))
     heldout = dict.fromkeys(candidates, 0.0)
 
@@ -103,7 +108,7 @@ def select_components(
         for m, how in candidates:
             if how == "trajectories":
                 resp = family_responsibilities(features[rows], m, cluster_rng, n_init=n_init)
-                gate = None if ctx is None else fit_gate(ctx, context[rows], resp)
+                gate = None if ctx is None else fit_gate(ctx, context[rows], resp, scale[ctx])
                 out[m, how] = (_em.from_responsibilities(c, resp, sub, prior_strength, pooling), gate)
         return out
 
