@@ -93,3 +93,21 @@ def test_a_corrupt_gate_raises_model_file_error(two, tmp_path):
         bad = {**meta, "gate": {**meta["gate"], name: change(meta["gate"])}}
         with pytest.raises(ModelFileError, match="gate"):
             ProMPMixture.load(save_npz(tmp_path / f"bad_{name}.npz", KIND, arrays, bad))
+
+
+def test_cli_fits_a_family_mixture(two, tmp_path, capsys):
+    import json
+
+    from kinesym.cli import main
+    from kinesym.promp import save_demonstrations
+
+    demos = save_demonstrations(tmp_path / "demos.npz", two)
+    out = tmp_path / "families.npz"
+    assert main(["promp", "fit", str(demos), "--out", str(out), "--components", "2", "--partition", "trajectories",
+                 "--context-dims", "0,1,2,3,4,5,6,7,8"]) == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["partition"] == "trajectories" and summary["gated_by_context"] is True
+    assert ProMPMixture.load(out).gate_ is not None
+    with pytest.raises(SystemExit) as exit_info:
+        main(["promp", "fit", str(demos), "--out", str(out), "--components", "2", "--partition", "both"])
+    assert exit_info.value.code == 2 and "--partition" in capsys.readouterr().err

@@ -1,13 +1,14 @@
 """``kinesym promp``: fit an Interaction ProMP (or a mixture of them), condition it on observations.
 
     kinesym promp fit DEMOS.npz --out MODEL.npz [--n-basis K] [--components N|auto]
-        [--context-dims 0,...,8] [--seed S] [--plot PNG]
+        [--context-dims 0,...,8] [--partition auto|weights|trajectories] [--seed S] [--plot PNG]
     kinesym promp condition MODEL.npz --dims x y z --values 0.6 -0.1 0.0 [--phases 0]
         [--noise 1e-6] [--context] --out TRAJ.csv [--plot PNG] [--demos DEMOS.npz]
 
 Without ``--components`` ``fit`` writes a single ProMP; with it a :class:`ProMPMixture`
 (``auto``: the number of components by held-out likelihood, scored on predicting the other
-dims from ``--context-dims`` when given). ``condition`` reads either kind of model file; for
+dims from ``--context-dims`` when given; ``--partition``: components by EM over the weights,
+posture families clustered on the trajectories, or whichever predicts best). ``condition`` reads either kind of model file; for
 a mixture the CSV holds the conditioned mixture's mean and moment-matched std, and the JSON
 line its component probabilities.
 
@@ -43,6 +44,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                      help="fit a mixture of N ProMPs, or choose N by held-out likelihood (default: one ProMP)")
     fit.add_argument("--context-dims", nargs="+", default=None, metavar="DIM",
                      help="dims the model will be conditioned on (scores --components auto)")
+    fit.add_argument("--partition", choices=("auto", "weights", "trajectories"), default="auto",
+                     help="how a mixture finds its components: EM over the weights, posture families "
+                          "clustered on the trajectories, or (auto) whichever predicts held-out demos best")
     fit.add_argument("--seed", type=int, default=0, help="seed of the mixture's EM initializations (default 0)")
     fit.add_argument("--plot", metavar="PNG", default=None, help="figure of demos and the prior band")
     fit.set_defaults(handler=_fit, output_kinds={"out": "file"})
@@ -75,7 +79,8 @@ def _fit(args: argparse.Namespace) -> int:
     else:
         context = _parse_dims(args.context_dims) if args.context_dims else None
         model = ProMPMixture(_parse_components(args.components), args.n_basis, width=args.width,
-                             prior_strength=args.prior_strength, context_dims=context, seed=args.seed).fit(demos)
+                             prior_strength=args.prior_strength, context_dims=context, seed=args.seed,
+                             partition=args.partition).fit(demos)
     elapsed = time.perf_counter() - start
     model.save(args.out)
     if args.plot:
@@ -105,7 +110,8 @@ def _mixture_summary(model: ProMP | ProMPMixture) -> dict[str, object]:
     if not isinstance(model, ProMPMixture):
         return {"model_kind": "promp"}
     return {"model_kind": "promp-mixture", "n_components": model.n_components_,
-            "gating": model.gating_.tolist(), "selection": getattr(model, "selection_", None)}
+            "gating": model.gating_.tolist(), "selection": getattr(model, "selection_", None),
+            "partition": model.partition, "gated_by_context": getattr(model, "gate_", None) is not None}
 
 
 def _parse_dims(tokens: list[str]) -> list[int | str]:

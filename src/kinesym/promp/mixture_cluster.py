@@ -97,11 +97,10 @@ def _em(x: np.ndarray, resp: np.ndarray, max_iter: int, tol: float) -> tuple[np.
         if np.any(n_k < 1.0):  # a component lost its demos: this start is degenerate
             return resp, -np.inf
         means = (resp.T @ x) / n_k[:, None]
-        sq = np.einsum("ik,kif->kf", resp, (x[None, :, :] - means[:, None, :]) ** 2)
-        var = sq / n_k[:, None] + VARIANCE_FLOOR
+        sq_dev = (x[:, None, :] - means[None]) ** 2  # (N, M, F), for the M- and the E-step
+        var = np.einsum("ik,ikf->kf", resp, sq_dev) / n_k[:, None] + VARIANCE_FLOOR
         log_joint = np.log(n_k / n)[None, :] - 0.5 * (
-            np.sum(_LOG_2PI + np.log(var), axis=1)[None, :]
-            + np.einsum("ikf,kf->ik", (x[:, None, :] - means[None]) ** 2, 1.0 / var))
+            np.sum(_LOG_2PI + np.log(var), axis=1)[None, :] + np.einsum("ikf,kf->ik", sq_dev, 1.0 / var))
         log_norm = log_sum_exp(log_joint, axis=1)
         resp = np.exp(log_joint - log_norm[:, None])
         loglik = float(log_norm.sum())
