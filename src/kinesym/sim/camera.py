@@ -118,18 +118,23 @@ class ChestCamera:
             self.width, self.height, viewMatrix=self._view, projectionMatrix=self._proj,
             renderer=p.ER_TINY_RENDERER, flags=flags, physicsClientId=client,
         )
-        rgb = np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3].copy()
-        depth = depth_from_opengl_buffer(np.asarray(depth_buf, dtype=np.float64).reshape(self.height, self.width),
-                                         self.near, self.far)
-        if self.depth_noise > 0:
-            depth = depth + (self.depth_noise * depth**2 * self._rng.standard_normal(depth.shape)).astype(np.float32)
-        depth[(depth < KINECT_RANGE_M[0]) | (depth > KINECT_RANGE_M[1])] = 0.0
-        frame = RGBDFrame(rgb=rgb, depth=depth.astype(np.float32), K=self.K, T_world_camera=self.T_world_camera)
+        frame = self.frame_from_buffers(np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4),
+                                        np.asarray(depth_buf, dtype=np.float64).reshape(self.height, self.width))
         if segmentation:
             seg_img = np.asarray(seg, dtype=np.int64).reshape(self.height, self.width)
             seg_img = np.where(seg_img < 0, -1, seg_img & ((1 << 24) - 1))
             return frame, seg_img
         return frame
+
+    def frame_from_buffers(self, rgba: np.ndarray, depth_buffer: np.ndarray) -> RGBDFrame:
+        """The frame of a rendered colour image (H, W, 4) uint8 and OpenGL depth buffer (H, W) in [0, 1]:
+        depth in metres, the sensor's noise (if any) added, returns outside its range made holes."""
+        rgb = np.ascontiguousarray(rgba[:, :, :3])
+        depth = depth_from_opengl_buffer(depth_buffer, self.near, self.far)
+        if self.depth_noise > 0:
+            depth = depth + (self.depth_noise * depth**2 * self._rng.standard_normal(depth.shape)).astype(np.float32)
+        depth[(depth < KINECT_RANGE_M[0]) | (depth > KINECT_RANGE_M[1])] = 0.0
+        return RGBDFrame(rgb=rgb, depth=depth.astype(np.float32), K=self.K, T_world_camera=self.T_world_camera)
 
 
 class CachedCamera:

@@ -31,6 +31,7 @@ import pybullet as p
 
 from kinesym.errors import InvalidParameterError, ObjectNotFound
 from kinesym.robots import RobotSpec
+from kinesym.sim.backdrop import BackdropCamera, still_links
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.contacts import finger_contacts
 from kinesym.sim.hand_motion import HandMotion
@@ -157,6 +158,9 @@ class HandoverScene:
         self.q_start = self.robot.ik(np.array(ROBOT_START), self.orientation, seed=world.ready_q)
         self.body: int | None = None
         self.culled = cull_unseen_links(world, camera, hide=[human.body])
+        # the floor, table, pedestal, torso and the person's still body are drawn once, not every frame
+        self.camera = BackdropCamera(camera, world.client, still_links(
+            world.client, [world.floor, world.table], {self.robot.body: self.robot.arm, human.body: human.arm}))
         self._last_path: tuple[bytes, tuple[np.ndarray, np.ndarray]] | None = None
 
     @classmethod

@@ -126,16 +126,9 @@ class Robot:
 
     def arm_links(self) -> set[int]:
         """Link indices that move with the arm: those with an arm joint on their chain to the base."""
-        parents = {j: p.getJointInfo(self.body, j, physicsClientId=self.client)[16]
-                   for j in range(p.getNumJoints(self.body, physicsClientId=self.client))}
-        arm, moving = set(self.arm), set()
-        for j in parents:
-            k = j
-            while k >= 0 and k not in arm:
-                k = parents[k]
-            if k >= 0:
-                moving.add(j)
-        return moving
+        from kinesym.sim.backdrop import links_moving_with
+
+        return links_moving_with(self.client, self.body, self.arm)
 
     def top_down(self, yaw_rad: float) -> tuple[float, float, float, float]:
         """This gripper pointing straight down at ``yaw_rad`` (:meth:`RobotSpec.top_down_quaternion`)."""
