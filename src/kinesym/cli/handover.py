@@ -41,6 +41,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="reach with the conditioned Interaction ProMP alone (no IK of the predicted goal "
                              "faded into the end); report.json names it in reach_mode")
     parser.add_argument("--no-baselines", action="store_true", help="skip the two baselines (faster)")
+    parser.add_argument("--jobs", type=int, default=2,
+                        help="processes, one direction each (default 2; -1 every core); the result does not "
+                             "depend on it")
     add_robot(parser)
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON line on stdout")
     parser.set_defaults(handler=_run, output_kinds={"out": "dir"}, output_owned=OUTPUTS)
@@ -67,6 +70,8 @@ def _run(args: argparse.Namespace) -> int:
 
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise InvalidParameterError(f"--out {args.out!r} exists and is not a directory")
+    if args.jobs == 0 or args.jobs < -1:
+        raise InvalidParameterError(f"--jobs must be >= 1 or -1, got {args.jobs}")
     directions = DIRECTIONS if args.direction == "both" else (args.direction,)
     cfg = HandoverConfig(seed=args.seed, n_demos=args.demos, n_trials=args.trials, directions=directions,
                          width=args.width, height=args.height, baselines=not args.no_baselines,
@@ -80,7 +85,7 @@ def _run(args: argparse.Namespace) -> int:
             bar.update(tasks[stage], completed=done, total=total)
 
         with output_directory(args.out, force=args.force, owned=OUTPUTS) as out:  # the whole result or nothing
-            report = run_handover(cfg, out, update)
+            report = run_handover(cfg, out, update, jobs=args.jobs)
     console.print(_table(report))
     console.print(f"[bold]{report.reach_mode}: success {100 * report.success_rate:.0f} %[/] of "
                   f"{len(report.trials)} trials, median phase error {report.median_phase_error}, "

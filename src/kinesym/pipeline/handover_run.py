@@ -179,11 +179,66 @@ def run_trial(scene: HandoverScene, cfg: HandoverConfig, model: HandoverModel, m
     ), log
 
 
-def run_handover(cfg: HandoverConfig, out: str | Path, progress: Progress | None = None) -> HandoverReport:
-    """Teach, run all trials and baselines, write ``report.json``, the model, figures and ``index.html``."""
+@dataclass
+class DirectionRun:
+    """What one direction's teaching and trials give the report (picklable: it may come from a worker)."""
+
+    direction: str
+    model: HandoverModel
+    results: list[HandoverTrial]
+    #: The first trial with the Interaction ProMP: its log and the grasp point (n_frames, 3) of each frame's joints.
+    example: tuple[EpisodeLog, np.ndarray] | None = None
+    gif: Path | None = None
+    view_gif: Path | None = None
+
+
+def run_direction(cfg: HandoverConfig, direction: str, out: Path, *, record: bool,
+                  progress: Progress | None = None) -> DirectionRun:
+    """Teach ``direction`` and run its trials (every mode on each motion) in a world of its own.
+
+    ``record``: the first trial with the Interaction ProMP is filmed into ``handover.gif``
+    (chest camera) and ``handover_view.gif`` (third person) in ``out``.
+    """
     from threadpoolctl import threadpool_limits
 
+    from kinesym.plots import handover as plots
+
+    modes = MODES if cfg.baselines else MODES[:1]
+    results: list[HandoverTrial] = []
+    with threadpool_limits(1):  # tiny matrices: BLAS threads only contend on a shared machine
+        scene = HandoverScene.create(cfg.robot, width=cfg.width, height=cfg.height, seed=cfg.seed)
+        try:
+            model = teach(scene, cfg, direction, progress)
+            run = DirectionRun(direction, model, results)
+            for i, motion in enumerate(motions(cfg, direction, cfg.n_trials, unseen=True)):
+                for mode in modes:
+                    first = i == 0 and mode == "interaction_promp"
+                    res, log = run_trial(scene, cfg, model, motion, mode, record=first and record)
+                    results.append(res)
+                    if first:
+                        run.example = (log, np.array([scene.robot.fk(f[2])[0] for f in log.frames]).reshape(-1, 3))
+                    if first and record and log.images:
+                        run.gif = plots.write_gif(log.images, out / "handover.gif", fps=cfg.frame_hz)
+                    if first and record and log.views:
+                        run.view_gif = plots.write_gif(log.views, out / "handover_view.gif", fps=VIEW_HZ)
+                    if first:
+                        log.images, log.views = [], []  # filmed; the figures need the frames only
+                if progress:
+                    progress(f"trials {direction}", i + 1, cfg.n_trials)
+        finally:
+            scene.close()
+    return run
+
+
+def run_handover(cfg: HandoverConfig, out: str | Path, progress: Progress | None = None, *,
+                 jobs: int = 1) -> HandoverReport:
+    """Teach, run all trials and baselines, write ``report.json``, the model, figures and ``index.html``.
+
+    ``jobs`` processes share the directions (each direction runs in a world of its own, so the
+    report is the same for any ``jobs``).
+    """
     from kinesym.io import atomic_directory, atomic_write_text, save_json, to_json
+    from kinesym.pipeline.handover_jobs import run_directions
     from kinesym.plots import handover as plots
     from kinesym.validate import check_output
 
@@ -191,33 +246,18 @@ def run_handover(cfg: HandoverConfig, out: str | Path, progress: Progress | None
     check_output(out, option="--out", kind="dir")
     out.mkdir(parents=True, exist_ok=True)
     tic = time.perf_counter()
-    modes = MODES if cfg.baselines else MODES[:1]
-    results: list[HandoverTrial] = []
-    models: dict[str, HandoverModel] = {}
-    examples, gif, view_gif = [], None, None
-    with threadpool_limits(1):  # tiny matrices: BLAS threads only contend on a shared machine
-        scene = HandoverScene.create(cfg.robot, width=cfg.width, height=cfg.height, seed=cfg.seed)
-        try:
-            for direction in cfg.directions:
-                model = models[direction] = teach(scene, cfg, direction, progress)
-                trial_motions = motions(cfg, direction, cfg.n_trials, unseen=True)
-                for i, motion in enumerate(trial_motions):
-                    for mode in modes:
-                        record = i == 0 and mode == "interaction_promp" and gif is None
-                        res, log = run_trial(scene, cfg, model, motion, mode, record=record)
-                        results.append(res)
-                        if i == 0 and mode == "interaction_promp":
-                            examples.append((direction, log, lambda q: scene.robot.fk(q)[0]))
-                            if record and log.images:
-                                gif = plots.write_gif(log.images, out / "handover.gif", fps=cfg.frame_hz)
-                            if record and log.views:
-                                view_gif = plots.write_gif(log.views, out / "handover_view.gif", fps=VIEW_HZ)
-                    if progress:
-                        progress(f"trials {direction}", i + 1, cfg.n_trials)
-            figures = [plots.plot_phase(results, out / "phase.png", phase_from=PHASE_FROM),
-                       plots.plot_trajectories(examples, out / "trajectories.png")]
-        finally:
-            scene.close()
+    runs = run_directions(cfg, out, progress, jobs=jobs)
+    models = {r.direction: r.model for r in runs}
+    results = [res for r in runs for res in r.results]
+    gif = next((r.gif for r in runs if r.gif is not None), None)
+    view_gif = next((r.view_gif for r in runs if r.view_gif is not None), None)
+    examples = []
+    for r in runs:
+        log, grips = r.example  # type: ignore[misc] - every direction runs >= 1 trial with the ProMP
+        lookup = {np.asarray(f[2], float).tobytes(): g for f, g in zip(log.frames, grips, strict=True)}
+        examples.append((r.direction, log, lambda q, lookup=lookup: lookup[np.asarray(q, float).tobytes()]))
+    figures = [plots.plot_phase(results, out / "phase.png", phase_from=PHASE_FROM),
+               plots.plot_trajectories(examples, out / "trajectories.png")]
     with atomic_directory(out / "model") as tmp:
         for direction, model in models.items():
             model.promp.save(tmp / f"{direction}.npz")

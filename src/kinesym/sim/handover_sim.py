@@ -37,6 +37,7 @@ from kinesym.sim.contacts import finger_contacts
 from kinesym.sim.hand_motion import HandMotion
 from kinesym.sim.handover_judge import EpisodeLog, judge
 from kinesym.sim.human import Human
+from kinesym.sim.interpolate import interp_rows
 from kinesym.sim.min_jerk import min_jerk
 from kinesym.sim.third_person import VIEW_HZ, third_person_camera
 from kinesym.sim.touch import TugSense
@@ -286,7 +287,7 @@ class HandoverScene:
             t = step * dt
             # --- the human's hand
             if t <= motion.arrival_s + 1e-9:
-                human._reset(np.array([np.interp(t, th, qh[:, j]) for j in range(qh.shape[1])]))
+                human._reset(interp_rows(t, th, qh))
                 human.hold()
                 human._drag()
             elif retreat is not None:

@@ -127,6 +127,7 @@ class Human:
                  for j in range(p.getNumJoints(self.body, physicsClientId=self.client))}
         self.n_joints = len(names)
         self.arm = [names[n] for n in ARM_JOINTS]
+        self._zero_velocities = [[0.0] for _ in self.arm]
         self.hand_link = names["right_wrist_X"]  # the joint's child link is right_hand
         info = [p.getJointInfo(self.body, j, physicsClientId=self.client) for j in range(self.n_joints)]
         self.lower = np.array([i[8] for i in info])
@@ -252,8 +253,8 @@ class Human:
                                     physicsClientId=self.client)
 
     def _reset(self, q: np.ndarray) -> None:
-        for j in self.arm:
-            p.resetJointState(self.body, j, float(q[j]), 0.0, physicsClientId=self.client)
+        p.resetJointStatesMultiDof(self.body, self.arm, [[float(q[j])] for j in self.arm],
+                                   targetVelocities=self._zero_velocities, physicsClientId=self.client)
         self.q = np.array(q, dtype=float)
 
     # --- grasping ----------------------------------------------------------------------

@@ -31,6 +31,7 @@ import pybullet as p
 from kinesym.errors import InvalidParameterError, SimulationError, UnreachableTarget
 from kinesym.robots import RobotSpec, get_robot_spec, top_down_quaternion
 from kinesym.sim._quiet import quiet_fd
+from kinesym.sim.interpolate import interp_rows
 from kinesym.sim.robot_spec import urdf_path
 
 __all__ = ["Robot", "quaternion_from_matrix", "top_down_quaternion"]
@@ -331,8 +332,8 @@ class Robot:
         times, joints = [0.0], [self.joint_positions()]
         for k in range(1, n_steps + 1):
             tk = min(t0 + k * dt, t[-1])
-            ref = np.array([np.interp(tk, t, q[:, i]) for i in range(self.n_joints)])
-            vel = np.zeros(self.n_joints) if tk >= t[-1] else np.array([np.interp(tk, t, qd[:, i]) for i in range(self.n_joints)])
+            ref = interp_rows(tk, t, q)
+            vel = np.zeros(self.n_joints) if tk >= t[-1] else interp_rows(tk, t, qd)
             self.command_arm(ref, vel)
             step()
             if k % record_every == 0 or k == n_steps:
