@@ -13,7 +13,8 @@ from kinesym.pipeline.handover_run import HandoverConfig, run_direction, run_han
 CFG = HandoverConfig(seed=2, n_demos=4, n_trials=1, baselines=False)
 
 
-def test_two_processes_give_the_trials_of_one(tmp_path):
+def test_two_processes_give_the_trials_of_one(tmp_path, monkeypatch):
+    monkeypatch.setenv("KINESYM_CACHE", "off")
     report = run_handover(CFG, tmp_path / "two", jobs=2)
     doc = json.loads((tmp_path / "two" / "report.json").read_text())
     assert doc["success_rate_by_direction"].keys() == {"give", "take"}
@@ -28,3 +29,15 @@ def test_two_processes_give_the_trials_of_one(tmp_path):
 def test_bad_jobs_refused(tmp_path, jobs):
     with pytest.raises(InvalidParameterError):
         run_directions(CFG, tmp_path, jobs=jobs)
+
+
+def test_a_cached_model_gives_the_trials_of_a_taught_one(tmp_path, monkeypatch):
+    from kinesym.pipeline.handover_cache import model_key
+
+    monkeypatch.setenv("KINESYM_CACHE", str(tmp_path / "cache"))
+    taught = run_direction(CFG, "give", tmp_path / "a", record=False)
+    assert (tmp_path / "cache" / model_key(CFG, "give") / "promp.npz").is_file()
+    loaded = run_direction(CFG, "give", tmp_path / "b", record=False)
+    assert not loaded.model.demo_logs and taught.model.demo_logs  # the second run did not teach
+    assert [t.to_dict() for t in loaded.results] == [t.to_dict() for t in taught.results]
+    assert model_key(CFG, "give") != model_key(HandoverConfig(seed=3, n_demos=4), "give")

@@ -49,3 +49,19 @@ def test_pool_runs_episodes_in_the_order_asked_and_checks_its_arguments():
         check_backend("ray", "localhost")
     with pytest.raises(InvalidParameterError, match="backend must be"):
         WorkerPool(domain, 2, "dask")
+
+
+def test_run_prefix_returns_the_fewest_first_episodes_that_reach_the_samples():
+    from kinesym.symbols.data import _episode
+
+    domain = make_domain("playroom")
+    seen: list[tuple[int, int]] = []
+    with WorkerPool(domain, 2, "loky") as pool:
+        eps = pool.run_prefix(_episode, 4, 25, 130, give_up_after=2, on_progress=lambda d, n: seen.append((d, n)))
+    sizes = [len(e["option"]) for e in eps]
+    assert [int(e["episode"][0]) for e in eps] == list(range(len(eps)))
+    assert sum(sizes) >= 130 > sum(sizes[:-1])  # K is the smallest prefix that reaches the samples
+    assert seen[-1][1] == 130 and all(d <= n for d, n in seen) and seen[-1][0] == 130
+    with WorkerPool(domain, 1, "sequential") as pool:
+        local = pool.run_prefix(_episode, 4, 25, 130, give_up_after=2)
+    assert [len(e["option"]) for e in local] == sizes

@@ -17,6 +17,7 @@ from kinesym.pipeline.motion import MotionModelInfo, fit_motion_model, loo_end_e
 from kinesym.pipeline.reach import OBJECT_NOISE_VAR, execute_reach, plan_reach
 from kinesym.pipeline.tasks import MODE_KEYS, Task, TrialResult, make_task
 from kinesym.promp import ProMP, save_demonstrations
+from kinesym.sim.backdrop import BackdropCamera, still_links
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.teacher import Teacher
 from kinesym.sim.world import ObjectSpec, Placement, World
@@ -36,7 +37,11 @@ class Experiment:
     def __init__(self, cfg: DemoConfig, task: Task | None = None) -> None:
         self.cfg = cfg
         self.world = World(cfg.robot)
-        self.camera = ChestCamera.for_robot(cfg.robot, cfg.width, cfg.height, depth_noise=cfg.depth_noise, seed=cfg.seed)
+        camera = ChestCamera.for_robot(cfg.robot, cfg.width, cfg.height, depth_noise=cfg.depth_noise, seed=cfg.seed)
+        # the floor, table and the robot's body are drawn once; each look renders the arm and the object
+        w = self.world
+        self.camera = BackdropCamera(camera, w.client, still_links(w.client, [w.floor, w.table],
+                                                                   {w.robot.body: w.robot.arm}))
         self.eye = self.camera.T_world_camera[:3, 3]
         self.task = task or make_task(cfg, self.camera.T_world_camera)
         self.context_scores: dict[str, float] | None = None

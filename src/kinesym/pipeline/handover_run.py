@@ -194,21 +194,31 @@ class DirectionRun:
 
 def run_direction(cfg: HandoverConfig, direction: str, out: Path, *, record: bool,
                   progress: Progress | None = None) -> DirectionRun:
-    """Teach ``direction`` and run its trials (every mode on each motion) in a world of its own.
+    """Teach ``direction`` (or load it from the cache, :mod:`kinesym.pipeline.handover_cache`) and run
+    its trials (every mode on each motion) in a world of their own.
 
     ``record``: the first trial with the Interaction ProMP is filmed into ``handover.gif``
     (chest camera) and ``handover_view.gif`` (third person) in ``out``.
     """
     from threadpoolctl import threadpool_limits
 
+    from kinesym.pipeline.handover_cache import cached_model
     from kinesym.plots import handover as plots
+
+    def teach_here() -> HandoverModel:
+        scene = HandoverScene.create(cfg.robot, width=cfg.width, height=cfg.height, seed=cfg.seed)
+        try:
+            return teach(scene, cfg, direction, progress)
+        finally:
+            scene.close()
 
     modes = MODES if cfg.baselines else MODES[:1]
     results: list[HandoverTrial] = []
     with threadpool_limits(1):  # tiny matrices: BLAS threads only contend on a shared machine
+        # taught (or loaded) before the trials' world exists: the trials do not depend on whether it was cached
+        model = cached_model(cfg, direction, teach_here)
         scene = HandoverScene.create(cfg.robot, width=cfg.width, height=cfg.height, seed=cfg.seed)
         try:
-            model = teach(scene, cfg, direction, progress)
             run = DirectionRun(direction, model, results)
             for i, motion in enumerate(motions(cfg, direction, cfg.n_trials, unseen=True)):
                 for mode in modes:

@@ -303,7 +303,7 @@ def collect(
     address : str, optional
         ``"auto"`` or ``"HOST:PORT"`` of a running Ray cluster (backend ``"ray"`` only).
     on_progress : callable(done, total), optional
-        Called after each batch of episodes.
+        Called as each episode comes back (samples finished so far, at most ``total``).
     on_episode : callable(index, worker), optional
         Called as each episode comes back, with where it ran (``"local"``, ``"pid:…"``,
         ``"node:…"``).
@@ -338,27 +338,14 @@ def collect(
         raise InvalidParameterError(f"episode_length must be >= 1, got {episode_length}")
     check_backend(backend, address)
     n_workers = (os.cpu_count() or 1) if int(jobs) == -1 else int(jobs)
-    parts: list[dict[str, np.ndarray]] = []
-    total, next_episode = 0, 0
     with WorkerPool(env, n_workers, backend, address=address) as pool:
-        while total < n_samples:
-            # enough episodes for what is missing at the mean episode length so far (episodes can end
-            # early), at least one per worker; which episodes are kept depends only on their indices
-            mean = total / next_episode if next_episode else length
-            n_episodes = max(n_workers, -(-(n_samples - total) // max(1, int(mean))))
-            indices = range(next_episode, next_episode + n_episodes)
-            next_episode += n_episodes
-            got = 0
-            for ep in pool.run(_episode, int(seed), indices, length, on_episode):
-                got += len(ep["option"])
-                if total < n_samples:
-                    parts.append(ep)
-                    total += len(ep["option"])
-            if got == 0:
-                raise DataSetError(f"{n_episodes} episodes of {env.name} gave no sample: no option is available "
-                                   "from its start states")
-            if on_progress is not None:
-                on_progress(min(total, n_samples), n_samples)
+        # the first episodes by index that give n_samples; which these are does not depend on the workers
+        give_up = max(n_workers, -(-n_samples // length))
+        parts = pool.run_prefix(_episode, int(seed), length, n_samples, give_up_after=give_up,
+                                on_episode=on_episode, on_progress=on_progress)
+    if not parts:
+        raise DataSetError(f"the first {give_up} episodes of {env.name} gave no sample: no option is available "
+                           "from its start states")
     cat = {k: np.concatenate([p[k] for p in parts])[:n_samples] for k in parts[0]}
     meta = {"seed": int(seed), "n_samples": int(n_samples), "episode_length": length,
             "config": env.config(), "n_episodes": int(cat["episode"].max() + 1)}

@@ -4,16 +4,18 @@ A :class:`WorkerPool` runs *episodes by index*: ``episode_fn(domain, seed, index
 a pure function of ``(seed, index)`` and the domain's configuration, so which worker runs an
 episode, and after which other episodes, does not change its data. Every episode runs with
 one BLAS thread (:func:`kinesym.blas.single_threaded_blas`) wherever it runs, so its arithmetic
-is the same here and in joblib's workers (which limit BLAS to ``cores / workers`` threads). The
+is the same here and in the worker processes. The
 domain itself must not carry anything from one episode into the next (the collaborative scene
 restarts its partner's update phase at every reset for this). The pool hands out one
 episode at a time to whichever worker is free (no fixed split, so one long episode does not
-leave the other worker idle) and returns the results in index order.
+leave the other worker idle) and returns the results in index order. A collection
+(:meth:`WorkerPool.run_prefix`) has no rounds: the workers never wait for each other, and the
+episodes kept are the first ones by index that give the samples asked for.
 
 Backends:
 
 * ``"sequential"`` (or one worker): in this process, on the caller's domain object;
-* ``"loky"`` / ``"threading"``: joblib workers; each worker process (thread) builds the domain
+* ``"loky"`` / ``"threading"``: loky's reusable worker processes (threads of a pool); each builds the domain
   once, as ``type(domain)(**domain.config())``, keyed by :func:`domain_token`, and reuses it
   (and its world) for every later episode of the run — and of later runs with the same
   domain, while loky keeps the process alive;
@@ -28,10 +30,9 @@ import hashlib
 import json
 import os
 import threading
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
-import joblib
 import numpy as np
 
 from kinesym.blas import single_threaded_blas
@@ -71,7 +72,7 @@ def _cached_domain(token: str, cls: type, config: dict[str, Any]) -> Any:
 
 def _run_cached(episode_fn: EpisodeFn, token: str, cls: type, config: dict[str, Any], seed: int, index: int,
                 length: int) -> tuple[dict[str, np.ndarray], str]:
-    """One episode in a joblib worker, on the worker's persistent domain."""
+    """One episode in a worker process (thread), on the worker's persistent domain."""
     return _one_episode(episode_fn, _cached_domain(token, cls, config), seed, index, length), f"pid:{os.getpid()}"
 
 
@@ -161,7 +162,7 @@ class WorkerPool:
         self.close()
 
     def close(self) -> None:
-        """End the Ray actors (and the local Ray this pool started); joblib workers stay reusable."""
+        """End the Ray actors (and the local Ray this pool started); loky's workers stay reusable."""
         if self._actors:
             import ray
 
@@ -206,45 +207,142 @@ class WorkerPool:
             on_episode: OnEpisode | None = None) -> list[dict[str, np.ndarray]]:
         """Episodes ``indices`` (each ``episode_fn(domain, seed, i, length)``), in the order given."""
         indices = [int(i) for i in indices]
-        if self.local:
-            out = []
-            for i in indices:
-                out.append(_one_episode(episode_fn, self.domain, int(seed), i, int(length)))
+        queue, by_index = list(indices)[::-1], {}
+        with _Dispatch(self, episode_fn, int(seed), int(length)) as work:
+            while queue or work.pending:
+                while queue and work.pending < self.n_workers:
+                    work.submit(queue.pop())
+                i, arrays, worker = work.next_done()
+                by_index[i] = arrays
                 if on_episode is not None:
-                    on_episode(i, "local")
-            return out
-        if self.backend == "ray":
-            results = self._run_ray(episode_fn, int(seed), indices, int(length))
-        else:
-            parallel = joblib.Parallel(n_jobs=self.n_workers, backend=self.backend, batch_size=1,
-                                       return_as="generator")
-            results = zip(indices, parallel(joblib.delayed(_run_cached)(episode_fn, self._token, *self._recipe,
-                                                                         int(seed), i, int(length))
-                                            for i in indices), strict=True)
-        by_index: dict[int, dict[str, np.ndarray]] = {}
-        for i, (arrays, worker) in results:
-            by_index[i] = arrays
-            if on_episode is not None:
-                on_episode(i, worker)
+                    on_episode(i, worker)
         return [by_index[i] for i in indices]
 
-    def _run_ray(self, episode_fn: EpisodeFn, seed: int, indices: list[int],
-                 length: int) -> Iterable[tuple[int, tuple[dict[str, np.ndarray], str]]]:
-        """Each free actor takes the next episode; results are yielded as they finish."""
-        import ray
+    def run_prefix(self, episode_fn: EpisodeFn, seed: int, length: int, n_samples: int, *,
+                   give_up_after: int, on_episode: OnEpisode | None = None,
+                   on_progress: Callable[[int, int], None] | None = None) -> list[dict[str, np.ndarray]]:
+        """Episodes ``0, 1, …, K−1`` for the smallest ``K`` whose samples (rows of ``"option"``) reach ``n_samples``.
 
-        actors = self._ray_actors(episode_fn)
-        queue = list(indices)[::-1]
-        pending: dict[Any, tuple[int, Any]] = {}
-        for actor in actors:
-            if queue:
-                i = queue.pop()
-                pending[actor.run.remote(seed, i, length)] = (i, actor)
-        while pending:
-            done, _ = ray.wait(list(pending), num_returns=1)
-            i, actor = pending.pop(done[0])
-            yield i, ray.get(done[0])
-            if queue:
-                j = queue.pop()
-                pending[actor.run.remote(seed, j, length)] = (j, actor)
+        Which episodes are returned depends only on their indices, so the result is the same for
+        any number of workers; the workers never wait for each other: each takes the next index
+        as soon as it is free while the samples finished plus those expected of the running
+        episodes (their mean length so far) fall short of ``n_samples``. Episodes past ``K`` that
+        were started on that estimate are dropped. Returns ``[]`` if the first ``give_up_after``
+        episodes gave no sample at all. ``on_progress(samples finished, n_samples)`` follows each episode.
+        """
+        done: dict[int, dict[str, np.ndarray]] = {}
+        finished = next_index = 0
 
+        def prefix() -> tuple[int, int]:
+            total = k = 0
+            while k in done and total < n_samples:
+                total += len(done[k]["option"])
+                k += 1
+            return total, k
+
+        with _Dispatch(self, episode_fn, int(seed), int(length)) as work:
+            while True:
+                total, k = prefix()
+                if total >= n_samples:
+                    return [done[i] for i in range(k)]
+                if len(done) >= give_up_after and finished == 0:
+                    return []
+                mean = finished / len(done) if done and finished else length
+                while work.pending < self.n_workers and (finished + work.pending * mean < n_samples
+                                                         or work.pending == 0):
+                    work.submit(next_index)
+                    next_index += 1
+                i, arrays, worker = work.next_done()
+                done[i] = arrays
+                finished += len(arrays["option"])
+                if on_episode is not None:
+                    on_episode(i, worker)
+                if on_progress is not None:
+                    on_progress(min(finished, n_samples), n_samples)
+
+
+class _Dispatch:
+    """Episodes handed to a pool's free workers one at a time: :meth:`submit`, then :meth:`next_done`.
+
+    Local: run in :meth:`next_done`, in submission order. loky: the reusable process executor
+    (its workers keep their domain, :func:`_cached_domain`). Threading: a thread pool for this
+    dispatch. Ray: the pool's actors, one episode each at a time. Leaving the ``with`` block
+    drops the episodes still running (cancelled where the backend can).
+    """
+
+    def __init__(self, pool: WorkerPool, episode_fn: EpisodeFn, seed: int, length: int) -> None:
+        self.pool, self.fn, self.seed, self.length = pool, episode_fn, seed, length
+        self._waiting: dict[Any, int] = {}  # future / object ref -> episode index
+        self._local: list[int] = []
+        self._free: list[Any] = []
+        self._busy: dict[Any, Any] = {}  # ray ref -> actor
+        self._executor: Any = None
+        if pool.local:
+            return
+        if pool.backend == "ray":
+            self._free = list(pool._ray_actors(episode_fn))
+        elif pool.backend == "threading":
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._executor = ThreadPoolExecutor(max_workers=pool.n_workers)
+        else:
+            from joblib.externals.loky import get_reusable_executor
+
+            self._executor = get_reusable_executor(max_workers=pool.n_workers, timeout=300)
+
+    def __enter__(self) -> _Dispatch:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for handle in self._waiting:
+            if self.pool.backend == "ray" and not self.pool.local:
+                import ray
+
+                try:
+                    ray.cancel(handle)
+                except Exception:  # noqa: BLE001 - an actor task that has started runs to its end, unread
+                    pass
+            else:
+                handle.cancel()
+        self._waiting.clear()
+        if self.pool.backend == "threading" and self._executor is not None:
+            self._executor.shutdown(wait=False, cancel_futures=True)
+
+    @property
+    def pending(self) -> int:
+        """Episodes submitted and not yet returned by :meth:`next_done`."""
+        return len(self._local) + len(self._waiting)
+
+    def submit(self, index: int) -> None:
+        if self.pool.local:
+            self._local.append(index)
+        elif self.pool.backend == "ray":
+            actor = self._free.pop()
+            ref = actor.run.remote(self.seed, index, self.length)
+            self._waiting[ref], self._busy[ref] = index, actor
+        else:
+            future = self._executor.submit(_run_cached, self.fn, self.pool._token, *self.pool._recipe, self.seed,
+                                           index, self.length)
+            self._waiting[future] = index
+
+    def next_done(self) -> tuple[int, dict[str, np.ndarray], str]:
+        """The next finished episode: (index, arrays, worker)."""
+        if self.pool.local:
+            i = self._local.pop(0)
+            return i, _one_episode(self.fn, self.pool.domain, self.seed, i, self.length), "local"
+        if self.pool.backend == "ray":
+            import ray
+
+            ready, _ = ray.wait(list(self._waiting), num_returns=1)
+            ref = ready[0]
+            i = self._waiting.pop(ref)
+            self._free.append(self._busy.pop(ref))
+            arrays, worker = ray.get(ref)
+            return i, arrays, worker
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        finished, _ = wait(list(self._waiting), return_when=FIRST_COMPLETED)
+        future = min(finished, key=lambda f: self._waiting[f])  # several at once: the lowest index first
+        i = self._waiting.pop(future)
+        arrays, worker = future.result()
+        return i, arrays, worker
