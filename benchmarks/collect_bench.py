@@ -3,8 +3,9 @@
 Prints ONE JSON line: for ``--samples`` tabletop samples (default 200, seed 7) the wall and CPU
 seconds with ``--jobs 1`` (the peer) and with 2 loky workers (and 2 Ray actors with ``--ray``),
 the speed-up (1-worker wall / 2-worker wall), whether the saved ``data.npz`` files are the same
-bytes, the episodes each worker ran, and the load average before and after (the machine is
-shared: a speed-up is only meaningful when the load stays below the number of cores).
+bytes, the episodes each worker ran, the loky workers' own CPU seconds (start-up included; the
+parent's ``*_cpu_s`` is only its dispatching), and the load average before and after (the machine
+is shared: a speed-up is only meaningful when the load stays below the number of cores).
 
 Usage::
 
@@ -25,6 +26,15 @@ from pathlib import Path
 def _children_cpu() -> float:
     r = resource.getrusage(resource.RUSAGE_CHILDREN)
     return r.ru_utime + r.ru_stime
+
+
+def _process_cpu(pid: int) -> float:
+    """CPU seconds (user + system) a live process has used since it started (Linux ``/proc``)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def main() -> None:
@@ -56,6 +66,9 @@ def main() -> None:
             out[f"{name}_s"] = round(time.perf_counter() - wall, 2)
             out[f"{name}_cpu_s"] = round(time.process_time() - cpu + _children_cpu() - child, 2)
             out[f"{name}_episodes_per_worker"] = sorted(ran.values())
+            pids = [int(w[4:]) for w in ran if w.startswith("pid:")]
+            if pids:  # loky's workers live on: their whole CPU (start-up, world, episodes) read from /proc
+                out[f"{name}_worker_cpu_s"] = round(sum(_process_cpu(pid) for pid in pids), 2)
             path = Path(tmp) / f"{name}.npz"
             data.save(path)
             files[name] = path.read_bytes()

@@ -100,6 +100,7 @@ def test_the_panda_hands_over_in_each_direction(direction):
 
 
 @pytest.mark.parametrize("kwargs", [{"n_demos": 2}, {"n_trials": 0}, {"directions": ("juggle",)}, {"frame_hz": 5.0},
+                                    {"baseline_motions": 0},
                                     {"robot": "ur5"}])
 def test_bad_config_raises(kwargs):
     with pytest.raises(InvalidParameterError):

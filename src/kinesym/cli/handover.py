@@ -3,7 +3,8 @@
 Teaches ``--demos`` kinesthetic handovers per direction with the simulated human partner,
 fits one Interaction ProMP per direction over ``[glove xyz, q1..qJ]``, then runs ``--trials``
 unseen hand motions per direction with the ProMP (phase estimated every camera frame) and,
-on the same motions, the ``wait_then_reach`` and ``no_phase_estimation`` baselines. Writes
+on the first ``--baseline-motions`` of them, the ``wait_then_reach`` and ``no_phase_estimation``
+baselines. Writes
 ``report.json``, ``model/``, ``phase.png``, ``trajectories.png``, ``fluency.png``,
 ``handover.gif`` and ``index.html`` to ``--out``.
 """
@@ -41,6 +42,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="reach with the conditioned Interaction ProMP alone (no IK of the predicted goal "
                              "faded into the end); report.json names it in reach_mode")
     parser.add_argument("--no-baselines", action="store_true", help="skip the two baselines (faster)")
+    parser.add_argument("--baseline-motions", type=int, default=12,
+                        help="the baselines run on the first N trial motions per direction (default 12)")
     parser.add_argument("--jobs", type=int, default=2,
                         help="processes, one direction each (default 2; -1 every core); the result does not "
                              "depend on it")
@@ -75,6 +78,7 @@ def _run(args: argparse.Namespace) -> int:
     directions = DIRECTIONS if args.direction == "both" else (args.direction,)
     cfg = HandoverConfig(seed=args.seed, n_demos=args.demos, n_trials=args.trials, directions=directions,
                          width=args.width, height=args.height, baselines=not args.no_baselines,
+                         baseline_motions=args.baseline_motions,
                          goal_correction=not args.no_goal_correction, robot=args.robot)
     with progress(disable=args.json and not console.is_terminal) as bar:
         tasks: dict[str, Any] = {}

@@ -42,7 +42,7 @@ DEFINITIONS = {
     "min_human_distance_m": "smallest distance between the robot's and the human's collision shapes over the "
                             "trial (the object is a separate body; capped at 0.3 m)",
     "paired": "mean fluency per mode over the motions every mode handed over successfully (like with like)",
-    "baselines": "the same unseen trials with wait_then_reach (wait until the hand stops, then an IK reach in the "
+    "baselines": "the first baseline_motions unseen trial motions of each direction (config) with wait_then_reach (wait until the hand stops, then an IK reach in the "
                  "demonstrations' mean duration) and no_phase_estimation (the Interaction ProMP conditioned at the "
                  "nominal speed's phases)",
 }

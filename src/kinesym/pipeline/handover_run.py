@@ -5,8 +5,9 @@ hand motions (speed factors 0.7–1.4, handover points in
 :data:`~kinesym.sim.handover_sim.HANDOVER_BOX`); one ProMP is fitted on the rows ``[glove xyz,
 q1..qJ]``. Then ``n_trials`` *unseen* motions (other seeds: new start and handover points,
 curvatures, pauses, speeds 0.6–1.6) are each run three times from the same start: with the
-Interaction ProMP and phase estimation (the reported mode), and with the two baselines
-``no_phase_estimation`` and ``wait_then_reach``.
+Interaction ProMP and phase estimation (the reported mode) and, on the first
+``baseline_motions`` of them, with the two baselines ``no_phase_estimation`` and
+``wait_then_reach``.
 """
 
 from __future__ import annotations
@@ -63,6 +64,9 @@ class HandoverConfig:
     demo_speeds: tuple[float, float] = (0.7, 1.4)
     trial_speeds: tuple[float, float] = (0.6, 1.6)
     baselines: bool = True
+    #: The baselines run on the first this many trial motions of each direction (all of them if fewer);
+    #: the headline mode runs on every motion.
+    baseline_motions: int = 12
     #: Fade the IK solution of the goal the posterior predicts into the end of the Interaction ProMP's
     #: trajectory (``reach_mode`` ``"interaction_promp+ik_goal"``); False runs the conditioned ProMP alone
     #: (``"interaction_promp"``). Both baselines' modes are unchanged by it.
@@ -72,7 +76,7 @@ class HandoverConfig:
 
     def __post_init__(self) -> None:
         get_robot_spec(self.robot)  # an unknown robot is bad input
-        for name in ("seed", "n_demos", "n_trials", "width", "height", "n_basis"):
+        for name in ("seed", "n_demos", "n_trials", "width", "height", "n_basis", "baseline_motions"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | np.integer):
                 raise InvalidParameterError(f"{name} must be an integer, got {v!r}")
@@ -82,6 +86,8 @@ class HandoverConfig:
             raise InvalidParameterError(f"n_demos must be >= 4 to fit the Interaction ProMP, got {self.n_demos}")
         if self.n_trials < 1:
             raise InvalidParameterError(f"n_trials must be >= 1, got {self.n_trials}")
+        if self.baseline_motions < 1:
+            raise InvalidParameterError(f"baseline_motions must be >= 1, got {self.baseline_motions}")
         if not self.directions or any(d not in DIRECTIONS for d in self.directions):
             raise InvalidParameterError(f"directions must be a subset of {DIRECTIONS}, got {self.directions}")
         if not 15.0 <= self.frame_hz <= 60.0:
@@ -221,7 +227,7 @@ def run_direction(cfg: HandoverConfig, direction: str, out: Path, *, record: boo
         try:
             run = DirectionRun(direction, model, results)
             for i, motion in enumerate(motions(cfg, direction, cfg.n_trials, unseen=True)):
-                for mode in modes:
+                for mode in modes if i < cfg.baseline_motions else modes[:1]:
                     first = i == 0 and mode == "interaction_promp"
                     res, log = run_trial(scene, cfg, model, motion, mode, record=first and record)
                     results.append(res)
