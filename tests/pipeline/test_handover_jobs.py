@@ -13,14 +13,13 @@ from kinesym.pipeline.handover_run import HandoverConfig, run_direction, run_han
 CFG = HandoverConfig(seed=2, n_demos=4, n_trials=1, baselines=False)
 
 
-def test_two_processes_give_the_trials_of_one(tmp_path, monkeypatch):
-    monkeypatch.setenv("KINESYM_CACHE", "off")
-    report = run_handover(CFG, tmp_path / "two", jobs=2)
+def test_two_processes_give_the_trials_of_one(tmp_path):
+    report = run_handover(CFG, tmp_path / "two", jobs=2, use_cache=False)
     doc = json.loads((tmp_path / "two" / "report.json").read_text())
     assert doc["success_rate_by_direction"].keys() == {"give", "take"}
     for name in ("report.json", "phase.png", "trajectories.png", "fluency.png", "handover.gif", "index.html"):
         assert (tmp_path / "two" / name).is_file(), name
-    alone = run_direction(CFG, "take", tmp_path / "one", record=False)
+    alone = run_direction(CFG, "take", tmp_path / "one", record=False, use_cache=False)
     assert [t.to_dict() for t in report.trials if t.direction == "take"] == [t.to_dict() for t in alone.results]
     assert alone.example is not None and alone.example[1].shape == (len(alone.example[0].frames), 3)
 

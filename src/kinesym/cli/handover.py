@@ -42,6 +42,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="reach with the conditioned Interaction ProMP alone (no IK of the predicted goal "
                              "faded into the end); report.json names it in reach_mode")
     parser.add_argument("--no-baselines", action="store_true", help="skip the two baselines (faster)")
+    parser.add_argument("--no-cache", action="store_true",
+                        help="teach again even if the cache holds models taught with these settings")
     parser.add_argument("--baseline-motions", type=int, default=12,
                         help="the baselines run on the first N trial motions per direction (default 12)")
     parser.add_argument("--jobs", type=int, default=2,
@@ -89,7 +91,7 @@ def _run(args: argparse.Namespace) -> int:
             bar.update(tasks[stage], completed=done, total=total)
 
         with output_directory(args.out, force=args.force, owned=OUTPUTS) as out:  # the whole result or nothing
-            report = run_handover(cfg, out, update, jobs=args.jobs)
+            report = run_handover(cfg, out, update, jobs=args.jobs, use_cache=not args.no_cache)
     console.print(_table(report))
     console.print(f"[bold]{report.reach_mode}: success {100 * report.success_rate:.0f} %[/] of "
                   f"{len(report.trials)} trials, median phase error {report.median_phase_error}, "

@@ -7,14 +7,13 @@ the code that simulates, perceives and fits. :func:`cached_model` keeps each tau
 under the cache (:func:`kinesym.collab.cache.default_cache`: ``$KINESYM_CACHE`` or
 ``~/.cache/kinesym``), keyed by those settings and a digest of that code
 (:func:`handover_code_digest`); a run with the same key loads it instead of teaching again,
-and gets the same model, so the same trials. ``KINESYM_CACHE=off`` teaches every time.
+and gets the same model, so the same trials (``kinesym handover --no-cache`` teaches anyway).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -54,14 +53,16 @@ def model_key(cfg: HandoverConfig, direction: str) -> str:
     return f"handover-{cfg.robot}-{direction}-{handover_code_digest()}-{hashlib.sha256(text.encode()).hexdigest()[:12]}"
 
 
-def cached_model(cfg: HandoverConfig, direction: str, teach: Callable[[], HandoverModel]) -> HandoverModel:
-    """``direction``'s model from the cache, or ``teach()`` and keep its result there."""
+def cached_model(cfg: HandoverConfig, direction: str, teach: Callable[[], HandoverModel], *,
+                 use_cache: bool = True) -> HandoverModel:
+    """``direction``'s model from the cache, or ``teach()`` and keep its result there (``use_cache=False``:
+    teach, and keep nothing)."""
     from kinesym.collab.cache import default_cache
     from kinesym.io import atomic_directory, load_json, save_json
     from kinesym.pipeline.handover_run import HandoverModel
     from kinesym.promp import ProMP
 
-    if os.environ.get("KINESYM_CACHE", "").lower() == "off":
+    if not use_cache:
         return teach()
     path = default_cache() / model_key(cfg, direction)
     try:

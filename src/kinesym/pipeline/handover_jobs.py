@@ -22,11 +22,12 @@ if TYPE_CHECKING:
     from kinesym.pipeline.handover_run import DirectionRun, HandoverConfig, Progress
 
 
-def _worker(cfg: HandoverConfig, direction: str, out: Path, record: bool, messages: mp.Queue) -> None:
+def _worker(cfg: HandoverConfig, direction: str, out: Path, record: bool, use_cache: bool,
+            messages: mp.Queue) -> None:
     from kinesym.pipeline.handover_run import run_direction
 
     try:
-        run = run_direction(cfg, direction, out, record=record,
+        run = run_direction(cfg, direction, out, record=record, use_cache=use_cache,
                             progress=lambda stage, done, total: messages.put(("progress", stage, done, total)))
         messages.put(("done", direction, run))
     except BaseException as exc:  # noqa: BLE001 - every failure goes back to the parent
@@ -34,7 +35,7 @@ def _worker(cfg: HandoverConfig, direction: str, out: Path, record: bool, messag
 
 
 def run_directions(cfg: HandoverConfig, out: Path, progress: Progress | None = None, *,
-                   jobs: int = 1) -> list[DirectionRun]:
+                   jobs: int = 1, use_cache: bool = True) -> list[DirectionRun]:
     """:func:`run_direction` for each of ``cfg.directions`` (in that order), on up to ``jobs`` processes."""
     from kinesym.pipeline.handover_run import run_direction
 
@@ -43,10 +44,11 @@ def run_directions(cfg: HandoverConfig, out: Path, progress: Progress | None = N
     n = min(len(cfg.directions), (os.cpu_count() or 1) if jobs == -1 else jobs)
     first = cfg.directions[0]
     if n <= 1:
-        return [run_direction(cfg, d, out, record=d == first, progress=progress) for d in cfg.directions]
+        return [run_direction(cfg, d, out, record=d == first, progress=progress, use_cache=use_cache)
+                for d in cfg.directions]
     ctx = mp.get_context("spawn")
     messages = ctx.Queue()
-    procs = {d: ctx.Process(target=_worker, args=(cfg, d, out, d == first, messages), daemon=True)
+    procs = {d: ctx.Process(target=_worker, args=(cfg, d, out, d == first, use_cache, messages), daemon=True)
              for d in cfg.directions}
     runs: dict[str, DirectionRun] = {}
     try:

@@ -199,7 +199,7 @@ class DirectionRun:
 
 
 def run_direction(cfg: HandoverConfig, direction: str, out: Path, *, record: bool,
-                  progress: Progress | None = None) -> DirectionRun:
+                  progress: Progress | None = None, use_cache: bool = True) -> DirectionRun:
     """Teach ``direction`` (or load it from the cache, :mod:`kinesym.pipeline.handover_cache`) and run
     its trials (every mode on each motion) in a world of their own.
 
@@ -222,7 +222,7 @@ def run_direction(cfg: HandoverConfig, direction: str, out: Path, *, record: boo
     results: list[HandoverTrial] = []
     with threadpool_limits(1):  # tiny matrices: BLAS threads only contend on a shared machine
         # taught (or loaded) before the trials' world exists: the trials do not depend on whether it was cached
-        model = cached_model(cfg, direction, teach_here)
+        model = cached_model(cfg, direction, teach_here, use_cache=use_cache)
         scene = HandoverScene.create(cfg.robot, width=cfg.width, height=cfg.height, seed=cfg.seed)
         try:
             run = DirectionRun(direction, model, results)
@@ -247,11 +247,12 @@ def run_direction(cfg: HandoverConfig, direction: str, out: Path, *, record: boo
 
 
 def run_handover(cfg: HandoverConfig, out: str | Path, progress: Progress | None = None, *,
-                 jobs: int = 1) -> HandoverReport:
+                 jobs: int = 1, use_cache: bool = True) -> HandoverReport:
     """Teach, run all trials and baselines, write ``report.json``, the model, figures and ``index.html``.
 
     ``jobs`` processes share the directions (each direction runs in a world of its own, so the
-    report is the same for any ``jobs``).
+    report is the same for any ``jobs``). ``use_cache``: load the taught models from the cache
+    (:mod:`kinesym.pipeline.handover_cache`) if there, else teach and keep them; False teaches.
     """
     from kinesym.io import atomic_directory, atomic_write_text, save_json, to_json
     from kinesym.pipeline.handover_jobs import run_directions
@@ -262,7 +263,7 @@ def run_handover(cfg: HandoverConfig, out: str | Path, progress: Progress | None
     check_output(out, option="--out", kind="dir")
     out.mkdir(parents=True, exist_ok=True)
     tic = time.perf_counter()
-    runs = run_directions(cfg, out, progress, jobs=jobs)
+    runs = run_directions(cfg, out, progress, jobs=jobs, use_cache=use_cache)
     models = {r.direction: r.model for r in runs}
     results = [res for r in runs for res in r.results]
     gif = next((r.gif for r in runs if r.gif is not None), None)

@@ -286,9 +286,10 @@ class _Dispatch:
 
             self._executor = ThreadPoolExecutor(max_workers=pool.n_workers)
         else:
-            from joblib.externals.loky import get_reusable_executor
+            from joblib.executor import get_memmapping_executor
 
-            self._executor = get_reusable_executor(max_workers=pool.n_workers, timeout=300)
+            # joblib's own reusable loky executor: the one its Parallel uses too (one set of workers)
+            self._executor = get_memmapping_executor(pool.n_workers, timeout=300)
 
     def __enter__(self) -> _Dispatch:
         return self
