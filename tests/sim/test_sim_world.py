@@ -66,3 +66,23 @@ def test_random_placements_are_seeded_and_cover_the_region():
     # one placement per eighth of the x range (stratified)
     assert sorted(np.floor((xs - 0.55) / 0.025).astype(int)) == list(range(8))
     assert {p.orientation for p in a} == {"vertical", "horizontal"}
+
+
+def test_reset_robot_leaves_nothing_of_earlier_episodes(clean_world):
+    """Every robot joint (the idle arm and head too) is back at its creation state, at rest: an
+    episode does not depend on the episodes the world ran before (collection workers rely on it)."""
+    import pybullet as p
+
+    w = clean_world
+    body, c = w.robot.body, w.client
+    joints = [j for j in range(p.getNumJoints(body, physicsClientId=c))
+              if p.getJointInfo(body, j, physicsClientId=c)[2] != p.JOINT_FIXED]
+    before = [p.getJointState(body, j, physicsClientId=c)[:2] for j in joints]
+    idle = [j for j in joints if j not in set(w.robot.arm) | set(w.robot.fingers)]
+    assert idle  # Baxter's other arm and head
+    for j in idle:
+        p.resetJointState(body, j, 0.1, 0.5, physicsClientId=c)  # what a long episode's drift would leave
+    w.robot.command_arm(w.ready_q + 0.2)
+    w.step(60)
+    w.reset_robot()
+    assert [p.getJointState(body, j, physicsClientId=c)[:2] for j in joints] == before

@@ -185,9 +185,22 @@ class World:
         self.reset_robot()
 
     def reset_robot(self) -> None:
-        """Teleport the arm to the spec's ready pose (``ready_position``, ``ready_yaw``) with the gripper open."""
-        self.robot.reset_arm(self.ready_q)
-        self.robot.reset_gripper()
+        """Teleport the arm to the spec's ready pose (``ready_position``, ``ready_yaw``) with the gripper open.
+
+        Every other joint of the robot (the idle arm, the head) goes back to its state at the
+        world's creation, at rest: nothing of earlier episodes stays in the robot's state.
+        """
+        robot = self.robot
+        if not hasattr(self, "_idle_joints"):
+            driven = set(robot.arm) | set(robot.fingers)
+            n = p.getNumJoints(robot.body, physicsClientId=self.client)
+            idle = [j for j in range(n) if j not in driven
+                    and p.getJointInfo(robot.body, j, physicsClientId=self.client)[2] != p.JOINT_FIXED]
+            self._idle_joints = [(j, p.getJointState(robot.body, j, physicsClientId=self.client)[0]) for j in idle]
+        for j, q in self._idle_joints:
+            p.resetJointState(robot.body, j, q, 0.0, physicsClientId=self.client)
+        robot.reset_arm(self.ready_q)
+        robot.reset_gripper()
 
     def _build_static(self) -> None:
         c = self.client
