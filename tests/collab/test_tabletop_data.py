@@ -7,8 +7,8 @@ import pytest
 
 from kinesym.pipeline.domains import make_domain
 
-#: A one-object serve task: the partner passes green, the robot picks it and hands it back.
-CONFIG = {"task": "serve", "colors": ["green"], "serve": "green"}
+#: A one-object sort: green starts on the partner's side; the robot asks for it, picks it and places it.
+CONFIG = {"task": "sort", "colors": ["green"], "regions": ["left_tray"]}
 
 
 @pytest.fixture(scope="session")
@@ -25,7 +25,7 @@ def test_data_identical_with_one_and_two_workers(skills_dir):
     two = collect(domain, 8, seed=3, jobs=2, episode_length=4)
     for key in ("s", "option", "reward", "s_next", "done", "available", "episode"):
         assert np.array_equal(getattr(one, key), getattr(two, key)), key
-    # the data are real executions: the partner's option moved the far object into reach
+    # the data are real executions: asked, the partner moved the far object into reach (perceived)
     names = one.options
-    passed = [i for i in range(len(one)) if names[one.option[i]] == "human_passes_nearest"]
-    assert passed and all(one.s_next[i, 0] < one.s[i, 0] - 0.15 for i in passed)
+    asked = [i for i in range(len(one)) if names[one.option[i]] == "request_green"]
+    assert asked and all(one.s_next[i, 0] < one.s[i, 0] - 0.15 for i in asked)

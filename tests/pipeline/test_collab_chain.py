@@ -26,31 +26,37 @@ def test_small_chain_learns_the_handover_and_executes_it(tmp_path, skills_dir):
 
     from kinesym.pipeline.collab import CollabConfig, run_collab
 
-    # one green object on the far side; the robot may only pick and hand over: the learner must
-    # find "green on the far side", "green in reach", "green in the gripper", "the human holds green"
-    cfg = CollabConfig(out=tmp_path, seed=1, task="serve", colors=("green",), serve="green", regions=(),
+    # one green object on the partner's side; the robot may ask, pick and place: the learner must
+    # find "green on the far side", "green in reach", "green in the gripper", "green in left_tray"
+    cfg = CollabConfig(out=tmp_path, seed=1, task="sort", colors=("green",), regions=("left_tray",),
                        samples=24, episodes=1, jobs=1, skills=Path(skills_dir), min_samples=3)
     result = run_collab(cfg, plots=True)
     report = json.loads((tmp_path / "report.json").read_text())
     body = report.get("data", report)
     for key in ("n_samples", "n_partitions", "n_symbols", "n_operators", "success_rate", "episodes", "seconds",
-                "predicted_success"):
+                "predicted_success", "partner", "recognition", "recognition_ms_per_frame"):
         assert key in body, key
+    assert body["partner"] == "helpful" and set(body["recognition"]) == {f"{k / 10:.1f}" for k in range(1, 11)}
     ep = result.episodes[0]
-    assert ep.success and ep.reason == "goal"
-    assert ep.options_executed[-1] == "give_human" and "human_passes_nearest" in ep.options_executed
+    assert ep.success, ep.reason  # judged from physics: green rests in the left tray
+    assert ep.options_executed[-1] == "place_left_tray" and "request_green" in ep.options_executed
+    row = body["episodes"][0]
+    for key in ("partner_actions", "requests", "contacts_outside_exchange", "min_partner_distance_m"):
+        assert key in row, key
+    assert row["contacts_outside_exchange"] == 0 and row["requests"][0]["answer"] == "passed"
+    assert {"reach", "place"} <= {a["primitive"] for a in row["partner_actions"]}
     assert ep.predicted_success > 0.5
     readings = set(result.symbols.values())
-    assert {"green not visible (in the gripper)", "the human holds green", "green on the far side"} <= readings
+    assert {"green not visible (in the gripper)", "green on the far side", "green in left_tray"} <= readings
     # the determinized files parse and Fast Downward solves them
     model = tmp_path / "model"
     dom, prob = parse_domain(model / "domain.pddl"), parse_problem(model / "problem.pddl")
-    assert any(a.name.startswith("give_human") for a in dom.actions) and prob.goal is not None
+    assert any(a.name.startswith("request_green") for a in dom.actions) and prob.goal is not None
     get_environment().credits_stream = None
     up = PDDLReader().parse_problem(str(model / "domain.pddl"), str(model / "problem.pddl"))
     with OneshotPlanner(name="fast-downward-opt") as planner:
         plan = planner.solve(up).plan
-    assert [a.action.name.split("_g")[0] for a in plan.actions][-1] == "give_human"
+    assert [a.action.name for a in plan.actions][-1].startswith("place_left_tray")
     assert (tmp_path / "index.html").is_file() and (tmp_path / "plots" / "symbols.png").is_file()
 
 

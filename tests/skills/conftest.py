@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import pytest
 
-from kinesym.sim.collab_scene import CollabScene, Layout
+from kinesym.collab.partner import PartnerPolicy
+from kinesym.sim.collab_scene import OBJECT_COLORS, CollabScene, Layout
 from kinesym.skills import SkillLibrary
 
 #: Few demonstrations, still enough to span each skill's context region (see DEFAULT_DEMOS).
@@ -24,6 +25,8 @@ def taught():
     def get(robot: str) -> tuple[CollabScene, SkillLibrary]:
         if robot not in made:
             scene = CollabScene(Layout.random(0), robot=robot, width=320, height=240)
+            # a helpful partner takes what is held out (the give demonstrations need one)
+            scene.partner.policy = PartnerPolicy("helpful", {c: "left_tray" for c in OBJECT_COLORS})
             made[robot] = (scene, SkillLibrary().teach(scene, n_demos=TEST_DEMOS, seed=0))
         return made[robot]
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kinesym.sim.collab_scene import HAND_GRASP_RADIUS_M, OBJECT_HEIGHT_M, Layout
+from kinesym.sim.collab_scene import OBJECT_HEIGHT_M, Layout
 from kinesym.sim.world import TABLE_TOP_Z
 from kinesym.skills.teaching import put_in_gripper
 
@@ -63,23 +63,23 @@ def test_place_puts_the_held_object_in_the_region(scene, library, seed, region):
 @pytest.mark.parametrize("seed", (31, 32))
 def test_give_leaves_the_object_in_the_partners_hand(scene, library, seed):
     color = _handed_over(scene, seed, 1)
+    t0 = scene.world.time_s
     out = library.run("give", scene)
     assert out.success, out.reason
-    assert scene.hand.holding == color
-    scene.step(120)  # held by the hand, not resting on the robot
-    assert np.linalg.norm(scene.object_position(color) - scene.hand.point) <= HAND_GRASP_RADIUS_M
-    assert not any(scene.finger_contacts(color))
+    takes = [a for a in scene.partner.actions if a.primitive == "take" and a.t_start >= t0]
+    assert takes and takes[0].target == color and takes[0].success  # the partner's hand took it
+    assert not any(scene.finger_contacts(color)) and scene.carry is None
 
 
 @pytest.mark.parametrize("seed", (41, 42))
 def test_take_gets_the_object_from_the_partner(scene, library, seed):
     scene.reset(Layout.random(seed, n_far=0))
     color = _near(scene, 2)
-    scene.hand.hold_at_point(color)
+    scene.hold_out(color, scene.layout.hand)
     scene.step(24)
     out = library.run("take", scene)
     assert out.success, out.reason
-    assert scene.hand.holding is None
+    assert scene.partner.human.holding is None
     assert all(scene.finger_contacts(color))
     assert scene.object_position(color)[2] > TABLE_TOP_Z + OBJECT_HEIGHT_M
     assert scene.carry is not None and scene.carry.color == color
@@ -117,16 +117,16 @@ def test_place_and_give_need_a_held_object(scene, library):
 
 
 def test_an_episode_does_not_remember_the_steps_before_its_reset(scene, library):
-    """A reused world gives the same physics as a fresh one: reset restarts the partner's update
-    phase, so a take (the hand lets go on the robot's squeeze, counted in hand updates) ends the
-    same whatever number of steps ran before. This is what makes parallel collection give the
+    """A reused world gives the same physics as a fresh one: reset restarts the partner's clock,
+    so a take (the hand lets go on the robot's squeeze) ends the same whatever number of steps ran
+    before. This is what makes parallel collection give the
     same data whatever the number of workers."""
 
     def take_after(offset_steps: int) -> tuple:
         scene.step(offset_steps)  # the end of some earlier episode
         scene.reset(Layout.random(43, n_far=0))
         color = _near(scene, 1)
-        scene.hand.hold_at_point(color)
+        scene.hold_out(color, scene.layout.hand)
         scene.step(24)
         out = library.run("take", scene)
         steps = round(out.duration_s / scene.world.dt)  # whole steps: the float clock's sum is not physics

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from kinesym.errors import InvalidParameterError
-from kinesym.sim.collab_scene import HAND_GRASP_RADIUS_M, OBJECT_HEIGHT_M, Layout
+from kinesym.sim.collab_scene import OBJECT_HEIGHT_M, Layout
 from kinesym.sim.world import TABLE_TOP_Z
 from kinesym.skills.teaching import put_in_gripper
 
@@ -45,21 +45,22 @@ def test_place_and_give_on_the_panda(scene, library):
     scene.reset(Layout.random(33, n_far=0))
     color = scene.layout.objects[1].color
     put_in_gripper(scene, color)
+    t0 = scene.world.time_s
     out = library.run("give", scene)
     assert out.success, out.reason
-    scene.step(120)
-    assert scene.hand.holding == color and not any(scene.finger_contacts(color))
-    assert np.linalg.norm(scene.object_position(color) - scene.hand.point) <= HAND_GRASP_RADIUS_M
+    takes = [a for a in scene.partner.actions if a.primitive == "take" and a.t_start >= t0]
+    assert takes and takes[0].target == color and takes[0].success  # the partner's hand took it
+    assert not any(scene.finger_contacts(color)) and scene.carry is None
 
 
 def test_take_on_the_panda(scene, library):
     scene.reset(Layout.random(43, n_far=0))
     color = scene.layout.objects[2].color
-    scene.hand.hold_at_point(color)
+    scene.hold_out(color, scene.layout.hand)
     scene.step(24)
     out = library.run("take", scene)
     assert out.success, out.reason
-    assert scene.hand.holding is None and all(scene.finger_contacts(color))
+    assert scene.partner.human.holding is None and all(scene.finger_contacts(color))
     assert scene.object_position(color)[2] > TABLE_TOP_Z + OBJECT_HEIGHT_M
 
 

@@ -34,6 +34,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="with --backend ray: collect on this running Ray cluster instead of a local one")
     p.add_argument("--data", type=Path, default=None, metavar="FILE", help="reuse an option data set")
     p.add_argument("--skills", type=Path, default=None, metavar="DIR", help="reuse a skill library")
+    p.add_argument("--partner", default="helpful", choices=("helpful", "busy", "erratic"),
+                   help="the partner's own policy (default helpful)")
     p.add_argument("--planner", default="vi", choices=("vi", "fd", "pyperplan"), help="planner (default vi)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures and the HTML page")
     add_robot(p)
@@ -61,7 +63,8 @@ def _run(args: argparse.Namespace, out: Path) -> int:
 
     config = CollabConfig(out=out, seed=args.seed, task=args.task, samples=args.samples or 1000,
                           episodes=args.episodes, jobs=args.jobs, backend=args.backend, address=args.address,
-                          data=args.data, skills=args.skills, planner=args.planner, robot=args.robot)
+                          data=args.data, skills=args.skills, planner=args.planner, robot=args.robot,
+                          partner=args.partner)
     with progress() as bar:
         tasks: dict[str, int] = {}
 
@@ -71,7 +74,7 @@ def _run(args: argparse.Namespace, out: Path) -> int:
             bar.update(tasks[stage], completed=done, total=total)
 
         result = run_collab(config, on_progress, plots=not args.no_plots)
-    console.print(f"[bold]collab {args.task}[/]: executed success {result.success_rate:.0%} over "
+    console.print(f"[bold]collab {args.task}[/] with a {args.partner} partner: physics-judged success {result.success_rate:.0%} over "
                   f"{len(result.episodes)} episodes (model predicted {result.predicted_success:.0%}); "
                   f"{result.n_partitions} partitions, {result.n_symbols} symbols, {result.n_operators} operators")
     emit_json({k: v for k, v in result.to_dict().items() if k != "episodes"} | {"out": str(args.out)})

@@ -6,15 +6,16 @@ The option domain:
 * :mod:`~kinesym.collab.state` — the state estimator: the state vector from chest-camera
   frames and the gripper's sensors (:class:`StateEstimator`, :class:`StateLayout`);
 * :mod:`~kinesym.collab.options` — the options as objects with their own availability and
-  run (:class:`PickOption`, :class:`PlaceOption`, :class:`GiveOption`, :class:`TakeOption`,
-  :class:`PartnerPassOption`);
+  run (:class:`PickOption`, :class:`PlaceOption`, :class:`GiveOption`, :class:`RequestOption`);
 * :mod:`~kinesym.collab.runner` — the option runner: exploration weights, execution and the
   episode's outcome log (:class:`OptionRunner`);
 * :mod:`~kinesym.collab.goals` — goal grounding per conjunct (:class:`TaskGoal`);
 * :mod:`~kinesym.collab.cache` — the skill cache (:func:`default_cache`,
   :func:`skills_code_digest`, :func:`cached_skills`, :func:`teach_skills`);
 * :mod:`~kinesym.collab.tasks` — layouts, tasks and plain-words symbol readings;
-* :mod:`~kinesym.collab.human` — the partner's own option (pass the nearest far object);
+* :mod:`~kinesym.collab.partner` — the partner's own policy (:class:`PartnerPolicy`: ``helpful``,
+  ``busy``, ``erratic``), which the robot never commands;
+* :mod:`~kinesym.collab.judge` — the episode's physics judge and the partner's record;
 * :mod:`~kinesym.collab.tabletop` — :class:`Tabletop`, the option domain that puts them together.
 
 The partner's recognised primitives:
@@ -42,13 +43,13 @@ from kinesym.collab.cache import (
 from kinesym.collab.goals import GOAL_FRACTION, TaskGoal
 from kinesym.collab.options import (
     GiveOption,
-    PartnerPassOption,
     PickOption,
     PlaceOption,
+    RequestOption,
     TabletopOption,
-    TakeOption,
     tabletop_options,
 )
+from kinesym.collab.partner import PROFILES, PartnerPolicy
 from kinesym.collab.runner import MAX_RETRIES, OptionRunner
 from kinesym.collab.state import SENTINEL, StateEstimator, StateLayout, state_names
 from kinesym.collab.tabletop import Tabletop
@@ -65,8 +66,8 @@ from kinesym.collab.tasks import (
 
 __all__ = [
     "GOAL_FRACTION", "HUMAN", "MAX_RETRIES", "N_DEMOS", "OBJECTS", "REGIONS", "SENTINEL", "TASKS",
-    "GiveOption", "OptionRunner", "PartnerPassOption", "PickOption", "PlaceOption", "StateEstimator",
-    "StateLayout", "TabletopOption", "TabletopTask", "TakeOption", "TaskGoal", "Tabletop", "cached_skills",
+    "GiveOption", "OptionRunner", "PROFILES", "PartnerPolicy", "PickOption", "PlaceOption", "RequestOption",
+    "StateEstimator", "StateLayout", "TabletopOption", "TabletopTask", "TaskGoal", "Tabletop", "cached_skills",
     "default_cache", "draw_layout", "make_task", "read_symbol", "skills_code_digest", "state_names",
     "teach_skills", "tabletop_options",
 ]

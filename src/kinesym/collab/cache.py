@@ -31,11 +31,18 @@ def default_cache() -> Path:
 
 def skills_code_digest() -> str:
     """A short digest of the skill and scene code: a cached library is reused only if it matches."""
+    import kinesym.collab.partner as policy_module
+    import kinesym.sim.collab_partner as partner_module
     import kinesym.sim.collab_scene as scene_module
+    import kinesym.sim.human as human_module
+    import kinesym.sim.partner_motion as motion_module
+    import kinesym.sim.touch as touch_module
     import kinesym.skills as skills_package
 
     h = hashlib.sha256()
-    files = sorted(Path(skills_package.__file__).parent.glob("*.py")) + [Path(scene_module.__file__)]
+    files = sorted(Path(skills_package.__file__).parent.glob("*.py")) + [
+        Path(m.__file__) for m in (scene_module, partner_module, motion_module, human_module, policy_module,
+                                   touch_module)]
     for f in files:
         h.update(f.name.encode() + f.read_bytes())
     return h.hexdigest()[:12]
@@ -71,12 +78,16 @@ def teach_skills(path: str | os.PathLike[str], *, robot: str, seed: int = 0, n_d
     on_progress : callable(skill, kept, wanted), optional
         Passed to :meth:`SkillLibrary.teach`.
     """
+    from kinesym.collab.partner import PartnerPolicy
+    from kinesym.collab.tasks import SORT_TARGETS
     from kinesym.io import atomic_directory
     from kinesym.sim.collab_scene import CollabScene
     from kinesym.skills import SkillLibrary
 
     target = Path(path)
     with CollabScene(robot=robot) as scene:
+        # a helpful partner takes what the robot holds out (the give demonstrations need one)
+        scene.partner.policy = PartnerPolicy("helpful", dict(SORT_TARGETS))
         lib = SkillLibrary().teach(scene, n_demos=n_demos, seed=seed, on_progress=on_progress)
         with atomic_directory(target) as tmp:
             lib.save(tmp)

@@ -7,12 +7,12 @@ Grounded options of a :class:`~kinesym.collab.tabletop.Tabletop` (in this order)
   standing in reach and not at the partner's hand;
 * :class:`PlaceOption` ``place_<region>`` — the ``place`` skill: carry the held object into
   the tray and release it; available while the gripper holds something;
-* :class:`GiveOption` ``give_human`` / :class:`TakeOption` ``take_from_human`` — the
-  handover skills; give needs a held object, a seen glove and an empty hand, take an empty
-  gripper and a hand that holds an object;
-* :class:`PartnerPassOption` ``human_passes_nearest`` — the partner's option, which the
-  robot only observes (:mod:`kinesym.collab.human`); available while an object is perceived
-  standing beyond the arm's reach and the hand is empty.
+* :class:`GiveOption` ``give_human`` — the give skill: hold the object out at the handover
+  point until the partner's hand takes it (felt as a tug); needs a held object;
+* :class:`RequestOption` ``request_<colour>`` — the robot asks the partner for help with an
+  object it does not reach and watches what follows (:mod:`kinesym.collab.partner` decides).
+
+The partner is not an option: it acts on its own policy while the options run.
 
 Availability reads only the perceived state vector (:class:`~kinesym.collab.state.StateLayout`);
 :meth:`TabletopOption.run` acts in the scene and returns the physical outcome
@@ -28,13 +28,11 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.collab.human import human_passes_nearest
-from kinesym.collab.state import StateLayout
+from kinesym.collab.state import GLOVE, StateLayout, perceive_centroid
 from kinesym.collab.tasks import ON_TABLE_MAX_Z
 from kinesym.robots import RobotSpec
-
-#: A perceived glove height above this (m, world z) is a sighting; the sentinel sits at -1.
-HAND_SEEN_MIN_Z = -0.9
+from kinesym.sim.collab_scene import PARTNER_REGIONS
+from kinesym.skills.safety import SeparationMonitor
 
 #: The skill library, loaded on first use (a zero-argument callable).
 SkillsSource = Callable[[], Any]
@@ -45,17 +43,6 @@ def reachable(layout: StateLayout, s: np.ndarray, color: str, robot: RobotSpec) 
     pos = layout.position(s, color)
     return (layout.visible(s, color) and pos[2] < ON_TABLE_MAX_Z and robot.in_reach(pos[:2])
             and not layout.near_hand(s, color))
-
-
-def far_object_seen(layout: StateLayout, s: np.ndarray, robot: RobotSpec) -> bool:
-    """Whether some object is perceived standing beyond ``robot``'s reach box (only the partner reaches it)."""
-    return any(layout.visible(s, c) and layout.position(s, c)[0] > robot.reach_x[1]
-               and layout.position(s, c)[2] < ON_TABLE_MAX_Z for c in layout.colors)
-
-
-def hand_seen(layout: StateLayout, s: np.ndarray) -> bool:
-    """Whether the partner's glove is perceived (not at the sentinel position)."""
-    return bool(layout.hand_position(s)[2] > HAND_SEEN_MIN_Z)
 
 
 class TabletopOption(ABC):
@@ -91,8 +78,11 @@ class SkillOption(TabletopOption):
         self.kwargs = kwargs
 
     def run(self, scene: Any, skills: SkillsSource, rng: random.Random) -> dict[str, Any]:
-        outcome = skills().run(self.skill, scene, **self.kwargs)
-        return {"success": bool(outcome.success), "reason": str(outcome.reason)}
+        """Run the skill under speed and separation monitoring (:class:`~kinesym.skills.safety.SeparationMonitor`)."""
+        monitor = SeparationMonitor(scene.render, scene.world.robot)
+        outcome = skills().run(self.skill, scene, monitor=monitor, **self.kwargs)
+        return {"success": bool(outcome.success), "reason": str(outcome.reason),
+                "slowed_s": round(monitor.slowed_s, 3), "stopped_s": round(monitor.stopped_s, 3)}
 
 
 class PickOption(SkillOption):
@@ -122,7 +112,7 @@ class PlaceOption(SkillOption):
 
 
 class GiveOption(SkillOption):
-    """``give_human``: hand the held object to the partner's empty, visible hand."""
+    """``give_human``: hold the held object out until the partner's hand takes it (a tug)."""
 
     skill = "give"
 
@@ -130,39 +120,64 @@ class GiveOption(SkillOption):
         super().__init__("give_human")
 
     def available(self, layout: StateLayout, s: np.ndarray) -> bool:
-        return layout.gripper_held(s) and hand_seen(layout, s) and not layout.hand_holding(s)
+        return layout.gripper_held(s)
 
 
-class TakeOption(SkillOption):
-    """``take_from_human``: take the object the partner's hand holds into the empty gripper."""
+#: A request: the longest the robot waits for an answer (s of simulated time), how often it looks (s),
+#: and how far the glove must be from the object for the answer to be complete (the hand let go, m).
+WAIT_S = 12.0
+LOOK_EVERY_S = 1.0
+HAND_CLEAR_M = 0.15
 
-    skill = "take"
 
-    def __init__(self) -> None:
-        super().__init__("take_from_human")
+def answer_seen(frame: Any, color: str, robot: RobotSpec) -> str:
+    """What the camera shows of a requested object: ``"in_reach"`` (of ``robot``), ``"in_partner_tray"`` or ``""``."""
+    pos = perceive_centroid(frame, color)
+    if pos is None or pos[2] > ON_TABLE_MAX_Z:
+        return ""
+    glove = perceive_centroid(frame, GLOVE)
+    if glove is not None and np.linalg.norm(glove - pos) < HAND_CLEAR_M:
+        return ""
+    if robot.in_reach(pos[:2]):
+        return "in_reach"
+    if any(r.contains(pos[:2]) for r in PARTNER_REGIONS.values()):
+        return "in_partner_tray"
+    return ""
+
+
+class RequestOption(TabletopOption):
+    """``request_<colour>``: a signal the partner hears (a gesture or a word), then the robot watches.
+
+    Available while the object is perceived standing out of the arm's reach and not in the
+    partner's tray. The run gives the signal, holds the arm still and looks every
+    :data:`LOOK_EVERY_S` until the camera shows an answer (:func:`answer_seen`) or
+    :data:`WAIT_S` have passed. What follows is the partner's choice.
+    """
+
+    def __init__(self, color: str, robot: RobotSpec) -> None:
+        self.name = f"request_{color}"
+        self.color, self.robot = color, robot
 
     def available(self, layout: StateLayout, s: np.ndarray) -> bool:
-        return not layout.gripper_held(s) and layout.hand_holding(s)
-
-
-class PartnerPassOption(TabletopOption):
-    """``human_passes_nearest``: the partner passes the far object nearest to them into reach."""
-
-    name = "human_passes_nearest"
-
-    def __init__(self, robot: RobotSpec) -> None:
-        self.robot = robot
-
-    def available(self, layout: StateLayout, s: np.ndarray) -> bool:
-        return far_object_seen(layout, s, self.robot) and not layout.hand_holding(s)
+        pos = layout.position(s, self.color)
+        in_tray = any(r.contains(pos[:2]) for r in PARTNER_REGIONS.values())
+        return (layout.visible(s, self.color) and pos[2] < ON_TABLE_MAX_Z and not in_tray
+                and not reachable(layout, s, self.color, self.robot))
 
     def run(self, scene: Any, skills: SkillsSource, rng: random.Random) -> dict[str, Any]:
-        passed, _ = human_passes_nearest(scene, rng)
-        return {"success": passed is not None, "reason": "" if passed else "nothing to pass", "passed": passed}
+        scene.signal("request", self.color)
+        steps = max(1, int(round(LOOK_EVERY_S / scene.world.dt)))
+        waited, seen = 0.0, ""
+        while waited < WAIT_S and not seen:
+            scene.step(steps)
+            waited += steps * scene.world.dt
+            seen = answer_seen(scene.render(), self.color, self.robot)
+        return {"success": bool(seen), "reason": "" if seen else "no answer seen", "seen": seen,
+                "waited_s": round(waited, 3)}
 
 
 def tabletop_options(colors: Sequence[str], regions: Sequence[str], robot: RobotSpec) -> tuple[TabletopOption, ...]:
     """The grounded options for objects ``colors`` and trays ``regions``, in the domain's order (``robot``'s
-    reach box decides what it can pick and what only the partner reaches)."""
-    return (tuple(PickOption(c, robot) for c in colors) + tuple(PlaceOption(r) for r in regions)
-            + (GiveOption(), TakeOption(), PartnerPassOption(robot)))
+    reach box decides what it can pick and what it must ask the partner for)."""
+    return (tuple(PickOption(c, robot) for c in colors) + tuple(PlaceOption(r) for r in regions) + (GiveOption(),)
+            + tuple(RequestOption(c, robot) for c in colors))

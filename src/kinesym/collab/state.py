@@ -43,8 +43,8 @@ SENTINEL = (0.0, 0.0, -1.0)
 DEADBAND_M = 0.035
 #: Gripper-opening dead band (m).
 OPENING_DEADBAND_M = 0.004
-#: An object this close to the glove's centroid is held by the human (m).
-HOLD_RADIUS_M = 0.09
+#: An object this close to the glove's centroid is held by the human (m): it stands on the palm, ~10 cm above the glove.
+HOLD_RADIUS_M = 0.16
 #: Smallest blob (pixels) that counts as a sighting at 320 x 240.
 MIN_AREA_PX = 12
 GLOVE = GLOVE_COLOR

@@ -1,8 +1,11 @@
 """The collaborative tabletop option domain: ProMP skills and a human partner, run in physics.
 
-The scene (:class:`kinesym.sim.collab_scene.CollabScene`): Baxter, the partner's hand (an
-orange glove at a handover point), three pure-coloured objects (``green`` box, ``blue``
-cylinder, ``yellow`` hexagonal prism) and two trays (``left_tray``, ``right_tray``).
+The scene (:class:`kinesym.sim.collab_scene.CollabScene`): Baxter, the human partner across
+the table (its right hand gloved orange), three pure-coloured objects (``green`` box, ``blue``
+cylinder, ``yellow`` hexagonal prism), the robot's trays (``left_tray``, ``right_tray``) and the
+partner's ``partner_tray``. The partner acts on its own seeded policy (``partner``:
+``helpful``, ``busy`` or ``erratic``, :mod:`kinesym.collab.partner`) while the robot's options
+run; the robot can ask (``request_<colour>``) and hand objects over, never command it.
 
 :class:`Tabletop` puts the rooms of :mod:`kinesym.collab` together:
 
@@ -16,9 +19,9 @@ cylinder, ``yellow`` hexagonal prism) and two trays (``left_tray``, ``right_tray
   random spot of the near zone (in reach) or on one of two spots on the far side that only
   the partner reaches; at least one object starts far. The handover point is fixed
   (±5 mm), the trays are fixed: symbols such as "green in the left tray" are places the
-  robot can learn. ``sort`` — green in the left tray, blue in the right tray, yellow in
-  the partner's hand (so the far object needs the partner's help); ``serve`` — the named
-  object (default ``blue``) in the partner's hand;
+  robot can learn. ``sort`` — every object in its tray: green in the left tray, blue in the
+  right tray, yellow in the partner's tray (a far green or blue needs the partner's help, a
+  near yellow a handover); ``serve`` — the named object (default ``blue``) in the partner's tray;
 * the goal grounding per conjunct (:class:`~kinesym.collab.goals.TaskGoal`, :attr:`Tabletop.goal`);
 * the skill library, loaded from ``skills_dir`` or, when none is given, from the skill cache
   (:func:`kinesym.collab.cache.cached_skills`, taught there once from ``skill_seed``) the
@@ -38,9 +41,18 @@ import numpy as np
 from kinesym.collab.cache import N_DEMOS, cached_skills
 from kinesym.collab.goals import GOAL_FRACTION, TaskGoal
 from kinesym.collab.options import reachable, tabletop_options
+from kinesym.collab.partner import PROFILES, PartnerPolicy
 from kinesym.collab.runner import MAX_RETRIES, OptionOutcome, OptionRunner
 from kinesym.collab.state import StateEstimator, StateLayout, state_names
-from kinesym.collab.tasks import HUMAN, OBJECTS, REGIONS, draw_layout, make_task
+from kinesym.collab.tasks import (
+    HUMAN,
+    OBJECTS,
+    PARTNER_TRAY,
+    REGIONS,
+    SORT_TARGETS,
+    draw_layout,
+    make_task,
+)
 from kinesym.errors import DomainError, InvalidParameterError
 from kinesym.options import OptionDomain
 from kinesym.robots import DEFAULT_ROBOT, get_robot_spec
@@ -72,6 +84,8 @@ class Tabletop(OptionDomain):
     regions : sequence of str
         Trays the robot may place into (one ``place_<region>`` option each); fewer regions
         make a smaller domain (e.g. ``()`` for a pass-pick-give chain).
+    partner : {"helpful", "busy", "erratic"}
+        The partner's policy profile.
     """
 
     name = "tabletop"
@@ -80,7 +94,7 @@ class Tabletop(OptionDomain):
     def __init__(self, task: str = "sort", *, colors: tuple[str, ...] | list[str] = ("green", "blue", "yellow"),
                  serve: str = "blue", skills_dir: str | None = None, skill_seed: int = 0,
                  skill_demos: int = N_DEMOS, regions: tuple[str, ...] | list[str] = REGIONS,
-                 robot: str = DEFAULT_ROBOT) -> None:
+                 robot: str = DEFAULT_ROBOT, partner: str = "helpful") -> None:
         known = dict(OBJECTS)
         if isinstance(colors, str):
             colors = (colors,)
@@ -98,7 +112,10 @@ class Tabletop(OptionDomain):
             raise DomainError(f"unknown region(s) {unknown}; regions are {', '.join(REGIONS)}")
         self.colors, self.regions = colors, regions
         self.task = make_task(task, colors, serve)
-        missing = [t for t in self.task.targets.values() if t != HUMAN and t not in regions]
+        if partner not in PROFILES:
+            raise DomainError(f"unknown partner {partner!r}; partners are {', '.join(PROFILES)}")
+        self.partner = partner
+        missing = [t for t in self.task.targets.values() if t not in (HUMAN, PARTNER_TRAY) and t not in regions]
         if missing:
             raise DomainError(f"task {task!r} needs region(s) {missing}, which the domain leaves out")
         self.serve = serve
@@ -130,7 +147,7 @@ class Tabletop(OptionDomain):
         """Keyword arguments that rebuild this domain; ``skills_dir`` is None until it is resolved."""
         return {"task": self.task.name, "colors": list(self.colors), "serve": self.serve,
                 "skills_dir": self._skills_dir, "skill_seed": self.skill_seed, "skill_demos": self.skill_demos,
-                "regions": list(self.regions), "robot": self.robot}
+                "regions": list(self.regions), "robot": self.robot, "partner": self.partner}
 
     def skills_dir(self) -> str:
         """The skill library's directory: the given one, or the skill cache's (taught there if missing)."""
@@ -150,6 +167,8 @@ class Tabletop(OptionDomain):
             from kinesym.sim.collab_scene import CollabScene
 
             self._scene = CollabScene(draw_layout(random.Random(0), self.colors), robot=self.spec)
+            targets = {c: SORT_TARGETS[c] for c in self.colors} | self.task.targets
+            self._scene.partner.policy = PartnerPolicy(self.partner, targets)
         return self._scene
 
     @property

@@ -18,19 +18,26 @@ from kinesym.collab.state import StateLayout
 from kinesym.errors import DomainError
 from kinesym.registry import Registry
 from kinesym.robots import get_robot_spec
-from kinesym.sim.collab_scene import REGIONS as SCENE_REGIONS
-from kinesym.sim.collab_scene import Layout, ObjectLayout
+from kinesym.sim.collab_scene import PARTNER_REGIONS, Layout, ObjectLayout
+from kinesym.sim.collab_scene import REGIONS as ROBOT_REGIONS
+
+#: Every tray by name: the robot's (``left_tray``, ``right_tray``) and the partner's (``partner_tray``).
+SCENE_REGIONS = {**ROBOT_REGIONS, **PARTNER_REGIONS}
 
 #: Object colours and their shapes, in state order.
 OBJECTS = (("green", "box"), ("blue", "cylinder"), ("yellow", "prism"))
 REGIONS = ("left_tray", "right_tray")
+#: The tray on the partner's side: only the partner reaches it.
+PARTNER_TRAY = "partner_tray"
 HUMAN = "human"
-#: Sort targets per colour (a region name or ``"human"``).
-SORT_TARGETS = {"green": "left_tray", "blue": "right_tray", "yellow": HUMAN}
+#: Sort targets per colour: every object in its tray, yellow in the partner's (so the robot must
+#: hand it over when it starts in reach, and ask for the others when they start on the far side).
+SORT_TARGETS = {"green": "left_tray", "blue": "right_tray", "yellow": PARTNER_TRAY}
 #: Far-side start spots (world x, y; m) and their jitter.
 FAR_SPOTS = ((0.965, -0.14), (0.965, -0.25))
 FAR_JITTER_M = 0.008
-HAND_POINT = (0.65, -0.30, 0.04)
+#: Where the robot holds an object out for the partner (grasp point, world m; both reach it).
+HAND_POINT = (0.68, -0.30, 0.08)
 HAND_JITTER_M = 0.004
 #: An object above this height is not standing on the table (m, world z).
 ON_TABLE_MAX_Z = -0.08
@@ -40,7 +47,10 @@ NEAR_X, NEAR_Y = (0.58, 0.69), (-0.37, -0.19)
 
 
 def draw_layout(seed_rng: random.Random, colors: tuple[str, ...] = tuple(c for c, _ in OBJECTS)):
-    """A random start: near-zone spots for some objects, far spots for 1 or 2 (one if a single object)."""
+    """A random start: near-zone spots for some objects, far spots for 1 or 2 (one if a single object).
+
+    The layout's ``seed`` (drawn from ``seed_rng``) seeds the partner's motions in the episode.
+    """
     shapes = dict(OBJECTS)
     n = len(colors)
     n_far = 1 if n < 3 or seed_rng.random() < 0.7 else 2
@@ -60,12 +70,12 @@ def draw_layout(seed_rng: random.Random, colors: tuple[str, ...] = tuple(c for c
         placed.append(xy)
         objects.append(ObjectLayout(color, shapes[color], float(xy[0]), float(xy[1]), seed_rng.uniform(-0.5, 0.5)))
     hand = tuple(h + seed_rng.uniform(-1, 1) * HAND_JITTER_M for h in HAND_POINT)
-    return Layout(tuple(objects), hand=hand)
+    return Layout(tuple(objects), hand=hand, seed=seed_rng.randrange(2**31))
 
 
 @dataclass(frozen=True)
 class TabletopTask:
-    """A goal over the perceived state: each listed colour at its target (region or ``"human"``)."""
+    """A goal over the perceived state: each listed colour at its target tray (or ``"human"``: in the hand)."""
 
     name: str
     targets: dict[str, str]
@@ -90,11 +100,11 @@ def _sort(colors: tuple[str, ...], serve: str) -> TabletopTask:
 def _serve(colors: tuple[str, ...], serve: str) -> TabletopTask:
     if serve not in colors:
         raise DomainError(f"serve colour {serve!r} is not one of the objects {list(colors)}")
-    return TabletopTask("serve", {serve: HUMAN})
+    return TabletopTask("serve", {serve: PARTNER_TRAY})
 
 
 #: Task name → ``build(colors, serve) -> TabletopTask``: ``sort`` puts each colour at its
-#: :data:`SORT_TARGETS` target, ``serve`` hands the ``serve`` colour to the person.
+#: :data:`SORT_TARGETS` target, ``serve`` brings the ``serve`` colour to the partner's tray.
 TASKS: Registry[Callable[[tuple[str, ...], str], TabletopTask]] = Registry(
     "tabletop task", {"sort": _sort, "serve": _serve}, error=DomainError)
 

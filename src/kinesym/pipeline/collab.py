@@ -13,9 +13,17 @@ The whole chain of the collaborative tabletop (:mod:`kinesym.collab`):
    closed loop (re-estimating the abstract state after every option, replanning from
    unseen states) on ``episodes`` layouts never used for data.
 
-The headline ``success_rate`` is the executed success of that closed-loop mode, judged
-by the domain's goal test on the perceived state; ``predicted_success`` is the model's
-mean probability of reaching the goal from the episodes' starts.
+The partner across the table acts on its own policy (``partner``: ``helpful``, ``busy`` or
+``erratic``, :mod:`kinesym.collab.partner`) during data collection and execution alike.
+
+The headline ``success_rate`` is the executed success of that closed-loop mode, judged from
+physics by :func:`kinesym.collab.judge.judge_episode` (every object resting in its tray at the
+end; the judge alone reads ground truth); ``perceived_goal`` says whether the robot's own goal
+test held on its perceived state; ``predicted_success`` is the model's mean probability of
+reaching the goal from the episodes' starts. Each episode also reports the partner's actions,
+the requests and their answers, robot–partner contacts outside an exchange and the smallest
+robot–partner distance; ``recognition`` is the accuracy of recognising the partner's
+primitives per observed fraction.
 """
 
 from __future__ import annotations
@@ -62,6 +70,8 @@ class CollabConfig:
     min_samples: int = 5
     #: The robot: a key of :data:`kinesym.robots.ROBOT_SPECS`.
     robot: str = DEFAULT_ROBOT
+    #: The partner's own policy profile (:data:`kinesym.collab.partner.PROFILES`).
+    partner: str = "helpful"
 
     def __post_init__(self) -> None:
         get_robot_spec(self.robot)  # an unknown robot is bad input
@@ -71,6 +81,8 @@ class CollabConfig:
                 raise InvalidParameterError(f"{name} must be an integer, got {v!r}")
         if self.seed < 0 or self.samples < 2 or self.episodes < 1 or self.max_options < 1:
             raise InvalidParameterError("need seed >= 0, samples >= 2, episodes >= 1, max_options >= 1")
+        if self.partner not in ("helpful", "busy", "erratic"):
+            raise InvalidParameterError(f"partner must be helpful, busy or erratic, got {self.partner!r}")
 
 
 @dataclass(frozen=True)
@@ -87,6 +99,11 @@ class CollabEpisode:
     options_executed: list[str]
     outcomes: list[OptionOutcome] = field(default_factory=list)
     seconds: float = 0.0
+    perceived_goal: bool = False
+    partner_actions: list[dict] = field(default_factory=list)
+    requests: list[dict] = field(default_factory=list)
+    contacts_outside_exchange: int = 0
+    min_partner_distance_m: float = float("inf")
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -110,7 +127,13 @@ class CollabResult:
     episodes: list[CollabEpisode]
     seconds: float
     stage_seconds: dict[str, float]
-    mode: str = "closed loop, value-iteration policy, replanning from unseen abstract states"
+    mode: str = ("closed loop, value-iteration policy, replanning from unseen abstract states; "
+                 "success judged from physics (every object in its tray)")
+    partner: str = "helpful"
+    #: Accuracy of recognising the partner's primitive per observed fraction ("0.1" ... "1.0").
+    recognition: dict[str, float | None] = field(default_factory=dict)
+    recognition_ms_per_frame: float | None = None
+    recognition_source: str = ""
     goal: list[str] = field(default_factory=list)
     #: Each learned symbol with a plain-words reading of its grounding (for people, not the planner).
     symbols: dict[str, str] = field(default_factory=dict)
@@ -163,6 +186,7 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
     With ``plots``, also ``DIR/plots/`` (symbol map, plan graph, keyframes, GIF) and
     ``DIR/index.html``.
     """
+    from kinesym.collab.judge import recognition_accuracy
     from kinesym.collab.tasks import read_symbol
     from kinesym.io import atomic_directory, save_json
     from kinesym.pipeline.domains import make_domain
@@ -178,7 +202,8 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
     skills = teach_or_load_skills(config, progress)
     seconds["skills"] = time.perf_counter() - t
     domain = make_domain("tabletop", task=config.task, colors=config.colors, serve=config.serve,
-                         regions=config.regions, skills_dir=str(skills), robot=config.robot)
+                         regions=config.regions, skills_dir=str(skills), robot=config.robot,
+                         partner=config.partner)
 
     t = time.perf_counter()
     if config.data is not None:
@@ -210,14 +235,17 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
 
     t = time.perf_counter()
     film = _Film()
-    episodes = execute_episodes(domain, model, problem, names, config, progress, film=film)
+    judged: list = []
+    episodes = execute_episodes(domain, model, problem, names, config, progress, film=film, judged=judged)
     seconds["execute"] = time.perf_counter() - t
     domain.close()
     stats = model.stats
     result = CollabResult(
         task=config.task, seed=config.seed, n_samples=len(data), n_partitions=stats["n_partitions"],
         n_factors=stats["n_factors"], n_symbols=stats["n_symbols"], n_operators=stats["n_operators"],
-        success_rate=float(np.mean([e.success for e in episodes])),
+        success_rate=float(np.mean([e.success for e in episodes])), partner=config.partner,
+        recognition=recognition_accuracy(judged), recognition_ms_per_frame=None,
+        recognition_source="none: no recogniser of the partner's primitives is wired in yet",
         predicted_success=float(np.mean([e.predicted_success for e in episodes])),
         episodes=episodes, seconds=time.perf_counter() - t_start, stage_seconds=seconds,
         goal=sorted(problem.goal), symbols={sym.name: read_symbol(model, sym, config.robot) for sym in model.symbols},
@@ -234,11 +262,21 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
 class _Film:
     """Keeps the frames of the episode being run, and those of the first successful one."""
 
+    #: Third-person frames are recorded for at most this many episodes (the first success is kept).
+    MAX_VIEW_EPISODES = 3
+    #: ... and at most this many frames go into the view's GIF (evenly thinned).
+    MAX_VIEW_FRAMES = 48
+
     def __init__(self) -> None:
         self.episode = -1
         self.frames: list[np.ndarray] = []
         self.labels: list[str] = []
         self.kept: tuple[int, list[np.ndarray], list[str]] | None = None
+        self.view_kept: list[tuple[float, np.ndarray]] | None = None
+
+    def start_view(self, scene: Any, index: int) -> None:
+        """Record the third-person view of episode ``index`` while no success has been kept (a few episodes)."""
+        scene.record_view(self.view_kept is None and index < self.MAX_VIEW_EPISODES)
 
     def record(self, episode: int, frame: Any, label: str) -> None:
         if episode != self.episode:
@@ -246,9 +284,15 @@ class _Film:
         self.frames.append(np.asarray(frame.rgb))
         self.labels.append(label)
 
-    def keep_if_first_success(self, episode: CollabEpisode, index: int) -> None:
+    def keep_if_first_success(self, episode: CollabEpisode, index: int, scene: Any = None) -> None:
         if self.kept is None and episode.success:
             self.kept = (index, list(self.frames), list(self.labels))
+            if scene is not None and scene.view_frames and self.view_kept is None:
+                frames = scene.view_frames
+                pick = np.unique(np.linspace(0, len(frames) - 1, min(len(frames), self.MAX_VIEW_FRAMES)).astype(int))
+                self.view_kept = [frames[k] for k in pick]
+        if scene is not None:
+            scene.record_view(False)
 
 
 def write_figures(out: Path, model, problem, episodes: list[CollabEpisode], film: _Film, *,
@@ -270,6 +314,11 @@ def write_figures(out: Path, model, problem, episodes: list[CollabEpisode], film
         title = f"{ep.task}, episode {i} (seed {ep.seed}): {' -> '.join(ep.options_executed)}"
         plot_keyframes(frames, labels, ep.outcomes, files["keyframes_png"], title=title)
         write_gif(frames, labels, ep.outcomes, files["episode_gif"])
+    if film.view_kept:
+        from kinesym.report.video import frames_to_gif
+
+        files["episode_view_gif"] = frames_to_gif([rgb for _, rgb in film.view_kept], plots / "episode_view.gif",
+                                                  fps=4.0)
     return {k: str(v) for k, v in files.items()}
 
 
@@ -279,7 +328,11 @@ def write_page(out: Path, result: CollabResult) -> Path:
 
     headline = [
         ("success_rate", result.success_rate, f"executed success ({result.mode}) over {len(result.episodes)} "
-                                               f"unseen layouts, goal judged on the perceived state"),
+                                               f"unseen layouts with a {result.partner} partner"),
+        ("contacts_outside_exchange", sum(e.contacts_outside_exchange for e in result.episodes),
+         "robot-partner contact points outside an exchange, all episodes"),
+        ("min_partner_distance_m", round(min((e.min_partner_distance_m for e in result.episodes), default=0.0), 3),
+         "smallest robot-partner distance"),
         ("predicted_success", result.predicted_success, "the learned model's mean probability of reaching the goal"),
         ("n_samples", result.n_samples, "option executions in the data set"),
         ("n_partitions", result.n_partitions, "partitioned options"),
@@ -291,15 +344,20 @@ def write_page(out: Path, result: CollabResult) -> Path:
     trials = [{"seed": e.seed, "success": e.success, "reason": e.reason, "options": len(e.options_executed),
                "predicted": round(e.predicted_success, 3), "executed": " ".join(e.options_executed)}
               for e in result.episodes]
-    video = Path(result.files["episode_gif"]) if "episode_gif" in result.files else None
+    video = next((Path(result.files[k]) for k in ("episode_view_gif", "episode_gif") if k in result.files), None)
     return write_html_report(out, title=f"kinesym collab — {result.task}", headline=headline, figures=figures,
                              trials=trials, video=video,
                              extra={"goal": result.goal, "symbols": result.symbols, "stages_s": result.stage_seconds})
 
 
 def execute_episodes(domain, model, problem, names: dict[str, str], config: CollabConfig,
-                     progress: Progress | None = None, *, film: _Film | None = None) -> list[CollabEpisode]:
-    """Plan and execute ``config.episodes`` episodes closed loop on unseen layouts."""
+                     progress: Progress | None = None, *, film: _Film | None = None,
+                     judged: list | None = None) -> list[CollabEpisode]:
+    """Plan and execute ``config.episodes`` episodes closed loop on unseen layouts; each judged from physics.
+
+    ``judged`` collects each episode's :class:`~kinesym.collab.judge.EpisodeJudgement`.
+    """
+    from kinesym.collab.judge import judge_episode
     from kinesym.planning import make_controller, plan
     from kinesym.planning.execute import run_episode
     from kinesym.symbols.ppddl import abstraction
@@ -313,6 +371,8 @@ def execute_episodes(domain, model, problem, names: dict[str, str], config: Coll
         t0 = time.perf_counter()
         domain.on_frame = None if film is None else (lambda frame, label, _i=i: film.record(_i, frame, label))
         try:
+            if film is not None:
+                film.start_view(domain.scene, i)
             s0 = domain.reset(seed)
             try:
                 found = plan(problem, config.planner, init=abstract(s0))
@@ -322,11 +382,17 @@ def execute_episodes(domain, model, problem, names: dict[str, str], config: Coll
             ep = run_episode(_Resumed(domain, s0), controller, abstract, seed, config.max_options)
         finally:
             domain.on_frame = None
-        episodes.append(CollabEpisode(config.task, seed, domain.layout.to_dict(), planned, p_goal, ep.success,
-                                      ep.reason, list(ep.options), list(domain.outcomes),
-                                      time.perf_counter() - t0))
+        verdict = judge_episode(domain.scene, domain.task.targets)
+        if judged is not None:
+            judged.append(verdict)
+        episodes.append(CollabEpisode(config.task, seed, domain.layout.to_dict(), planned, p_goal, verdict.success,
+                                      verdict.reason or ep.reason, list(ep.options), list(domain.outcomes),
+                                      time.perf_counter() - t0, perceived_goal=bool(ep.success),
+                                      partner_actions=verdict.partner_actions, requests=verdict.requests,
+                                      contacts_outside_exchange=verdict.contacts_outside_exchange,
+                                      min_partner_distance_m=verdict.min_partner_distance_m))
         if film is not None:
-            film.keep_if_first_success(episodes[-1], i)
+            film.keep_if_first_success(episodes[-1], i, domain.scene)
         _stage(progress, "plan and execute", i + 1, config.episodes)
     return episodes
 

@@ -28,8 +28,9 @@ SHAPE_SIZE_M = {"box": 0.04, "cylinder": 0.02, "prism": 0.0225}
 #: Where objects start: in the robot's reach, or on the far side (only the human reaches them).
 NEAR_X, NEAR_Y = (0.55, 0.72), (-0.40, -0.15)
 FAR_X, FAR_Y = (0.93, 1.00), (-0.45, -0.10)
-#: Handover points the partner offers (grasp point of a held object; world, m).
-HAND_X, HAND_Y, HAND_Z = (0.60, 0.70), (-0.40, -0.22), (TABLE_TOP_Z + 0.24, TABLE_TOP_Z + 0.32)
+#: Handover points (world, m): where the robot holds an object out for the partner (its grasp
+#: point) and where the partner's palm holds one out for the robot; both reach them.
+HAND_X, HAND_Y, HAND_Z = (0.64, 0.72), (-0.38, -0.22), (TABLE_TOP_Z + 0.24, TABLE_TOP_Z + 0.32)
 #: The robot's table workspace for top-down grasps is its spec's (``RobotSpec.reach_x``, ``reach_y``):
 #: every shipped robot reaches the near zone, the trays and the handover points above.
 
@@ -67,6 +68,11 @@ class Region:
 REGIONS: dict[str, Region] = {
     "left_tray": Region("left_tray", (0.56, -0.02), (0.18, 0.18), (0.95, 0.95, 0.95, 1.0)),
     "right_tray": Region("right_tray", (0.56, -0.56), (0.18, 0.18), (0.30, 0.30, 0.32, 1.0)),
+}
+
+#: Trays on the partner's side: only the partner reaches them (the arm reaches nothing beyond x = 0.90 m).
+PARTNER_REGIONS: dict[str, Region] = {
+    "partner_tray": Region("partner_tray", (0.95, -0.46), (0.12, 0.14), (0.62, 0.62, 0.66, 1.0)),
 }
 
 

@@ -1,13 +1,11 @@
-"""The collaborative tabletop: a robot (the spec it is given), a human partner's hand, three coloured
-objects, two trays.
+"""The collaborative tabletop: a robot (the spec it is given), the human partner, three coloured objects, trays.
 
 World frame as in :mod:`kinesym.sim.world` (Baxter's base; x forward, y left, z up). The
-human partner stands across the table (x ≈ 1.35 m, facing the robot) and offers a hand over
-the table at a *handover point* the robot can reach. Until the articulated partner of
-:mod:`kinesym.sim.human` is wired in, the partner is a :class:`StaticHand`: a small orange
-glove body (visual only) at the handover point, which *closes* on an object held still within
-:data:`HAND_GRASP_RADIUS_M` of it (a fixed constraint holds the object) and *lets go* when
-the robot's two fingers squeeze the object it holds.
+partner is the articulated human of :mod:`kinesym.sim.human` standing across the table,
+facing the robot (:class:`~kinesym.sim.collab_partner.CollabPartner`): its right arm moves
+with its own primitives, it grasps only what its glove touches, and a policy set from the
+collaborative layer decides what it does. The robot's trays are on its side; the
+``partner_tray`` is on the partner's side, out of the arm's reach.
 
 What is where — objects, trays ``"left_tray"`` / ``"right_tray"`` (:class:`Region`, reported
 by name with centre and extent), the handover point — is a :class:`Layout`
@@ -18,6 +16,8 @@ per episode without reloading the robot.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,127 +38,22 @@ from kinesym.sim.collab_layout import (  # noqa: F401  (re-exported: the scene's
     OBJECT_COLORS,
     OBJECT_HEIGHT_M,
     OBJECT_SHAPES,
+    PARTNER_REGIONS,
     REGIONS,
     SHAPE_SIZE_M,
     Layout,
     ObjectLayout,
     Region,
 )
+from kinesym.sim.collab_partner import CollabPartner
 from kinesym.sim.contacts import finger_contacts
 from kinesym.sim.world import COLORS, TABLE_TOP_Z, World
 from kinesym.types import RGBDFrame
 
-#: The glove sits this far behind the held object's centre (towards the human), m.
-GLOVE_OFFSET = (0.045, 0.0, -0.01)
-GLOVE_HALF_EXTENTS = (0.02, 0.035, 0.045)
-#: The hand closes on an object whose centre is this close to the handover point (m) ...
-HAND_GRASP_RADIUS_M = 0.04
-#: ... and has moved slower than this (m/s) for HAND_STILL_UPDATES hand updates (0.15 s): an
-#: object offered and held there, not one swept past (a lift that ends near the point).
-HAND_STILL_M_S = 0.05
-HAND_STILL_UPDATES = 9
-#: The hand reacts (:meth:`StaticHand.update`) at this rate, whatever the physics step (Hz).
-HAND_UPDATE_HZ = 60.0
 #: Physics of the collaborative scene (time step s, solver iterations); ``None`` = the robot spec's.
 #: ``benchmarks/sim_step_bench.py`` compares the skills' outcomes at coarser settings with the spec's.
 COLLAB_DT: float | None = None
 COLLAB_SOLVER_ITERATIONS: int | None = None
-#: Force of the hand's hold (N): holds the 0.1 kg objects, yields to the closing gripper (a hand
-#: is compliant), so the fingers centre the object instead of stalling on one side.
-HAND_FORCE_N = 4.0
-#: The hand lets go after the robot squeezed the object for this many hand updates (1/60 s each).
-SQUEEZE_UPDATES = 6
-
-
-class StaticHand:
-    """The partner's hand as a fixed glove at the handover point (stand-in for the full human).
-
-    The hand holds at most one object through a fixed constraint to the world at the pose the
-    object had when the hand closed. :meth:`update` (called by :meth:`CollabScene.step`)
-    closes the hand on an object brought near the handover point, and opens it when the
-    robot's two fingers squeeze the held object.
-
-    Attributes
-    ----------
-    point : ndarray, shape (3,)
-        Handover point: where a held object's centre is (world, m).
-    glove : int
-        Body id of the orange glove (visual only).
-    holding : str or None
-        Colour of the held object.
-    """
-
-    def __init__(self, scene: CollabScene, point: np.ndarray) -> None:
-        self.scene = scene
-        self.point = np.asarray(point, float)
-        c = scene.world.client
-        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(GLOVE_HALF_EXTENTS), rgbaColor=COLORS[GLOVE_COLOR],
-                                  physicsClientId=c)
-        self.glove = p.createMultiBody(0, -1, vis, basePosition=(self.point + GLOVE_OFFSET).tolist(), physicsClientId=c)
-        self.holding: str | None = None
-        self.accepting = True
-        self._constraint: int | None = None
-        self._let_go: str | None = None
-        self._from_robot = False
-        self._squeeze = 0
-        self._still: dict[str, int] = {}
-
-    def grasp(self, color: str) -> None:
-        """Close the hand on the ``color`` object where it is now."""
-        body = self.scene.body(color)
-        self.release()
-        pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=self.scene.world.client)
-        self._constraint = p.createConstraint(body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pos,
-                                              childFrameOrientation=orn, physicsClientId=self.scene.world.client)
-        p.changeConstraint(self._constraint, maxForce=HAND_FORCE_N, physicsClientId=self.scene.world.client)
-        self.holding = color
-        self._from_robot = any(self.scene.finger_contacts(color))
-        self._squeeze = 0
-        self._still = {}
-
-    def release(self) -> None:
-        """Open the hand (whatever it holds falls or stays in the robot's gripper)."""
-        if self._constraint is not None:
-            p.removeConstraint(self._constraint, physicsClientId=self.scene.world.client)
-        self._constraint, self.holding = None, None
-
-    def hold_at_point(self, color: str) -> None:
-        """Teleport the ``color`` object into the hand (standing, centre at the point) and hold it."""
-        body = self.scene.body(color)
-        p.resetBasePositionAndOrientation(body, self.point.tolist(), [0, 0, 0, 1], physicsClientId=self.scene.world.client)
-        p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=self.scene.world.client)
-        self.grasp(color)
-
-    def update(self) -> None:
-        """Close on an object held still at the point (0.15 s); let go when the robot squeezes it.
-
-        The hand does not close again on an object it let go of until that object has left
-        the grasp radius. It lets go when the robot's fingers have squeezed the object for
-        :data:`SQUEEZE_UPDATES` checks in a row — but not while the robot still touches an
-        object it has just handed over (the squeeze has to start after the robot let go).
-        """
-        scene = self.scene
-        c = scene.world.client
-        if self.holding is None:
-            if self._let_go is not None and np.linalg.norm(scene.object_position(self._let_go) - self.point) > HAND_GRASP_RADIUS_M:
-                self._let_go = None
-            if not self.accepting:
-                return
-            for color in scene.colors:
-                near = np.linalg.norm(scene.object_position(color) - self.point) <= HAND_GRASP_RADIUS_M
-                still = np.linalg.norm(p.getBaseVelocity(scene.body(color), physicsClientId=c)[0]) < HAND_STILL_M_S
-                offered = near and still and color != self._let_go
-                self._still[color] = self._still.get(color, 0) + 1 if offered else 0
-                if self._still[color] >= HAND_STILL_UPDATES:
-                    self.grasp(color)
-                    return
-        elif self._from_robot:
-            self._from_robot = any(scene.finger_contacts(self.holding))
-        else:
-            self._squeeze = self._squeeze + 1 if scene.robot_squeezes(self.holding) else 0
-            if self._squeeze >= SQUEEZE_UPDATES:
-                self._let_go = self.holding
-                self.release()
 
 
 @dataclass
@@ -189,8 +84,6 @@ class CollabScene:
     dt, solver_iterations : optional
         Physics of a new world (default :data:`COLLAB_DT`, :data:`COLLAB_SOLVER_ITERATIONS`);
         ignored with ``world``.
-    human : str
-        ``"static"``: the :class:`StaticHand` glove.
 
     Attributes
     ----------
@@ -198,15 +91,14 @@ class CollabScene:
     camera : ChestCamera
     layout : Layout
     regions : dict of str to Region
-    hand : StaticHand
+    partner : CollabPartner
+        The human across the table (its ``policy`` is set by the collaborative layer).
     carry : Carry or None
     """
 
     def __init__(self, layout: Layout | None = None, *, robot: str | RobotSpec | None = None, width: int = 320,
-                 height: int = 240, world: World | None = None, human: str = "static", dt: float | None = None,
+                 height: int = 240, world: World | None = None, dt: float | None = None,
                  solver_iterations: int | None = None) -> None:
-        if human != "static":
-            raise InvalidParameterError(f"human must be 'static', got {human!r}")
         if (robot is None) == (world is None):
             raise InvalidParameterError("CollabScene needs robot= (a robot spec or its name) or world=, not "
                                         f"{'both' if world is not None else 'neither'}")
@@ -216,16 +108,20 @@ class CollabScene:
             solver_iterations=COLLAB_SOLVER_ITERATIONS if solver_iterations is None else solver_iterations)
         self.spec: RobotSpec = self.world.spec
         self.camera = CachedCamera(ChestCamera.for_robot(self.spec, width, height))
-        #: Physics steps between two hand updates (:data:`HAND_UPDATE_HZ`).
-        self.hand_every = max(1, int(round(1.0 / (HAND_UPDATE_HZ * self.world.dt))))
         self._couple_fingers()
         self.regions = dict(REGIONS)
-        self._patches = [self._add_patch(r) for r in self.regions.values()]
+        self.partner_regions = dict(PARTNER_REGIONS)
+        self._patches = [self._add_patch(r) for r in (*self.regions.values(), *self.partner_regions.values())]
         self._bodies: dict[str, int] = {}
-        self.hand: StaticHand | None = None
+        self.partner = CollabPartner(self.world)
         self.carry: Carry | None = None
         self._gripper_target = self.world.robot.finger_limit_m
         self._steps = 0
+        #: > 0 while a judge or the partner reads ground truth (:meth:`judging`).
+        self.judge_depth = 0
+        self._view: ChestCamera | None = None
+        #: Third-person frames (t, rgb) while recording (:meth:`record_view`).
+        self.view_frames: list[tuple[float, np.ndarray]] = []
         self.reset(layout or Layout.random(0))
 
     # --- building ------------------------------------------------------------------------
@@ -274,20 +170,18 @@ class CollabScene:
         return body
 
     def reset(self, layout: Layout) -> None:
-        """Remove the objects and the hand, ready the arm, build ``layout`` and let it settle."""
+        """Remove the objects, ready the arm and the partner, build ``layout`` and let it settle."""
         if not isinstance(layout, Layout):
             raise InvalidParameterError(f"reset needs a Layout, got {type(layout).__name__}")
         c = self.world.client
-        if self.hand is not None:
-            self.hand.release()
-            p.removeBody(self.hand.glove, physicsClientId=c)
+        self.partner.human.release()
         for body in self._bodies.values():
             p.removeBody(body, physicsClientId=c)
         self.layout = layout
         self.world.reset_robot()
         self._gripper_target = self.world.robot.finger_limit_m
         self._bodies = {o.color: self._add_object(o) for o in layout.objects}
-        self.hand = StaticHand(self, np.array(layout.hand))
+        self.partner.reset(0 if layout.seed is None else layout.seed)
         self.carry = None
         self._steps = 0  # the hand's update phase restarts with the episode: no history carried over
         self.world.settle(0.2)
@@ -326,18 +220,11 @@ class CollabScene:
         pos = self.object_position(color)
         if pos[2] > TABLE_TOP_Z + OBJECT_HEIGHT_M:
             return None
-        return next((n for n, r in self.regions.items() if r.contains(pos)), None)
+        return next((n for n, r in {**self.regions, **self.partner_regions}.items() if r.contains(pos)), None)
 
     def finger_contacts(self, color: str) -> tuple[bool, bool]:
         """Whether the left and right finger touch the ``color`` object (:func:`~kinesym.sim.contacts.finger_contacts`)."""
         return finger_contacts(self.world.robot, self.body(color))
-
-    def robot_squeezes(self, color: str) -> bool:
-        """Both fingers touch the object and the gripper is commanded closed (from joint states)."""
-        robot = self.world.robot
-        states = p.getJointStates(robot.body, robot.fingers, physicsClientId=self.world.client)
-        closing = all(abs(s[1]) < 0.01 for s in states) and self._gripper_target < 0.5 * robot.finger_limit_m
-        return closing and all(self.finger_contacts(color))
 
     def command_gripper(self, opening_m: float) -> None:
         """Command the fingers (each ``opening_m`` from closed) and remember the command."""
@@ -354,12 +241,54 @@ class CollabScene:
     # --- time and sensing ----------------------------------------------------------------
 
     def step(self, n: int = 1) -> None:
-        """Advance physics ``n`` steps; the hand reacts every :attr:`hand_every` steps (60 Hz)."""
+        """Advance physics ``n`` steps; the partner acts after every step."""
+        bodies = list(self._bodies.values())
         for _ in range(n):
             self.world.step()
             self._steps += 1
-            if self._steps % self.hand_every == 0:
-                self.hand.update()
+            with self.judging():
+                self.partner.step(self, self.world.time_s, bodies)
+            if self._view is not None and self._steps % self._view_every == 0:
+                self.view_frames.append((self.world.time_s, self._view.render(self.world.client).rgb))
+
+    def record_view(self, on: bool) -> None:
+        """Start (clearing) or stop recording the third-person view at :data:`~kinesym.sim.third_person.VIEW_HZ`.
+
+        For people watching the report only; never an input of the robot.
+        """
+        from kinesym.sim.third_person import LONG_VIEW_HZ, third_person_camera
+
+        if on:
+            self._view = third_person_camera()
+            self._view_every = max(1, int(round(1.0 / (LONG_VIEW_HZ * self.world.dt))))
+            self.view_frames = []
+        else:
+            self._view = None
+
+    @contextmanager
+    def judging(self) -> Iterator[None]:
+        """Marks code that may read ground truth: judges, the partner (a person sees the table).
+
+        Robot-side code runs outside it; a test makes the ground-truth accessors raise there.
+        """
+        self.judge_depth += 1
+        try:
+            yield
+        finally:
+            self.judge_depth -= 1
+
+    def signal(self, kind: str, color: str) -> None:
+        """The robot signals the partner (``kind`` ``"request"``) about the ``color`` object (a gesture or a word)."""
+        self.partner.hear(kind, color, self.world.time_s)
+
+    def hold_out(self, color: str, point: np.ndarray) -> None:
+        """Set-up (a teacher's or a test's): the partner holds the ``color`` object out standing on its
+        hand, the palm at ``point``, and lets go when the robot's fingers squeeze it."""
+        human = self.partner.human
+        human.release()
+        human.set_hand(np.asarray(point, float), tol_m=0.01)
+        human.attach(self.body(color))
+        self.partner.offering = True
 
     def render(self) -> RGBDFrame:
         """One chest-camera RGB-D frame (the last one again if nothing moved since: :class:`CachedCamera`)."""
@@ -367,8 +296,8 @@ class CollabScene:
 
     def describe(self) -> dict:
         """Regions (centre, extent), handover point and layout, for reports."""
-        return {"regions": {n: r.to_dict() for n, r in self.regions.items()}, "hand": self.hand.point.tolist(),
-                "layout": self.layout.to_dict()}
+        return {"regions": {n: r.to_dict() for n, r in {**self.regions, **self.partner_regions}.items()},
+                "hand": list(self.layout.hand), "layout": self.layout.to_dict()}
 
     def close(self) -> None:
         if self._own_world:
@@ -394,5 +323,5 @@ def hexagonal_prism(circumradius: float, height: float) -> tuple[np.ndarray, np.
     return verts, np.array(faces)
 
 
-__all__ = ["GLOVE_COLOR", "REGIONS", "Carry", "CollabScene", "Layout", "ObjectLayout", "Region", "StaticHand",
+__all__ = ["GLOVE_COLOR", "PARTNER_REGIONS", "REGIONS", "Carry", "CollabScene", "Layout", "ObjectLayout", "Region",
            "hexagonal_prism"]

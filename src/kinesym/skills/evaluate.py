@@ -46,7 +46,7 @@ def evaluate(library: SkillLibrary, scene: CollabScene, seeds: Iterable[int],
             else:
                 run(seed, "give")
         scene.reset(layout)
-        scene.hand.hold_at_point(layout.objects[(seed + 1) % 3].color)
+        scene.hold_out(layout.objects[(seed + 1) % 3].color, layout.hand)
         scene.step(24)
         run(seed, "take")
     return {name: summarize(outs) for name, outs in runs.items() if outs}

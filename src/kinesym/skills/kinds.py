@@ -10,18 +10,22 @@ pick      reach down onto the object, close, lift 12 cm, back home    object's 9
                                                                       + φ, r of its grasp
 place     carry to a free spot of a region, open, rise, back home     spot (3) + φ, r +
                                                                       hand start (3)
-give      bring the object to the partner's hand, wait until it       handover point (3) +
-          closes, open, rise, back home                               φ, r + hand start (3)
+give      hold the object out at the handover point, wait until the   handover point (3) +
+          partner's hand takes it (felt as a tug), open, rise, home   φ, r + hand start (3)
 take      reach down onto the object in the partner's hand, close     object's 9 dims (camera)
           (the partner lets go), rise, back home                      + φ, r of its grasp
 ========  =========================================================  =======================
 
-Judges read the physics only (contacts, positions, the hand's constraint), never the plan.
+Judges read the physics only (contacts, positions, the partner's grasp), never the plan; they
+are the only readers of ground truth (:meth:`SkillKind.judge_start`, :meth:`SkillKind.judge`).
+Everything a skill decides — its target, its gate, and the robot's belief of what it carries
+(:meth:`SkillKind.finish`) — comes from the camera, the joints and the fingers' touch and force
+(:mod:`kinesym.sim.touch`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -39,6 +43,7 @@ from kinesym.sim.collab_scene import (
     CollabScene,
 )
 from kinesym.sim.contacts import hold_failure
+from kinesym.sim.touch import TugSense, finger_touch, holds_something
 from kinesym.sim.world import TABLE_TOP_Z
 from kinesym.skills.motion import Grip, Move
 from kinesym.skills.percepts import (
@@ -63,6 +68,8 @@ HAND_DIMS = ("hand_x", "hand_y", "hand_z")
 POLAR_DIMS = ("target_phi", "target_r")
 #: Height of a placed object's base above the table when the gripper opens (m).
 RELEASE_DROP_M = 0.012
+#: An object whose perceived centroid is this close to the glove's stands on the partner's hand (m).
+HELD_RADIUS_M = 0.16
 #: Lift and rise after acting (m).
 LIFT_M = 0.12
 
@@ -88,7 +95,9 @@ class Target:
         Perceived grasp point above the object's base (m; pick and take: what the robot then carries).
     rest_z : float or None
         The object's true centre height before the skill (world m; pick and take) — for the
-        physics judge only, never an input of the motion.
+        physics judge only, never an input of the motion (set by :meth:`SkillKind.judge_start`).
+    t_start : float or None
+        World time the motion started (s; give) — for the judge only.
     """
 
     context: np.ndarray
@@ -98,6 +107,7 @@ class Target:
     region: str | None = None
     grasp_height_m: float | None = None
     rest_z: float | None = None
+    t_start: float | None = None
 
 
 class NotStarted(KinesymError):
@@ -128,6 +138,8 @@ class SkillKind:
     context_names: tuple[str, ...] = ()
     #: Whether the gripper is open when the skill starts (pick, take) or holds an object (place, give).
     start_open = True
+    #: Longest wait at the gate (s) before the motion goes on without it.
+    max_wait_s = 1.5
 
     def check_args(self, args: dict[str, Any]) -> dict[str, Any]:
         if args:
@@ -147,11 +159,15 @@ class SkillKind:
     def gate(self, scene: CollabScene, target: Target):
         return None
 
+    def judge_start(self, scene: CollabScene, target: Target) -> Target:
+        """``target`` with what the judge records before the motion (ground truth, judge-only fields)."""
+        return target
+
     def judge(self, scene: CollabScene, target: Target, aborted: str) -> str:
         raise NotImplementedError
 
     def finish(self, scene: CollabScene, target: Target, reason: str) -> None:
-        """Update the robot's belief of what it carries."""
+        """Update the robot's belief of what it carries, from its own finger sensors (never ``reason``)."""
 
 
 def _held_ok(scene: CollabScene, color: str, min_z: float) -> str:
@@ -182,9 +198,11 @@ class Pick(SkillKind):
         o = perceive_object_pose(frame, color, robot=scene.spec)
         if not scene.in_reach(o.grasp_target[:2]) or o.centroid[2] > TABLE_TOP_Z + OBJECT_HEIGHT_M + 0.03:
             raise NotStarted("target out of reach")
-        rest_z = float(scene.object_position(color)[2])  # for the judge only
         return Target(np.concatenate([o.state9, polar_features(scene, o.grasp_target)]), o.grasp_target, o.yaw,
-                      color, grasp_height_m=float(o.grasp_target[2] - o.bottom_z), rest_z=rest_z)
+                      color, grasp_height_m=float(o.grasp_target[2] - o.bottom_z))
+
+    def judge_start(self, scene, target):
+        return replace(target, rest_z=float(scene.object_position(target.color)[2]))
 
     def script(self, scene, target, speed, rng):
         a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
@@ -203,8 +221,7 @@ class Pick(SkillKind):
         return _held_ok(scene, target.color, target.rest_z + 0.05)
 
     def finish(self, scene, target, reason):
-        if not reason:
-            scene.carry = Carry(target.color, target.grasp_height_m)
+        _believe_held(scene, target)
 
 
 class Place(SkillKind):
@@ -259,21 +276,29 @@ class Place(SkillKind):
         return f"landed in {where}" if where else "outside the region"
 
     def finish(self, scene, target, reason):
-        if not any(scene.finger_contacts(target.color)):
-            scene.carry = None
+        _believe_released(scene)
 
 
 class Give(SkillKind):
-    """Bring the held object to the partner's hand; let go once the hand has closed on it."""
+    """Hold the object out at the handover point; let go once the partner's hand has taken it (a tug)."""
 
     name = "give"
     context_names = ("handover_x", "handover_y", "handover_z", *POLAR_DIMS, *HAND_DIMS)
     start_open = False
+    #: The partner notices, reaches (0.6–1.6x speed), closes and tugs: allow for a slow one.
+    max_wait_s = 6.0
+
+    def check_args(self, args):
+        if set(args) - {"point"}:
+            raise InvalidParameterError(f"give takes an optional point=(x, y, z), got {sorted(args)}")
+        return dict(args)
 
     def target(self, scene, frame, args):
         if scene.carry is None:
             raise NotStarted("nothing held")
-        _, point = perceive_glove(frame)
+        point = np.asarray(args.get("point", scene.layout.hand), float)
+        if point.shape != (3,) or not np.all(np.isfinite(point)):
+            raise InvalidParameterError(f"give: point must be 3 finite numbers (m), got {args.get('point')!r}")
         hand = _hand_start(scene)
         return Target(np.concatenate([point, polar_features(scene, point), hand]), point, scene.world.ready_yaw,
                       scene.carry.color)
@@ -290,22 +315,24 @@ class Give(SkillKind):
         return {}
 
     def gate(self, scene, target):
-        color = target.color
-        return lambda: scene.hand.holding == color
+        return TugSense(scene.world.robot)
+
+    def judge_start(self, scene, target):
+        return replace(target, t_start=float(scene.world.time_s))
 
     def judge(self, scene, target, aborted):
         color = target.color
-        if aborted:
-            return "hand did not close"
-        if scene.hand.holding != color:
-            return "dropped" if not any(scene.finger_contacts(color)) else "hand did not close"
+        taken = scene.partner.human.holding == scene.body(color) or any(
+            a.primitive == "take" and a.target == color and a.success and a.t_start >= target.t_start
+            for a in scene.partner.actions)
         if any(scene.finger_contacts(color)):
             return "still held"
+        if aborted or not taken:
+            return "dropped" if not aborted else "the partner did not take it"
         return ""
 
     def finish(self, scene, target, reason):
-        if not any(scene.finger_contacts(target.color)):
-            scene.carry = None
+        _believe_released(scene)
 
 
 class Take(SkillKind):
@@ -324,20 +351,22 @@ class Take(SkillKind):
             raise NotStarted("gripper not empty")
         if "color" in args:
             scene.body(args["color"])
-        _, point = perceive_glove(frame)
+        point = perceive_glove(frame)
         color = args.get("color") or self._offered(scene, frame, point)
         o = perceive_object_pose(frame, color, robot=scene.spec, table_z=None)
-        if np.linalg.norm(o.centroid - point) > 0.10:
+        if np.linalg.norm(o.centroid - point) > HELD_RADIUS_M:
             raise NotStarted(f"the {color} object is not in the hand")
         return Target(np.concatenate([o.state9, polar_features(scene, o.grasp_target)]), o.grasp_target, o.yaw,
-                      color, grasp_height_m=float(o.grasp_target[2] - o.bottom_z),
-                      rest_z=float(scene.object_position(color)[2]))
+                      color, grasp_height_m=float(o.grasp_target[2] - o.bottom_z))
+
+    def judge_start(self, scene, target):
+        return replace(target, rest_z=float(scene.object_position(target.color)[2]))
 
     @staticmethod
     def _offered(scene, frame, point) -> str:
         seen = perceived_centroids(frame, scene.colors)
         near = [(float(np.linalg.norm(c - point)), col) for col, c in seen.items()]
-        near = [n for n in near if n[0] <= 0.10]
+        near = [n for n in near if n[0] <= HELD_RADIUS_M]
         if not near:
             raise NotStarted("the hand holds nothing")
         return min(near)[1]
@@ -353,19 +382,30 @@ class Take(SkillKind):
         hand = design_point(index, (HAND_X[0], HAND_Y[0], HAND_Z[0]), (HAND_X[1], HAND_Y[1], HAND_Z[1]))
         layout, color = demo_layout(seed, index, hand=hand, shape=OBJECT_SHAPES[index % len(OBJECT_SHAPES)])
         scene.reset(layout)
-        scene.hand.hold_at_point(color)
+        scene.hold_out(color, hand)
         scene.step(24)
         return {"color": color}
 
     def judge(self, scene, target, aborted):
         color = target.color
-        if scene.hand.holding == color:
+        if scene.partner.human.holding == scene.body(color):
             return "partner did not let go"
         return _held_ok(scene, color, TABLE_TOP_Z + OBJECT_HEIGHT_M / 2 + 0.05)
 
     def finish(self, scene, target, reason):
-        if not reason:
-            scene.carry = Carry(target.color, target.grasp_height_m)
+        _believe_held(scene, target)
+
+
+def _believe_held(scene: CollabScene, target: Target) -> None:
+    """The robot believes it carries the object it meant to grasp while its fingers feel one."""
+    held = holds_something(scene.world.robot)
+    scene.carry = Carry(target.color, target.grasp_height_m) if held else None
+
+
+def _believe_released(scene: CollabScene) -> None:
+    """The robot believes its gripper empty once its fingers feel nothing."""
+    if not any(finger_touch(scene.world.robot)):
+        scene.carry = None
 
 
 KINDS: dict[str, SkillKind] = {k.name: k for k in (Pick(), Place(), Give(), Take())}

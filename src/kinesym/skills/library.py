@@ -342,8 +342,11 @@ def _teacher_run(scene, kind, target, rng: np.random.Generator) -> tuple[np.ndar
     segments = kind.script(scene, target, speed, rng)
     grip0 = robot.finger_limit_m if kind.start_open else 0.0
     t, q, grip = script_to_joints(robot, robot.joint_positions(), grip0, segments)
-    tracked = track(scene, t, q, grip, gate=kind.gate(scene, target))
-    reason = kind.judge(scene, target, tracked.aborted)
+    with scene.judging():
+        target = kind.judge_start(scene, target)
+    tracked = track(scene, t, q, grip, gate=kind.gate(scene, target), max_wait_s=kind.max_wait_s)
+    with scene.judging():
+        reason = kind.judge(scene, target, tracked.aborted)
     kind.finish(scene, target, reason)
     if reason:
         return None

@@ -22,8 +22,6 @@ from kinesym.perception.object_state import perceive_hand, perceive_object
 from kinesym.robots import RobotSpec
 from kinesym.sim.collab_scene import (
     GLOVE_COLOR,
-    GLOVE_HALF_EXTENTS,
-    GLOVE_OFFSET,
     OBJECT_COLORS,
     Region,
 )
@@ -96,22 +94,10 @@ def perceive_object_pose(frame: RGBDFrame, color: str, *, robot: RobotSpec,
     return ObjectPercept(color, state9, centroid, target, float(yaw), bottom)
 
 
-def perceive_glove(frame: RGBDFrame) -> tuple[np.ndarray, np.ndarray]:
-    """Perceived glove centroid and the handover point it implies, both world (3,), m.
-
-    The visible surface of the glove lies in front of and above its centre; like the grasp
-    pose of an object (:func:`~kinesym.sim.grasp_exec.grasp_pose_from_points`), the centroid
-    is moved back along the horizontal line of sight and down by the glove's half depth, then
-    by the glove's offset from the point where the hand holds an object.
-    """
+def perceive_glove(frame: RGBDFrame) -> np.ndarray:
+    """Perceived centroid (3,) of the partner's glove, world frame (m)."""
     _, obs = perceive_hand(frame, GLOVE_COLOR)
-    T = frame.T_world_camera
-    glove = camera_to_world(T, obs.centroid)
-    sight = glove - T[:3, 3]
-    sight[2] = 0.0
-    half = GLOVE_HALF_EXTENTS[0]
-    centre = glove + half * sight / max(float(np.linalg.norm(sight)), 1e-9) - np.array([0.0, 0.0, half])
-    return glove, centre - np.asarray(GLOVE_OFFSET)
+    return camera_to_world(frame.T_world_camera, obs.centroid)
 
 
 def perceived_centroids(frame: RGBDFrame, colors: tuple[str, ...]) -> dict[str, np.ndarray]:

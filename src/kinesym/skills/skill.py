@@ -130,8 +130,11 @@ class Skill:
         j = self.n_joints
         return np.linspace(0.0, duration, n), y[:, c:c + j], y[:, c + j]
 
-    def execute(self, scene, **args: Any) -> SkillOutcome:
+    def execute(self, scene, *, monitor: Any = None, **args: Any) -> SkillOutcome:
         """Perceive, condition, track and judge in ``scene``'s physics.
+
+        ``monitor`` is an optional speed-and-separation monitor (:class:`kinesym.skills.safety.SeparationMonitor`)
+        that scales the motion's clock.
 
         Raises
         ------
@@ -163,8 +166,12 @@ class Skill:
             return not_started(f"not perceived: {exc}")
         t, q, grip = self.plan(target)
         q = np.clip(q, robot.lower, robot.upper)
-        tracked = track(scene, t, q, grip, gate=self.kind.gate(scene, target))
-        reason = self.kind.judge(scene, target, tracked.aborted)
+        with scene.judging():
+            target = self.kind.judge_start(scene, target)
+        tracked = track(scene, t, q, grip, gate=self.kind.gate(scene, target), monitor=monitor,
+                        max_wait_s=self.kind.max_wait_s)
+        with scene.judging():
+            reason = self.kind.judge(scene, target, tracked.aborted)
         self.kind.finish(scene, target, reason)
         return SkillOutcome(not reason, reason, float(scene.world.time_s - t0), wall_s=time.perf_counter() - wall,
                             cpu_s=time.process_time() - cpu, color=target.color, region=target.region,
