@@ -19,4 +19,5 @@ def test_episode_report_flattens_its_outcomes():
                        outcomes, 9.0)
     d = ep.to_dict()
     assert d["outcomes"] == [o.to_dict() for o in outcomes]
-    assert list(d)[-2:] == ["outcomes", "seconds"] and d["seconds"] == 9.0
+    assert list(d)[8:10] == ["outcomes", "seconds"] and d["seconds"] == 9.0
+    assert d["contacts_outside_exchange"] == 0 and d["partner_actions"] == [] and d["requests"] == []

@@ -16,7 +16,7 @@ LAYOUT = Layout((ObjectLayout("green", "box", 0.965, -0.14), ObjectLayout("blue"
 
 @pytest.fixture(scope="module")
 def scene():
-    s = CollabScene(LAYOUT, width=160, height=120)
+    s = CollabScene(LAYOUT, robot="baxter", width=160, height=120)
     yield s
     s.close()
 

@@ -199,6 +199,8 @@ class PartnerPolicy:
 
     def _decide(self, scene, partner, t: float) -> None:
         arm, human = partner.arm, partner.human
+        if partner.offering:  # holding an object out for the robot: the hand stays until the robot takes it
+            return
         if human.holding is not None:
             self._put_down(scene, partner)
             return
