@@ -63,7 +63,7 @@ def test_place_puts_the_held_object_in_the_region(scene, library, seed, region):
 @pytest.mark.parametrize("seed", (31, 32))
 def test_give_leaves_the_object_in_the_partners_hand(scene, library, seed):
     color = _handed_over(scene, seed, 1)
-    t0 = scene.world.time_s
+    t0 = scene.partner.clock
     out = library.run("give", scene)
     assert out.success, out.reason
     takes = [a for a in scene.partner.actions if a.primitive == "take" and a.t_start >= t0]

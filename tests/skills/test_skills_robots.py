@@ -45,7 +45,7 @@ def test_place_and_give_on_the_panda(scene, library):
     scene.reset(Layout.random(33, n_far=0))
     color = scene.layout.objects[1].color
     put_in_gripper(scene, color)
-    t0 = scene.world.time_s
+    t0 = scene.partner.clock
     out = library.run("give", scene)
     assert out.success, out.reason
     takes = [a for a in scene.partner.actions if a.primitive == "take" and a.t_start >= t0]

@@ -43,6 +43,8 @@ class EpisodeJudgement:
     requests: list[dict[str, Any]] = field(default_factory=list)
     contacts_outside_exchange: int = 0
     min_partner_distance_m: float = float("inf")
+    #: The episode's start on the world clock (s); the action and request times count from it.
+    t0: float = 0.0
 
 
 def judge_episode(scene: Any, targets: dict[str, str], recognise: Recognise = no_recognition) -> EpisodeJudgement:
@@ -61,7 +63,7 @@ def judge_episode(scene: Any, targets: dict[str, str], recognise: Recognise = no
         policy = partner.policy
         requests = [r.to_dict(t0) for r in getattr(policy, "requests", [])]
         return EpisodeJudgement(not wrong, "; ".join(wrong), where, rows, requests,
-                                partner.record.outside_exchange(), float(partner.record.min_distance_m))
+                                partner.record.outside_exchange(), float(partner.record.min_distance_m), float(t0))
 
 
 def recognition_accuracy(judgements: Sequence[EpisodeJudgement]) -> dict[str, float | None]:

@@ -41,6 +41,8 @@ MIN_X = 0.66
 #: Where the partner stands a passed object for the robot: in the arm's demonstrated zone and the
 #: person's reach (world x, y ranges, m).
 PASS_X, PASS_Y = (0.68, NEAR_X[1]), (-0.30, -0.18)
+#: Where an erratic partner stands an object it took back out of a tray (world x, y ranges, m).
+TAKE_BACK_X, TAKE_BACK_Y = (0.86, 0.98), (-0.32, -0.12)
 #: The robot holds an object out when it is this high above the table (its bottom, m) within the partner's reach.
 OFFER_MIN_LIFT_M = 0.10
 #: ... and holds it still (slower than STILL_M_S, m/s) for STILL_S seconds: it is presented, not passing by.
@@ -227,7 +229,7 @@ class PartnerPolicy:
             body = scene.body(self._take_back)
             self._take_back = None
             if partner_reaches(self._pos(scene, body), self._shoulder(partner)):
-                spot = self._free_spot(scene, (0.86, 0.98), (-0.32, -0.12), body)
+                spot = self._free_spot(scene, TAKE_BACK_X, TAKE_BACK_Y, body)
                 self._dest = ("spot", "", spot)
                 arm.start("reach", self._color(scene, body), arm.reach(body))
                 return

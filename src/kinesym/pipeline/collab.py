@@ -36,15 +36,19 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from kinesym.errors import InvalidParameterError, PlanningError
+from kinesym.errors import InvalidParameterError
+from kinesym.pipeline.collab_episodes import execute_episodes, recognise_partner
 from kinesym.robots import DEFAULT_ROBOT, get_robot_spec
 
 if TYPE_CHECKING:
     from kinesym.collab.runner import OptionOutcome
 
-#: Episode seeds for evaluation start here (training episodes use spawned seed sequences).
-EVAL_SEED_BASE = 1_000_000
 MAX_OPTIONS = 25
+#: How the report's ``recognition`` was measured.
+RECOGNITION_SOURCE = ("the chest camera watching the partner at 15 Hz (160x120, glove centroid from colour and "
+                      "depth); one ProMP per primitive learned from the other half's episodes (2 folds by episode), "
+                      "phase and speed estimated every frame; accuracy = the standing answer's primitive is right "
+                      "once that fraction of the action was seen")
 
 
 @dataclass(frozen=True)
@@ -132,8 +136,14 @@ class CollabResult:
     partner: str = "helpful"
     #: Accuracy of recognising the partner's primitive per observed fraction ("0.1" ... "1.0").
     recognition: dict[str, float | None] = field(default_factory=dict)
+    #: The same, counting an action right only when its target (object, tray, the robot) is right too.
+    recognition_with_target: dict[str, float | None] = field(default_factory=dict)
+    #: Median CPU time of one frame's recognition while the partner moves (ms).
     recognition_ms_per_frame: float | None = None
     recognition_source: str = ""
+    #: Training actions per primitive, summed over the folds; how many actions were recognised.
+    recognition_trained: dict[str, int] = field(default_factory=dict)
+    n_recognised_actions: int = 0
     goal: list[str] = field(default_factory=list)
     #: Each learned symbol with a plain-words reading of its grounding (for people, not the planner).
     symbols: dict[str, str] = field(default_factory=dict)
@@ -186,7 +196,6 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
     With ``plots``, also ``DIR/plots/`` (symbol map, plan graph, keyframes, GIF) and
     ``DIR/index.html``.
     """
-    from kinesym.collab.judge import recognition_accuracy
     from kinesym.collab.tasks import read_symbol
     from kinesym.io import atomic_directory, save_json
     from kinesym.pipeline.domains import make_domain
@@ -235,17 +244,23 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
 
     t = time.perf_counter()
     film = _Film()
-    judged: list = []
-    episodes = execute_episodes(domain, model, problem, names, config, progress, film=film, judged=judged)
+    tracks: list = []
+    episodes = execute_episodes(domain, model, problem, names, config, progress, film=film, tracks=tracks)
     seconds["execute"] = time.perf_counter() - t
+    t = time.perf_counter()
+    _stage(progress, "recognise the partner", 0, 1)
+    recognised = recognise_partner(episodes, tracks, domain.scene)
+    _stage(progress, "recognise the partner", 1, 1)
+    seconds["recognise"] = time.perf_counter() - t
     domain.close()
     stats = model.stats
     result = CollabResult(
         task=config.task, seed=config.seed, n_samples=len(data), n_partitions=stats["n_partitions"],
         n_factors=stats["n_factors"], n_symbols=stats["n_symbols"], n_operators=stats["n_operators"],
         success_rate=float(np.mean([e.success for e in episodes])), partner=config.partner,
-        recognition=recognition_accuracy(judged), recognition_ms_per_frame=None,
-        recognition_source="none: no recogniser of the partner's primitives is wired in yet",
+        recognition=recognised.accuracy(), recognition_with_target=recognised.accuracy(with_target=True),
+        recognition_ms_per_frame=recognised.ms_per_frame, recognition_source=RECOGNITION_SOURCE,
+        recognition_trained=recognised.n_trained, n_recognised_actions=len(recognised.actions),
         predicted_success=float(np.mean([e.predicted_success for e in episodes])),
         episodes=episodes, seconds=time.perf_counter() - t_start, stage_seconds=seconds,
         goal=sorted(problem.goal), symbols={sym.name: read_symbol(model, sym, config.robot) for sym in model.symbols},
@@ -348,70 +363,3 @@ def write_page(out: Path, result: CollabResult) -> Path:
     return write_html_report(out, title=f"kinesym collab — {result.task}", headline=headline, figures=figures,
                              trials=trials, video=video,
                              extra={"goal": result.goal, "symbols": result.symbols, "stages_s": result.stage_seconds})
-
-
-def execute_episodes(domain, model, problem, names: dict[str, str], config: CollabConfig,
-                     progress: Progress | None = None, *, film: _Film | None = None,
-                     judged: list | None = None) -> list[CollabEpisode]:
-    """Plan and execute ``config.episodes`` episodes closed loop on unseen layouts; each judged from physics.
-
-    ``judged`` collects each episode's :class:`~kinesym.collab.judge.EpisodeJudgement`.
-    """
-    from kinesym.collab.judge import judge_episode
-    from kinesym.planning import make_controller, plan
-    from kinesym.planning.execute import run_episode
-    from kinesym.symbols.ppddl import abstraction
-
-    abstract = abstraction(model, names)
-    controller = make_controller(problem, config.planner)
-    episodes = []
-    _stage(progress, "plan and execute", 0, config.episodes)
-    for i in range(config.episodes):
-        seed = EVAL_SEED_BASE + 1000 * config.seed + i
-        t0 = time.perf_counter()
-        domain.on_frame = None if film is None else (lambda frame, label, _i=i: film.record(_i, frame, label))
-        try:
-            if film is not None:
-                film.start_view(domain.scene, i)
-            s0 = domain.reset(seed)
-            try:
-                found = plan(problem, config.planner, init=abstract(s0))
-                planned, p_goal = list(found.plan), float(found.success_probability)
-            except PlanningError as exc:
-                planned, p_goal = [f"(no plan: {exc})"], 0.0
-            ep = run_episode(_Resumed(domain, s0), controller, abstract, seed, config.max_options)
-        finally:
-            domain.on_frame = None
-        verdict = judge_episode(domain.scene, domain.task.targets)
-        if judged is not None:
-            judged.append(verdict)
-        episodes.append(CollabEpisode(config.task, seed, domain.layout.to_dict(), planned, p_goal, verdict.success,
-                                      verdict.reason or ep.reason, list(ep.options), list(domain.outcomes),
-                                      time.perf_counter() - t0, perceived_goal=bool(ep.success),
-                                      partner_actions=verdict.partner_actions, requests=verdict.requests,
-                                      contacts_outside_exchange=verdict.contacts_outside_exchange,
-                                      min_partner_distance_m=verdict.min_partner_distance_m))
-        if film is not None:
-            film.keep_if_first_success(episodes[-1], i, domain.scene)
-        _stage(progress, "plan and execute", i + 1, config.episodes)
-    return episodes
-
-
-class _Resumed:
-    """A domain whose next ``reset`` returns the state it is already in (the start was perceived)."""
-
-    def __init__(self, domain, s0: np.ndarray) -> None:
-        self._domain, self._s0 = domain, s0
-        self.options = domain.options
-
-    def reset(self, seed: int) -> np.ndarray:  # noqa: ARG002 - the episode was reset by the caller
-        return self._s0
-
-    def available(self, s):
-        return self._domain.available(s)
-
-    def step(self, option):
-        return self._domain.step(option)
-
-    def is_goal(self, s):
-        return self._domain.is_goal(s)

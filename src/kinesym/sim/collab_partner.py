@@ -101,10 +101,10 @@ class CollabPartner:
     def reset(self, seed: int) -> None:
         """Arm at rest, nothing held, empty inbox and record (a new episode)."""
         self.human.reset_pose()
-        #: World time at the episode's start (s): the report's times count from here.
-        self.t0 = float(self.world.time_s)
+        #: The partner's clock counts from the episode's start (s): the report's times are on it.
+        self.t0 = 0.0
         self.arm = PartnerArm(self.human, self.world.dt, np.random.default_rng([int(seed), 17]))
-        self.arm.t = self.t0
+        self.arm.t = 0.0
         self.human.set_hand(self.arm.rest, tol_m=0.01)
         self.inbox: list[Signal] = []
         self.heard: list[Signal] = []
@@ -127,16 +127,26 @@ class CollabPartner:
         self.heard.append(sig)
         return sig
 
-    def step(self, scene: object, t: float, object_bodies: list[int]) -> None:
-        """After a physics step at time ``t``: policy (at :data:`POLICY_HZ`), arm, and the judge's record."""
-        self.arm.t = float(t)
+    @property
+    def clock(self) -> float:
+        """Simulated seconds since the episode's start, counted in whole physics steps.
+
+        The same in a fresh world and in one that ran other episodes before (a float sum of the
+        world's time would not be), so the partner decides the same whatever ran before.
+        """
+        return self._steps * self.world.dt
+
+    def step(self, scene: object, object_bodies: list[int]) -> None:
+        """After a physics step: policy (at :data:`POLICY_HZ`), arm, and the judge's record, on :attr:`clock`."""
+        self._steps += 1
+        t = self.clock
+        self.arm.t = t
         every = max(1, int(round(1.0 / (POLICY_HZ * self.world.dt))))
         if self.policy is not None and self._steps % every == 0:
             self.policy.tick(scene, self, t)
         self.arm.update(t)
         self._let_go_when_squeezed()
         self._observe(t, object_bodies)
-        self._steps += 1
 
     def squeezed(self) -> bool:
         """What the person feels: both of the robot's fingers on the object in the hand."""

@@ -16,7 +16,7 @@ per episode without reloading the robot.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 
@@ -54,6 +54,10 @@ from kinesym.types import RGBDFrame
 #: ``benchmarks/sim_step_bench.py`` compares the skills' outcomes at coarser settings with the spec's.
 COLLAB_DT: float | None = None
 COLLAB_SOLVER_ITERATIONS: int | None = None
+#: The robot watching its partner (:meth:`CollabScene.watch_partner`): frame rate (Hz of simulated
+#: time) and the chest camera's size for it (px).
+WATCH_HZ = 15.0
+WATCH_WIDTH, WATCH_HEIGHT = 160, 120
 
 
 @dataclass
@@ -120,8 +124,12 @@ class CollabScene:
         #: > 0 while a judge or the partner reads ground truth (:meth:`judging`).
         self.judge_depth = 0
         self._view: ChestCamera | None = None
+        self._watch: Callable[[float, RGBDFrame], None] | None = None
         #: Third-person frames (t, rgb) while recording (:meth:`record_view`).
         self.view_frames: list[tuple[float, np.ndarray]] = []
+        #: The world as built, before any object: every reset restores it (positions, velocities, the
+        #: solver's contact cache), so a world that ran other episodes starts one as a fresh one does.
+        self._built = p.saveState(physicsClientId=self.world.client)
         self.reset(layout or Layout.random(0))
 
     # --- building ------------------------------------------------------------------------
@@ -175,15 +183,18 @@ class CollabScene:
             raise InvalidParameterError(f"reset needs a Layout, got {type(layout).__name__}")
         c = self.world.client
         self.partner.human.release()
-        for body in self._bodies.values():
+        # last made, first removed: PyBullet hands freed ids out again last-freed first, so the new
+        # objects get the ids a fresh world gives them (the solver orders its pairs by id)
+        for body in reversed(list(self._bodies.values())):
             p.removeBody(body, physicsClientId=c)
         self.layout = layout
+        p.restoreState(self._built, physicsClientId=c)
         self.world.reset_robot()
         self._gripper_target = self.world.robot.finger_limit_m
         self._bodies = {o.color: self._add_object(o) for o in layout.objects}
         self.partner.reset(0 if layout.seed is None else layout.seed)
         self.carry = None
-        self._steps = 0  # the hand's update phase restarts with the episode: no history carried over
+        self._steps = 0  # the partner's clock restarts with the episode: no history carried over
         self.world.settle(0.2)
 
     # --- queries -------------------------------------------------------------------------
@@ -247,9 +258,28 @@ class CollabScene:
             self.world.step()
             self._steps += 1
             with self.judging():
-                self.partner.step(self, self.world.time_s, bodies)
+                self.partner.step(self, bodies)
             if self._view is not None and self._steps % self._view_every == 0:
                 self.view_frames.append((self.world.time_s, self._view.render(self.world.client).rgb))
+            if self._watch is not None and self._steps % self._watch_every == 0:
+                self._watch(self.partner.clock, self._watch_camera.render(self.world.client))
+
+    def watch_partner(self, on_frame: Callable[[float, RGBDFrame], None] | None, *, hz: float = WATCH_HZ,
+                      width: int = WATCH_WIDTH, height: int = WATCH_HEIGHT) -> None:
+        """Call ``on_frame(t, frame)`` with a chest-camera RGB-D frame every ``1/hz`` s of simulated
+        time while the scene steps (None stops it).
+
+        The robot watching its partner: the frames are what its camera sees, at the small size the
+        glove's centroid needs (the skills render their own full-size frames).
+        """
+        if on_frame is None:
+            self._watch = None
+            return
+        if not 1.0 <= hz <= 1.0 / self.world.dt:
+            raise InvalidParameterError(f"hz must be in [1, {1.0 / self.world.dt:g}], got {hz!r}")
+        self._watch_camera = ChestCamera.for_robot(self.spec, width, height)
+        self._watch_every = max(1, int(round(1.0 / (hz * self.world.dt))))
+        self._watch = on_frame
 
     def record_view(self, on: bool) -> None:
         """Start (clearing) or stop recording the third-person view at :data:`~kinesym.sim.third_person.VIEW_HZ`.
@@ -279,7 +309,7 @@ class CollabScene:
 
     def signal(self, kind: str, color: str) -> None:
         """The robot signals the partner (``kind`` ``"request"``) about the ``color`` object (a gesture or a word)."""
-        self.partner.hear(kind, color, self.world.time_s)
+        self.partner.hear(kind, color, self.partner.clock)
 
     def hold_out(self, color: str, point: np.ndarray) -> None:
         """Set-up (a teacher's or a test's): the partner holds the ``color`` object out standing on its

@@ -318,7 +318,7 @@ class Give(SkillKind):
         return TugSense(scene.world.robot)
 
     def judge_start(self, scene, target):
-        return replace(target, t_start=float(scene.world.time_s))
+        return replace(target, t_start=float(scene.partner.clock))
 
     def judge(self, scene, target, aborted):
         color = target.color
