@@ -45,6 +45,13 @@ def test_small_chain_learns_the_handover_and_executes_it(tmp_path, skills_dir):
         assert key in row, key
     assert row["contacts_outside_exchange"] == 0 and row["requests"][0]["answer"] == "passed"
     assert {"reach", "place"} <= {a["primitive"] for a in row["partner_actions"]}
+    fluency_keys = {"human_idle_s", "robot_idle_s", "concurrent_activity", "functional_delay_s", "team_time_s"}
+    assert set(body["fluency"]) == fluency_keys and set(row["fluency"]) == fluency_keys
+    assert 0.0 <= row["fluency"]["concurrent_activity"] <= 1.0 and row["fluency"]["team_time_s"] > 0
+    # one episode: no other episode to learn the partner's primitives from, so nothing is recognised
+    finished = [a for a in row["partner_actions"] if a["t_end"] is not None]
+    assert finished and all(a["recognised_as"] == "none" for a in finished)
+    assert body["recognition"]["1.0"] == 0.0
     assert ep.predicted_success > 0.5
     readings = set(result.symbols.values())
     assert {"green not visible (in the gripper)", "green on the far side", "green in left_tray"} <= readings

@@ -111,10 +111,11 @@ class OptionRunner:
         """
         key = (np.asarray(s, float).tobytes(), k)
         self._tried[key] = self._tried.get(key, 0) + 1
-        t0 = scene.world.time_s
+        t0, clock0 = scene.world.time_s, scene.partner.clock
         info = self.options[k].run(scene, skills, rng)
         # whole physics steps, so the reward does not depend on the float sum of a reused world's clock
         steps = int(round((scene.world.time_s - t0) / scene.world.dt))
+        info.setdefault("t_start", round(clock0, 3))  # on the episode's clock (the partner's timeline too)
         return steps, steps * scene.world.dt, info
 
     def log(self, k: int, info: dict[str, Any], seconds: float) -> None:

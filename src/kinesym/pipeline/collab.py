@@ -108,6 +108,8 @@ class CollabEpisode:
     requests: list[dict] = field(default_factory=list)
     contacts_outside_exchange: int = 0
     min_partner_distance_m: float = float("inf")
+    #: Hoffman's fluency metrics of the episode (:func:`~kinesym.pipeline.collab_episodes.episode_fluency`).
+    fluency: dict[str, float] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -144,6 +146,9 @@ class CollabResult:
     #: Training actions per primitive, summed over the folds; how many actions were recognised.
     recognition_trained: dict[str, int] = field(default_factory=dict)
     n_recognised_actions: int = 0
+    #: Medians over the episodes of Hoffman's fluency metrics (human and robot idle time, concurrent
+    #: activity, functional delay, team time).
+    fluency: dict[str, float] = field(default_factory=dict)
     goal: list[str] = field(default_factory=list)
     #: Each learned symbol with a plain-words reading of its grounding (for people, not the planner).
     symbols: dict[str, str] = field(default_factory=dict)
@@ -196,6 +201,7 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
     With ``plots``, also ``DIR/plots/`` (symbol map, plan graph, keyframes, GIF) and
     ``DIR/index.html``.
     """
+    from kinesym.collab.fluency import FluencyMetrics, median_fluency
     from kinesym.collab.tasks import read_symbol
     from kinesym.io import atomic_directory, save_json
     from kinesym.pipeline.domains import make_domain
@@ -261,6 +267,7 @@ def run_collab(config: CollabConfig, progress: Progress | None = None, *, plots:
         recognition=recognised.accuracy(), recognition_with_target=recognised.accuracy(with_target=True),
         recognition_ms_per_frame=recognised.ms_per_frame, recognition_source=RECOGNITION_SOURCE,
         recognition_trained=recognised.n_trained, n_recognised_actions=len(recognised.actions),
+        fluency=median_fluency([FluencyMetrics(**e.fluency) for e in episodes]).to_dict(),
         predicted_success=float(np.mean([e.predicted_success for e in episodes])),
         episodes=episodes, seconds=time.perf_counter() - t_start, stage_seconds=seconds,
         goal=sorted(problem.goal), symbols={sym.name: read_symbol(model, sym, config.robot) for sym in model.symbols},
@@ -348,6 +355,13 @@ def write_page(out: Path, result: CollabResult) -> Path:
          "robot-partner contact points outside an exchange, all episodes"),
         ("min_partner_distance_m", round(min((e.min_partner_distance_m for e in result.episodes), default=0.0), 3),
          "smallest robot-partner distance"),
+        ("recognition_at_half", result.recognition.get("0.5"),
+         "partner actions recognised right at half the motion (held-out episodes, chest camera)"),
+        ("recognition_ms_per_frame", None if result.recognition_ms_per_frame is None
+         else round(result.recognition_ms_per_frame, 2), "median CPU per camera frame of the recogniser"),
+        ("concurrent_activity", result.fluency.get("concurrent_activity"),
+         "median share of the team time in which robot and partner both act (Hoffman 2019)"),
+        ("team_time_s", result.fluency.get("team_time_s"), "median team completion time (simulated s)"),
         ("predicted_success", result.predicted_success, "the learned model's mean probability of reaching the goal"),
         ("n_samples", result.n_samples, "option executions in the data set"),
         ("n_partitions", result.n_partitions, "partitioned options"),

@@ -79,12 +79,41 @@ def execute_episodes(domain, model, problem, names: dict[str, str], config: Coll
                                       partner_actions=verdict.partner_actions, requests=verdict.requests,
                                       contacts_outside_exchange=verdict.contacts_outside_exchange,
                                       min_partner_distance_m=verdict.min_partner_distance_m))
+        episodes[-1].fluency = episode_fluency(episodes[-1].outcomes, verdict.partner_actions).to_dict()
         if tracks is not None:
             tracks[-1].t0 = verdict.t0
         if film is not None:
             film.keep_if_first_success(episodes[-1], i, scene)
         _stage(progress, "plan and execute", i + 1, config.episodes)
     return episodes
+
+
+#: Partner primitives that are not work on the task (Hoffman's human idle time counts them as idle).
+NOT_TASK_WORK = ("idle", "rest")
+#: Robot options that are waiting, not acting (a request: the signal, then the arm still, looking).
+ROBOT_WAITS = ("request_",)
+
+
+def episode_fluency(outcomes: list, partner_actions: list[dict]) -> Any:
+    """Hoffman's fluency metrics (:func:`kinesym.collab.fluency.fluency`) of one episode's timeline.
+
+    The robot acts while one of its options runs (a request's wait is idle), the partner while one
+    of its task primitives runs (reach, place, take, offer); the task spans from the episode's
+    start to the end of the last of them.
+    """
+    from kinesym.collab.fluency import HUMAN, ROBOT, Activity, fluency
+
+    acts = []
+    for o in outcomes:
+        start = o.extra.get("t_start")
+        if start is not None and not o.option.startswith(ROBOT_WAITS):
+            acts.append(Activity(ROBOT, float(start), float(start) + float(o.seconds), o.option))
+    ends = [float(o.extra["t_start"]) + float(o.seconds) for o in outcomes if o.extra.get("t_start") is not None]
+    for a in partner_actions:
+        if a["t_end"] is not None and a["primitive"] not in NOT_TASK_WORK:
+            acts.append(Activity(HUMAN, float(a["t_start"]), float(a["t_end"]), a["primitive"]))
+    t_end = max([x.end_s for x in acts] + ends, default=0.0)
+    return fluency(acts, 0.0, t_end)
 
 
 def _grasp_if_carrying(scene: Any) -> np.ndarray | None:
@@ -117,6 +146,9 @@ def recognise_partner(episodes: list[CollabEpisode], tracks: list, scene: Any) -
     table = table_knowledge(scene)
     watched, rows = [], []
     for i, (ep, track) in enumerate(zip(episodes, tracks, strict=True)):
+        for row in ep.partner_actions:  # an action too short to watch (under 3 frames) is not recognised
+            if row["t_end"] is not None:
+                row["recognised_as"], row["recognised_at_fraction"] = "none", None
         cut = watched_actions(track, ep.partner_actions, table, i)
         watched += [(e, m) for e, m, _ in cut]
         rows += [row for _, _, row in cut]
