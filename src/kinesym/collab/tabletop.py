@@ -90,6 +90,9 @@ class Tabletop(OptionDomain):
 
     name = "tabletop"
     episode_length = 16
+    #: State variables the partner changes on its own (its glove): not effects of the robot's
+    #: options, so the learner holds them (:func:`kinesym.symbols.build.hold_exogenous`).
+    exogenous_variables = ("hand_x", "hand_y", "hand_z", "hand_holding")
 
     def __init__(self, task: str = "sort", *, colors: tuple[str, ...] | list[str] = ("green", "blue", "yellow"),
                  serve: str = "blue", skills_dir: str | None = None, skill_seed: int = 0,

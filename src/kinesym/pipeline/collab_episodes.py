@@ -78,8 +78,8 @@ def execute_episodes(domain, model, problem, names: dict[str, str], config: Coll
                                       time.perf_counter() - t0, perceived_goal=bool(ep.success),
                                       partner_actions=verdict.partner_actions, requests=verdict.requests,
                                       contacts_outside_exchange=verdict.contacts_outside_exchange,
-                                      min_partner_distance_m=verdict.min_partner_distance_m))
-        episodes[-1].fluency = episode_fluency(episodes[-1].outcomes, verdict.partner_actions).to_dict()
+                                      min_partner_distance_m=verdict.min_partner_distance_m,
+                                      fluency=episode_fluency(domain.outcomes, verdict.partner_actions).to_dict()))
         if tracks is not None:
             tracks[-1].t0 = verdict.t0
         if film is not None:

@@ -36,7 +36,8 @@ from __future__ import annotations
 import logging
 import re
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from dataclasses import replace
 
 import joblib
 import numpy as np
@@ -330,6 +331,23 @@ def _precondition_probability(model, clf, combo, F, rng) -> float:
     return float(clf.probability(X).mean())
 
 
+def hold_exogenous(data: OptionDataset, names: Sequence[str]) -> OptionDataset:
+    """``data`` with the variables ``names`` held at their start values in ``s_next``.
+
+    Variables that another agent changes while an option runs (the partner's hand at the
+    collaborative table moves on its own) are not effects of the robot's options: held, they
+    enter no option's mask (Konidaris et al. 2018, §3.2: the mask is what the option changes),
+    so no partition splits on where the partner's hand happened to be. A sample that changed
+    only them is a null execution of its option.
+    """
+    cols = [data.state_names.index(n) for n in names if n in data.state_names]
+    if not cols:
+        return data
+    s_next = np.array(data.s_next, copy=True)
+    s_next[:, cols] = data.s[:, cols]
+    return replace(data, s_next=s_next)
+
+
 def learn_model(
     data: OptionDataset,
     *,
@@ -370,6 +388,7 @@ def learn_model(
         raise InvalidParameterError(f"jobs must be >= 1 or -1, got {jobs}")
     if domain is not None:
         check_dataset_domain(data, domain)
+        data = hold_exogenous(data, getattr(domain, "exogenous_variables", ()))
     if len(data) < 2:
         raise DataSetError(f"need at least 2 samples to learn a model, got {len(data)}")
     if not 0.0 < precondition_threshold < 1.0:
