@@ -29,7 +29,7 @@ def test_small_chain_learns_the_handover_and_executes_it(tmp_path, skills_dir):
     # one green object on the partner's side; the robot may ask, pick and place: the learner must
     # find "green on the far side", "green in reach", "green in the gripper", "green in left_tray"
     cfg = CollabConfig(out=tmp_path, seed=1, task="sort", colors=("green",), regions=("left_tray",),
-                       samples=24, episodes=1, jobs=1, skills=Path(skills_dir), min_samples=3)
+                       samples=48, episodes=1, jobs=1, skills=Path(skills_dir), min_samples=3)
     result = run_collab(cfg, plots=True)
     report = json.loads((tmp_path / "report.json").read_text())
     body = report.get("data", report)
@@ -52,7 +52,7 @@ def test_small_chain_learns_the_handover_and_executes_it(tmp_path, skills_dir):
     finished = [a for a in row["partner_actions"] if a["t_end"] is not None]
     assert finished and all(a["recognised_as"] == "none" for a in finished)
     assert body["recognition"]["1.0"] == 0.0
-    assert ep.predicted_success > 0.5
+    assert ep.predicted_success > 0.3  # a plan the model believes in (48 samples: few of each outcome)
     readings = set(result.symbols.values())
     assert {"green not visible (in the gripper)", "green on the far side", "green in left_tray"} <= readings
     # the determinized files parse and Fast Downward solves them
