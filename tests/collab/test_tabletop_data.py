@@ -25,7 +25,8 @@ def test_data_identical_with_one_and_two_workers(skills_dir):
     two = collect(domain, 8, seed=3, jobs=2, episode_length=4)
     for key in ("s", "option", "reward", "s_next", "done", "available", "episode"):
         assert np.array_equal(getattr(one, key), getattr(two, key)), key
-    # the data are real executions: asked, the partner moved the far object into reach (perceived)
+    # the data are real executions: asked for the object on the far side, the partner moved it into
+    # reach (perceived); a request while the partner's hand is still at the object changes nothing
     names = one.options
-    asked = [i for i in range(len(one)) if names[one.option[i]] == "request_green"]
+    asked = [i for i in range(len(one)) if names[one.option[i]] == "request_green" and one.s[i, 0] > 0.9]
     assert asked and all(one.s_next[i, 0] < one.s[i, 0] - 0.15 for i in asked)
