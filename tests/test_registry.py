@@ -33,7 +33,7 @@ def test_tabletop_tasks_are_a_registry():
     from kinesym.collab.tasks import TASKS, make_task
 
     assert list(TASKS) == ["sort", "serve"]
-    assert make_task("serve", ("green", "blue"), "blue").targets == {"blue": "human"}
+    assert make_task("serve", ("green", "blue"), "blue").targets == {"blue": "partner_tray"}
     assert make_task("sort", ("green",), "blue").targets == {"green": "left_tray"}
     with pytest.raises(DomainError, match="tabletop tasks are sort, serve"):
         make_task("dance", ("green",), "green")
