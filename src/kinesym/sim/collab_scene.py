@@ -195,6 +195,7 @@ class CollabScene:
         self.partner.reset(0 if layout.seed is None else layout.seed)
         self.carry = None
         self._steps = 0  # the partner's clock restarts with the episode: no history carried over
+        self.world.restart_clock()  # and so does the world's (skills time their tracking on it)
         self.world.settle(0.2)
 
     # --- queries -------------------------------------------------------------------------

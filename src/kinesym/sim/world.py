@@ -155,7 +155,7 @@ class World:
     ready_q : ndarray, shape (n_joints,)
         Arm angles of the ready pose (rad).
     time_s : float
-        Simulated time since creation.
+        Simulated time since creation or the last :meth:`restart_clock` (whole steps of ``dt``).
     """
 
     def __init__(self, robot: str | RobotSpec, *, dt: float | None = None,
@@ -169,7 +169,7 @@ class World:
         if self.client < 0:  # pragma: no cover
             raise SimulationError("could not start a PyBullet DIRECT client")
         self.dt = float(dt)
-        self.time_s = 0.0
+        self.steps = 0
         p.resetSimulation(physicsClientId=self.client)
         p.setGravity(0, 0, -9.81, physicsClientId=self.client)
         p.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=solver_iterations,
@@ -276,7 +276,20 @@ class World:
         self._live()
         for _ in range(n):
             p.stepSimulation(physicsClientId=self.client)
-        self.time_s += n * self.dt
+        self.steps += n
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time (s): whole steps since creation or :meth:`restart_clock`, times ``dt``."""
+        return self.steps * self.dt
+
+    def restart_clock(self) -> None:
+        """Count simulated time from zero again (an episode that starts from a reset state).
+
+        Time is kept as a step count, so differences of times are the same whatever ran before;
+        restarting it makes the float times themselves the same as in a fresh world.
+        """
+        self.steps = 0
 
     def settle(self, seconds: float) -> None:
         """Step for ``seconds`` of simulated time with the current motor targets."""
