@@ -71,7 +71,7 @@ def _table(report: HandoverReport) -> Table:
 
 def _run(args: argparse.Namespace) -> int:
     from kinesym.pipeline.handover_run import HandoverConfig, run_handover
-    from kinesym.sim.handover_sim import DIRECTIONS
+    from kinesym.sim.exchange import DIRECTIONS
 
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise InvalidParameterError(f"--out {args.out!r} exists and is not a directory")

@@ -34,7 +34,8 @@ from kinesym.perception.camera import camera_to_world
 from kinesym.promp import ProMP
 from kinesym.promp.online import blend_trajectory, condition_on_estimate
 from kinesym.promp.phase_estimation import PhaseEstimate, estimate_phase
-from kinesym.sim.handover_teacher import OnsetDetector, cartesian_path
+from kinesym.sim.exchange import HandoverKind
+from kinesym.sim.handover_teacher import OnsetDetector
 from kinesym.sim.human import GLOVE_COLOR
 from kinesym.sim.min_jerk import min_jerk
 from kinesym.types import RGBDFrame
@@ -132,8 +133,8 @@ class InteractionController:
     correction: bool = True
     records: list[FrameRecord] = field(default_factory=list)
 
-    def start(self, scene, direction: str, q0: np.ndarray) -> None:  # noqa: ANN001 - HandoverScene
-        self.scene, self.direction = scene, direction
+    def start(self, scene, kind: HandoverKind, q0: np.ndarray) -> None:  # noqa: ANN001 - HandoverScene
+        self.scene, self.kind = scene, kind
         self.q0 = np.asarray(q0, float)
         self.ref = _Tracker(self.q0)
         self.detector = OnsetDetector()
@@ -244,8 +245,8 @@ class WaitThenReach:
     duration_s: float
     records: list[FrameRecord] = field(default_factory=list)
 
-    def start(self, scene, direction: str, q0: np.ndarray) -> None:  # noqa: ANN001 - HandoverScene
-        self.scene, self.direction, self.q0 = scene, direction, np.asarray(q0, float)
+    def start(self, scene, kind: HandoverKind, q0: np.ndarray) -> None:  # noqa: ANN001 - HandoverScene
+        self.scene, self.kind, self.q0 = scene, kind, np.asarray(q0, float)
         self.ref = _Tracker(self.q0)
         self.detector = OnsetDetector()
         self.seen: list[np.ndarray] = []
@@ -268,7 +269,7 @@ class WaitThenReach:
         start, _ = robot.fk(self.q0)
         n = max(int(self.duration_s * 30), 6)
         qs = [self.q0]
-        for pt in cartesian_path(start, goal, self.direction, n)[1:]:
+        for pt in self.kind.approach_path(start, goal, n)[1:]:
             try:
                 qs.append(robot.ik(pt, orn, seed=qs[-1], tol_m=3e-3, max_rounds=8))
             except UnreachableTarget:

@@ -31,10 +31,10 @@ from kinesym.pipeline.handover_report import (
 )
 from kinesym.promp import ProMP
 from kinesym.robots import DEFAULT_ROBOT, get_robot_spec
+from kinesym.sim.exchange import DIRECTIONS
 from kinesym.sim.hand_motion import HandMotion, sample_hand_motion
 from kinesym.sim.handover_judge import EpisodeLog
 from kinesym.sim.handover_sim import (
-    DIRECTIONS,
     HAND_START,
     HANDOVER_BOX,
     EpisodeConfig,

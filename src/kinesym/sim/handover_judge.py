@@ -3,10 +3,11 @@
 Success needs all of:
 
 * the exchange happened within the time limit (``exchange_s`` set);
-* the object ends *held by the receiver* and *released by the giver*: for ``give`` the
-  human's grasp constraint exists, the glove touches the object and no finger does; for
-  ``take`` both fingers touch it within their joint limits, no human constraint remains and
-  the glove no longer touches it;
+* the object ends *held by the receiver* and *released by the giver*
+  (:meth:`~kinesym.sim.exchange.HandoverKind.end_failure`, the judge of every exchange's end: for
+  ``give`` the human's grasp constraint exists, the glove touches the object and no finger does;
+  for ``take`` both fingers touch it within their joint limits, no human constraint remains and
+  the glove no longer touches it);
 * it was never dropped: its bottom never went below the table top, and at no sample was it
   free — neither both fingers on it nor the human's constraint — for more than
   :data:`FREE_FALL_S`;
@@ -27,9 +28,10 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
-from kinesym.sim.contacts import finger_contacts, fingers_within_limits
+from kinesym.sim.contacts import finger_contacts
+from kinesym.sim.exchange import HandoverKind
 from kinesym.sim.hand_motion import HandMotion
-from kinesym.sim.human import TOUCH_M, Human
+from kinesym.sim.human import Human
 from kinesym.sim.world import TABLE_TOP_Z, World
 
 #: Longest time the object may be held by nobody (s) before it counts as free-falling.
@@ -117,7 +119,7 @@ def _free_run(times: np.ndarray, free: np.ndarray) -> float:
     return float(best)
 
 
-def judge(log: EpisodeLog, world: World, robot: Any, human: Human, body: int) -> EpisodeLog:
+def judge(log: EpisodeLog, kind: HandoverKind, world: World, robot: Any, human: Human, body: int) -> EpisodeLog:
     """Fill ``log``'s judgement and fluency metrics from the recorded physics (module docstring)."""
     from kinesym.sim.handover_sim import HANDOVER_OBJECT
 
@@ -135,9 +137,6 @@ def judge(log: EpisodeLog, world: World, robot: Any, human: Human, body: int) ->
         sel = (sp[:, 0] >= motion.onset_s) & (sp[:, 0] < action)
         log.robot_idle_s = float(np.sum(sp[sel, 1] < IDLE_RAD_S) * world.dt)
     bottom = s[:, 1] - HANDOVER_OBJECT.length / 2 if s.size else np.zeros(0)
-    in_limits = fingers_within_limits(robot.spec, robot.finger_positions())
-    left, right = finger_contacts(world.robot, body)
-    glove = human.distance_to(body, max_m=0.05)
     reason = ""
     if contacts.any():
         reason = f"robot touched the human ({int((contacts > 0).sum())} samples)"
@@ -147,17 +146,7 @@ def judge(log: EpisodeLog, world: World, robot: Any, human: Human, body: int) ->
         reason = f"free fall ({_free_run(s[:, 0], ~held):.2f} s held by nobody)"
     elif log.exchange_s is None:
         reason = "timeout: no exchange within the time limit"
-    elif log.direction == "give":
-        if human.holding != body or glove > TOUCH_M:
-            reason = "human does not hold the object at the end"
-        elif left or right:
-            reason = "robot did not let go"
     else:
-        if not (left and right):
-            reason = "robot does not hold the object at the end" if (left or right) else "robot lost the object"
-        elif not in_limits:
-            reason = "finger past limit"
-        elif human.holding is not None or glove <= 0.0:
-            reason = "human did not let go"
+        reason = kind.end_failure(robot, human, body)
     log.success, log.reason = not reason, reason
     return log

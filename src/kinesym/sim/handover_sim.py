@@ -3,19 +3,22 @@
 :class:`HandoverScene` holds the world, the human (:class:`~kinesym.sim.human.Human`), the
 chest camera and the object. :meth:`HandoverScene.run` plays one episode:
 
-1. set-up — robot at :data:`ROBOT_START`, gripper down at its spec's ready yaw; ``give``: the object (an upright cylinder) is
-   closed in the gripper; ``take``: it rests on the human's glove, held;
+1. set-up — robot at :data:`ROBOT_START`, gripper down at its spec's ready yaw; the object (an upright
+   cylinder) in the giver's hand (:meth:`~kinesym.sim.exchange.HandoverKind.hold_in_giver`: ``give``,
+   closed in the gripper; ``take``, resting on the human's glove, held);
 2. the human's hand follows a :class:`~kinesym.sim.hand_motion.HandMotion` (joint path by IK
    at :data:`HUMAN_IK_HZ`, interpolated every physics step);
 3. every camera frame (``frame_hz``) the chest camera renders, ``perceive(frame)`` locates the
    glove and the :class:`Controller` updates the arm's reference, which the position
    controllers track at every physics step;
-4. the exchange — ``give``: once the hand closed on the object (a constraint made only on
-   touch) the person pulls it gently; the robot feels the pull in its fingers
-   (:class:`~kinesym.sim.touch.TugSense`) and opens; ``take``: when the controller says it is in place the
-   gripper closes and, once both fingers touch the object, the human lets go;
+4. the exchange, the kind's protocol (:meth:`~kinesym.sim.exchange.HandoverKind.exchange`) — ``give``:
+   once the hand closed on the object (a constraint made only on touch) the person pulls it gently;
+   the robot feels the pull in its fingers (:class:`~kinesym.sim.touch.TugSense`) and opens;
+   ``take``: when the controller says it is in place the gripper closes and, once both fingers
+   touch the object, the human lets go;
 5. both retract and the scene holds for ``hold_s``; :func:`~kinesym.sim.handover_judge.judge`
-   decides from contacts, constraints and the object's history.
+   decides from contacts, constraints and the object's history, the end with the kind's
+   :meth:`~kinesym.sim.exchange.HandoverKind.end_failure`.
 
 Perception and the controllers are injected, so nothing here imports perception or the ProMP.
 """
@@ -33,18 +36,16 @@ from kinesym.errors import InvalidParameterError, ObjectNotFound
 from kinesym.robots import RobotSpec
 from kinesym.sim.backdrop import BackdropCamera, still_links
 from kinesym.sim.camera import ChestCamera
-from kinesym.sim.contacts import finger_contacts
+from kinesym.sim.exchange import HandoverKind, handover_kind
 from kinesym.sim.hand_motion import HandMotion
 from kinesym.sim.handover_judge import EpisodeLog, judge
 from kinesym.sim.human import Human
 from kinesym.sim.interpolate import interp_rows
 from kinesym.sim.min_jerk import min_jerk
 from kinesym.sim.third_person import VIEW_HZ, third_person_camera
-from kinesym.sim.touch import TugSense
 from kinesym.sim.world import ObjectSpec, Placement, World
 from kinesym.types import RGBDFrame
 
-DIRECTIONS = ("give", "take")
 #: Grasp-point position of the arm before a handover (world, m), gripper down at the ready yaw.
 ROBOT_START = (0.50, -0.42, 0.12)
 #: The object handed over: an upright green cylinder.
@@ -71,7 +72,7 @@ Perceive = Callable[[RGBDFrame], np.ndarray]
 class Controller(Protocol):
     """What drives the arm during an episode (teacher, Interaction ProMP, baselines)."""
 
-    def start(self, scene: HandoverScene, direction: str, q0: np.ndarray) -> None: ...
+    def start(self, scene: HandoverScene, kind: HandoverKind, q0: np.ndarray) -> None: ...
 
     def on_frame(self, t: float, glove: np.ndarray | None) -> None: ...
 
@@ -163,6 +164,7 @@ class HandoverScene:
         self.camera = BackdropCamera(camera, world.client, still_links(
             world.client, [world.floor, world.table], {self.robot.body: self.robot.arm, human.body: human.arm}))
         self._last_path: tuple[bytes, tuple[np.ndarray, np.ndarray]] | None = None
+        self._motion: HandMotion | None = None  # the episode's, for the person's reach-in
 
     @classmethod
     def create(cls, robot: str | RobotSpec, *, width: int = 160, height: int = 120, seed: int = 0,
@@ -177,66 +179,37 @@ class HandoverScene:
 
     # --- set-up ------------------------------------------------------------------------
 
-    def reset(self, direction: str, motion: HandMotion) -> None:
+    def reset(self, direction: str | HandoverKind, motion: HandMotion) -> None:
         """Arm at the start, human hand at ``motion.start``, object in the giver's hand."""
-        if direction not in DIRECTIONS:
-            raise InvalidParameterError(f"direction must be one of {DIRECTIONS}, got {direction!r}")
+        kind = handover_kind(direction)
         world, robot, human = self.world, self.robot, self.human
         human.reset_pose()
         world.clear()
         robot.reset_arm(self.q_start)
         human.set_hand(motion.start)
         self.body = world.add_object(HANDOVER_OBJECT, Placement(0.6, -0.3))
-        half = HANDOVER_OBJECT.length / 2
-        if direction == "give":
-            grip, _ = robot.grasp_pose()
-            centre = grip - np.array([0.0, 0.0, half - GRIP_BELOW_TOP_M])
-            p.resetBasePositionAndOrientation(self.body, centre.tolist(), [0, 0, 0, 1], physicsClientId=world.client)
-            robot.reset_gripper(HANDOVER_OBJECT.size[0] + 0.002)
-            robot.command_gripper(0.0)
-        else:
-            robot.reset_gripper()
-            p.resetBasePositionAndOrientation(self.body, (motion.start + [0, 0, 0.1]).tolist(), [0, 0, 0, 1],
-                                              physicsClientId=world.client)
-            human.attach(self.body)
+        kind.hold_in_giver(robot, human, self.body, HANDOVER_OBJECT, GRIP_BELOW_TOP_M)
         world.settle(0.25)
 
     def object_position(self) -> np.ndarray:
         return np.array(p.getBasePositionAndOrientation(self.body, physicsClientId=self.world.client)[0])
 
-    def robot_target(self, direction: str, hand_target: np.ndarray) -> np.ndarray:
-        """Grasp-point goal of the robot for a hand stopping at ``hand_target`` (ground truth, the teacher's).
-
-        ``give``: the object's centre just touching the glove's robot-facing side (found by
-        bisection on the glove–object distance with the hand posed at the target);
-        ``take``: the grasp height on the object resting on the glove.
-        """
-        human, c = self.human, self.world.client
+    def robot_target(self, direction: str | HandoverKind, hand_target: np.ndarray) -> np.ndarray:
+        """Grasp-point goal of the robot for a hand stopping at ``hand_target`` (ground truth, the teacher's):
+        the object just touching the glove where the kind meets it (:meth:`HandoverKind.meeting_centre`;
+        ``give``: beside the glove's robot-facing side, ``take``: resting on it), gripped
+        :data:`GRIP_BELOW_TOP_M` below its top."""
+        kind, human = handover_kind(direction), self.human
         saved = human.q.copy()
         human._reset(human.ik(hand_target))
-        half = HANDOVER_OBJECT.length / 2
         probe = self.world.add_object(HANDOVER_OBJECT, Placement(0.6, -0.3))
         try:
-            if direction == "give":
-                lo, hi = 0.0, 0.25
-                for _ in range(18):
-                    mid = 0.5 * (lo + hi)
-                    pos = hand_target + np.array([-mid, 0.0, 0.0])
-                    p.resetBasePositionAndOrientation(probe, pos.tolist(), [0, 0, 0, 1], physicsClientId=c)
-                    lo, hi = (mid, hi) if human.distance_to(probe) < 0.002 else (lo, mid)
-                centre = hand_target + np.array([-hi, 0.0, 0.0])
-            else:
-                lo, hi = 0.0, 0.25
-                for _ in range(18):
-                    mid = 0.5 * (lo + hi)
-                    p.resetBasePositionAndOrientation(probe, (hand_target + [0, 0, mid]).tolist(), [0, 0, 0, 1],
-                                                      physicsClientId=c)
-                    lo, hi = (mid, hi) if human.distance_to(probe) < 0.002 else (lo, mid)
-                centre = hand_target + np.array([0.0, 0.0, hi])
+            p.resetBasePositionAndOrientation(probe, list(hand_target), [0, 0, 0, 1], physicsClientId=self.world.client)
+            centre = kind.meeting_centre(human, probe, np.asarray(hand_target, float))
         finally:
             self.world.remove(probe)
             human._reset(saved)
-        return centre + np.array([0.0, 0.0, half - GRIP_BELOW_TOP_M])
+        return centre + np.array([0.0, 0.0, HANDOVER_OBJECT.length / 2 - GRIP_BELOW_TOP_M])
 
     # --- the episode -------------------------------------------------------------------
 
@@ -263,26 +236,28 @@ class HandoverScene:
             self._last_path = (key, self.human_path(motion, motion.arrival_s))
         return self._last_path[1]
 
-    def run(self, direction: str, motion: HandMotion, controller: Controller, perceive: Perceive, *,
+    def run(self, direction: str | HandoverKind, motion: HandMotion, controller: Controller, perceive: Perceive, *,
             config: EpisodeConfig | None = None, record: bool = False) -> EpisodeLog:
         """Play one handover; returns the log with the judgement (see module docstring)."""
+        kind = handover_kind(direction)
+        self._motion = motion
         cfg = config or EpisodeConfig()
         if not 15.0 <= cfg.frame_hz <= 60.0:
             raise InvalidParameterError(f"frame_hz must be in [15, 60], got {cfg.frame_hz}")
         world, robot, human = self.world, self.robot, self.human
-        self.reset(direction, motion)
+        self.reset(kind, motion)
         q_h0 = human.q.copy()
         th, qh = self._path_of(motion)
         human._reset(q_h0)
-        log = EpisodeLog(direction=direction, motion=motion)
+        log = EpisodeLog(direction=kind.name, motion=motion)
         view = third_person_camera() if record else None
         view_every = max(1, int(round(1.0 / (VIEW_HZ * world.dt))))
-        controller.start(self, direction, robot.joint_positions())
+        controller.start(self, kind, robot.joint_positions())
         dt, every = world.dt, max(1, int(round(1.0 / (cfg.frame_hz * world.dt))))
         t_limit = motion.arrival_s + cfg.time_limit_s
         step, t = 0, 0.0
-        exchange_t, close_t, retreat = None, None, None
-        tug, tug_t0 = TugSense(robot), None
+        exchange_t, retreat = None, None
+        exchange = kind.exchange(self)
         while True:
             t = step * dt
             # --- the human's hand
@@ -293,11 +268,8 @@ class HandoverScene:
             elif retreat is not None:
                 if step % 2 == 0:
                     human.set_hand(retreat["hand"](t))
-            elif direction == "give" and human.holding is None and step % 2 == 0:
-                self._reach_in(motion, t)
-            elif direction == "give" and exchange_t is None and step % 2 == 0:
-                tug_t0 = t if tug_t0 is None else tug_t0
-                self._tug(t - tug_t0)
+            elif step % 2 == 0:
+                exchange.person_acts(t, exchange_t is not None)
             # --- the camera and the controller
             if step % every == 0 and retreat is None and controller.wants_frames(t):
                 frame = self.camera.render(world.client)
@@ -322,24 +294,12 @@ class HandoverScene:
             log.robot_speed.append((t, float(np.max(np.abs(qd_cmd)))))
             # --- the exchange
             if exchange_t is None:
-                if direction == "give":
-                    if human.holding is None and human.grasp(self.body):
-                        log.hand_closed_s = t
-                    # the robot opens when its fingers feel the pull (never on the person's grasp itself)
-                    if step % 4 == 0 and tug():
-                        robot.command_gripper(robot.finger_limit_m)
-                        exchange_t = t
-                else:
-                    if close_t is None and controller.in_place(t):
-                        robot.command_gripper(0.0)
-                        close_t = log.close_s = t
-                    if close_t is not None and t - close_t > 0.15 and all(finger_contacts(world.robot, self.body)):
-                        human.release()
-                        exchange_t = t
+                exchange_t = exchange.robot_acts(t, step, controller)
+                log.hand_closed_s, log.close_s = exchange.hand_closed_s, exchange.close_s
                 if exchange_t is not None:
                     log.exchange_s = exchange_t
             elif retreat is None and t >= exchange_t + 0.25:
-                retreat = self._retreat(direction, t, cfg.retract_s)
+                retreat = self._retreat(t, cfg.retract_s)
             # --- physics and the log
             world.step()
             step += 1
@@ -350,15 +310,16 @@ class HandoverScene:
             if exchange_t is None and t > t_limit:
                 break
         log.end_s = t
-        return judge(log, world, robot, human, self.body)
+        return judge(log, kind, world, robot, human, self.body)
 
-    def _tug(self, since_s: float) -> None:
+    def tug(self, since_s: float) -> None:
         """Holding the robot's object, the person pulls it gently towards themselves (:data:`TUG_M` over 0.25 s)."""
         if since_s <= 0.25:
             self.human.set_hand(self.human.hand_position() + np.array([TUG_M * 2 * self.world.dt / 0.25, 0.0, 0.0]))
 
-    def _reach_in(self, motion: HandMotion, t: float) -> None:
+    def reach_in(self, t: float) -> None:
         """After arriving without touching the object, the person moves the hand towards it (≤ 0.2 m/s)."""
+        motion = self._motion
         hand = self.human.hand_position()
         obj = self.object_position()
         d = obj - hand
@@ -372,7 +333,7 @@ class HandoverScene:
         except Exception:  # noqa: BLE001 - an unreachable nudge: keep the hand where it is
             pass
 
-    def _retreat(self, direction: str, t0: float, seconds: float) -> dict:
+    def _retreat(self, t0: float, seconds: float) -> dict:
         """Retreat trajectories: the robot up and back 10 cm, the hand 12 cm back towards the human."""
         robot, human = self.robot, self.human
         grip, _ = robot.grasp_pose()

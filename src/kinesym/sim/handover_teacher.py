@@ -5,8 +5,9 @@ handover point together with the hand. Scripted here: once the glove is seen to 
 (:class:`OnsetDetector`, the same rule the robot uses at run time), the teacher carries the
 grasp point from :data:`~kinesym.sim.handover_sim.ROBOT_START` to the goal for the hand's final
 position (ground truth: the teacher sees where the hand stops) along a curved path timed by
-one minimum-jerk profile that ends when the hand arrives. ``take`` comes down onto the
-object from :data:`APPROACH_M` above it.
+one minimum-jerk profile that ends when the hand arrives (the kind's
+:meth:`~kinesym.sim.exchange.HandoverKind.approach_path`: ``take`` comes down onto the object
+from :data:`~kinesym.sim.exchange.APPROACH_M` above it).
 
 A demonstration is the *perceived* glove trajectory (world frame, chest camera) and the
 *measured* arm joints at the camera frames from the detected onset to the hand's arrival,
@@ -21,14 +22,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from kinesym.errors import DemonstrationError, UnreachableTarget
+from kinesym.sim.exchange import HandoverKind
 from kinesym.sim.hand_motion import HandMotion
 from kinesym.sim.handover_judge import EpisodeLog
-from kinesym.sim.min_jerk import min_jerk
 
 #: Glove displacement (m) from its first perceived position that marks the motion's onset.
 ONSET_M = 0.02
-#: ``take``: the gripper comes down the last this many metres vertically.
-APPROACH_M = 0.05
 
 
 class OnsetDetector:
@@ -65,24 +64,6 @@ class OnsetDetector:
         return False
 
 
-def cartesian_path(start: np.ndarray, goal: np.ndarray, direction: str, n: int, *, lift_m: float = 0.04) -> np.ndarray:
-    """Grasp-point path (n, 3) from ``start`` to ``goal`` timed by minimum jerk.
-
-    ``give``: a quadratic Bézier bowed ``lift_m`` upward. ``take``: the same to a point
-    :data:`APPROACH_M` above the goal for the first 80 % of the arc, then straight down.
-    """
-    s = min_jerk(np.linspace(0.0, 1.0, n))[:, None]
-    if direction == "give":
-        ctrl = 0.5 * (start + goal) + np.array([0.0, 0.0, lift_m])
-        return (1 - s) ** 2 * start + 2 * (1 - s) * s * ctrl + s**2 * goal
-    pre = goal + np.array([0.0, 0.0, APPROACH_M])
-    ctrl = 0.5 * (start + pre) + np.array([0.0, 0.0, lift_m])
-    u = np.clip(s / 0.8, 0.0, 1.0)
-    bez = (1 - u) ** 2 * start + 2 * (1 - u) * u * ctrl + u**2 * pre
-    down = np.clip((s - 0.8) / 0.2, 0.0, 1.0)
-    return bez + down * (goal - pre)
-
-
 @dataclass
 class TeacherController:
     """The teacher as a :class:`~kinesym.sim.handover_sim.Controller` (knows the human's motion).
@@ -98,9 +79,9 @@ class TeacherController:
     motion: HandMotion
     ik_hz: float = 30.0
 
-    def start(self, scene, direction: str, q0: np.ndarray) -> None:  # noqa: ANN001 - HandoverScene
-        self.scene, self.direction, self.q0 = scene, direction, np.asarray(q0, float)
-        self.goal = scene.robot_target(direction, self.motion.target)
+    def start(self, scene, kind: HandoverKind, q0: np.ndarray) -> None:  # noqa: ANN001 - HandoverScene
+        self.scene, self.kind, self.q0 = scene, kind, np.asarray(q0, float)
+        self.goal = scene.robot_target(kind, self.motion.target)
         self.detector = OnsetDetector()
         self.t_ref: np.ndarray | None = None
         self.q_ref: np.ndarray | None = None
@@ -112,7 +93,7 @@ class TeacherController:
         n = max(int((t_end - t) * self.ik_hz), 6)
         robot, orn = self.scene.robot, self.scene.orientation
         start, _ = robot.fk(self.q0)
-        pts = cartesian_path(start, self.goal, self.direction, n)
+        pts = self.kind.approach_path(start, self.goal, n)
         qs = [self.q0]
         for pt in pts[1:]:
             qs.append(robot.ik(pt, orn, seed=qs[-1], tol_m=2e-3))

@@ -16,7 +16,8 @@ take      reach down onto the object in the partner's hand, close     object's 9
           (the partner lets go), rise, back home                      + φ, r of its grasp
 ========  =========================================================  =======================
 
-Judges read the physics only (contacts, positions, the partner's grasp), never the plan; they
+Judges read the physics only (contacts, positions, the partner's grasp), never the plan (give and
+take end as every handover does: :meth:`kinesym.sim.exchange.HandoverKind.end_failure`); they
 are the only readers of ground truth (:meth:`SkillKind.judge_start`, :meth:`SkillKind.judge`).
 Everything a skill decides — its target, its gate, and the robot's belief of what it carries
 (:meth:`SkillKind.finish`) — comes from the camera, the joints and the fingers' touch and force
@@ -43,7 +44,8 @@ from kinesym.sim.collab_scene import (
     CollabScene,
 )
 from kinesym.sim.contacts import hold_failure
-from kinesym.sim.touch import TugSense, finger_touch, holds_something
+from kinesym.sim.exchange import GIVE, TAKE
+from kinesym.sim.touch import finger_touch, holds_something
 from kinesym.sim.world import TABLE_TOP_Z
 from kinesym.skills.motion import Grip, Move
 from kinesym.skills.percepts import (
@@ -131,6 +133,16 @@ def _hand_start(scene: CollabScene) -> np.ndarray:
     return scene.world.robot.grasp_pose()[0]
 
 
+def _reach_act_rise(scene: CollabScene, target: Target, speed: float, rng: np.random.Generator,
+                    *grips: Grip) -> list[Move | Grip]:
+    """The teacher's script of every skill: approach the target, the gripper's ``grips`` there, rise
+    :data:`LIFT_M` straight up, back home (durations scaled by ``speed``)."""
+    a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
+    up = target.position + np.array([0.0, 0.0, LIFT_M])
+    return [a, *grips, vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed),
+            home_move(scene, up, speed, rng)]
+
+
 class SkillKind:
     """Base of the four behaviours; subclasses set ``name``, ``context_names`` and the hooks."""
 
@@ -205,11 +217,7 @@ class Pick(SkillKind):
         return replace(target, rest_z=float(scene.object_position(target.color)[2]))
 
     def script(self, scene, target, speed, rng):
-        a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
-        lifted = target.position + np.array([0.0, 0.0, LIFT_M])
-        return [a, Grip(0.0, DURATIONS["close"] * speed),
-                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed),
-                home_move(scene, lifted, speed, rng)]
+        return _reach_act_rise(scene, target, speed, rng, Grip(0.0, DURATIONS["close"] * speed))
 
     def setup_demo(self, scene, seed, index, teach_pick):
         xy = design_point(index, (NEAR_X[0] - 0.01, NEAR_Y[0] - 0.01), (NEAR_X[1] + 0.01, NEAR_Y[1] + 0.01))
@@ -253,11 +261,8 @@ class Place(SkillKind):
                       scene.carry.color, region=region.name)
 
     def script(self, scene, target, speed, rng):
-        a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
-        up = target.position + np.array([0.0, 0.0, LIFT_M])
-        return [a, Grip(scene.world.robot.finger_limit_m, DURATIONS["open"] * speed),
-                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed),
-                home_move(scene, up, speed, rng)]
+        return _reach_act_rise(scene, target, speed, rng,
+                               Grip(scene.world.robot.finger_limit_m, DURATIONS["open"] * speed))
 
     def setup_demo(self, scene, seed, index, teach_pick):
         teach_pick(seed, None)
@@ -280,7 +285,8 @@ class Place(SkillKind):
 
 
 class Give(SkillKind):
-    """Hold the object out at the handover point; let go once the partner's hand has taken it (a tug)."""
+    """Hold the object out at the handover point; let go once the partner's hand has taken it (a tug):
+    the :data:`~kinesym.sim.exchange.GIVE` exchange, cue and judge."""
 
     name = "give"
     context_names = ("handover_x", "handover_y", "handover_z", *POLAR_DIMS, *HAND_DIMS)
@@ -304,39 +310,33 @@ class Give(SkillKind):
                       scene.carry.color)
 
     def script(self, scene, target, speed, rng):
-        a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
-        up = target.position + np.array([0.0, 0.0, LIFT_M])
-        return [a, Grip(0.0, DURATIONS["wait"] * speed), Grip(scene.world.robot.finger_limit_m, DURATIONS["open"] * speed),
-                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed),
-                home_move(scene, up, speed, rng)]
+        return _reach_act_rise(scene, target, speed, rng, Grip(0.0, DURATIONS["wait"] * speed),
+                               Grip(scene.world.robot.finger_limit_m, DURATIONS["open"] * speed))
 
     def setup_demo(self, scene, seed, index, teach_pick):
         teach_pick(seed, design_point(index, (HAND_X[0], HAND_Y[0], HAND_Z[0]), (HAND_X[1], HAND_Y[1], HAND_Z[1])))
         return {}
 
     def gate(self, scene, target):
-        return TugSense(scene.world.robot)
+        return GIVE.release_sense(scene.world.robot)
 
     def judge_start(self, scene, target):
         return replace(target, t_start=float(scene.partner.clock))
 
     def judge(self, scene, target, aborted):
         color = target.color
-        taken = scene.partner.human.holding == scene.body(color) or any(
-            a.primitive == "take" and a.target == color and a.success and a.t_start >= target.t_start
-            for a in scene.partner.actions)
-        if any(scene.finger_contacts(color)):
-            return "still held"
-        if aborted or not taken:
-            return "dropped" if not aborted else "the partner did not take it"
-        return ""
+        # the partner may already have gone on with it (to its tray): its own log says it took it
+        took = any(a.primitive == "take" and a.target == color and a.success and a.t_start >= target.t_start
+                   for a in scene.partner.actions)
+        return GIVE.end_failure(scene.world.robot, scene.partner.human, scene.body(color), received_earlier=took)
 
     def finish(self, scene, target, reason):
         _believe_released(scene)
 
 
 class Take(SkillKind):
-    """Reach the object held by the partner's hand and grasp it; the partner lets go."""
+    """Reach the object held by the partner's hand and grasp it; the partner lets go (the
+    :data:`~kinesym.sim.exchange.TAKE` exchange and judge)."""
 
     name = "take"
     context_names = (*OBJECT_DIMS, *POLAR_DIMS)
@@ -372,11 +372,7 @@ class Take(SkillKind):
         return min(near)[1]
 
     def script(self, scene, target, speed, rng):
-        a = approach_move(_hand_start(scene), target.position, target.yaw, speed, rng)
-        up = target.position + np.array([0.0, 0.0, LIFT_M])
-        return [a, Grip(0.0, DURATIONS["close"] * speed),
-                vertical_move(target.position, LIFT_M, target.yaw, DURATIONS["lift"] * speed),
-                home_move(scene, up, speed, rng)]
+        return _reach_act_rise(scene, target, speed, rng, Grip(0.0, DURATIONS["close"] * speed))
 
     def setup_demo(self, scene, seed, index, teach_pick):
         hand = design_point(index, (HAND_X[0], HAND_Y[0], HAND_Z[0]), (HAND_X[1], HAND_Y[1], HAND_Z[1]))
@@ -387,10 +383,9 @@ class Take(SkillKind):
         return {"color": color}
 
     def judge(self, scene, target, aborted):
-        color = target.color
-        if scene.partner.human.holding == scene.body(color):
-            return "partner did not let go"
-        return _held_ok(scene, color, TABLE_TOP_Z + OBJECT_HEIGHT_M / 2 + 0.05)
+        rest = TABLE_TOP_Z + OBJECT_HEIGHT_M / 2
+        return TAKE.end_failure(scene.world.robot, scene.partner.human, scene.body(target.color),
+                                min_height_m=rest + 0.05, moved_m=rest + 0.01)
 
     def finish(self, scene, target, reason):
         _believe_held(scene, target)
