@@ -14,11 +14,18 @@ camera is in use.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pybullet as p
 
 from kinesym.sim.camera import ChestCamera
 from kinesym.types import RGBDFrame
+
+if TYPE_CHECKING:
+    from kinesym.sim.world import World
 
 #: A still link's pose may drift this far from its pose in the backdrop (m, and quaternion
 #: components) before the backdrop is drawn again: physics jitters held joints by ~1e-7 m, a
@@ -148,4 +155,61 @@ class BackdropCamera:
         return self.camera.frame_from_buffers(rgba, np.where(back, self._depth, depth))
 
 
-__all__ = ["BackdropCamera", "links_moving_with", "still_links"]
+def cull_unseen_links(world: World, camera: ChestCamera, *, hide: list[int]) -> list[int]:
+    """Stop rendering robot links the chest camera can never see (TinyRenderer draws every triangle).
+
+    A link is culled if it does not move with the arm (no arm joint on its chain to the base,
+    :meth:`~kinesym.sim.robot.Robot.arm_links`) and no pixel of it shows in a segmentation render with the arm and the ``hide`` bodies made
+    invisible, i.e. it is outside the view or behind static things. Made invisible (alpha 0)
+    only if a full render is pixel-identical afterwards; returns the culled link indices.
+    """
+    c, robot = world.client, world.robot.body
+    shapes = p.getVisualShapeData(robot, physicsClientId=c)
+    moving = world.robot.arm_links()
+    hidden_bodies = [(b, v[1], v[7]) for b in hide for v in p.getVisualShapeData(b, physicsClientId=c)]
+    hidden_bodies += [(robot, v[1], v[7]) for v in shapes if v[1] in moving]
+
+    def set_alpha(items: list, alpha: float | None) -> None:
+        for body, link, rgba in items:
+            p.changeVisualShape(body, link, rgbaColor=[*rgba[:3], rgba[3] if alpha is None else alpha],
+                                physicsClientId=c)
+
+    before = camera.render(c).rgb
+    set_alpha(hidden_bodies, 0.0)
+    _, _, _, _, seg = p.getCameraImage(camera.width, camera.height, viewMatrix=camera._view,
+                                       projectionMatrix=camera._proj, renderer=p.ER_TINY_RENDERER,
+                                       flags=p.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX, physicsClientId=c)
+    set_alpha(hidden_bodies, None)
+    seg = np.asarray(seg, dtype=np.int64).reshape(camera.height, camera.width)
+    seen = set(((seg[(seg >= 0) & ((seg & 0xFFFFFF) == robot)] >> 24) - 1).tolist())
+    cull = [(robot, v[1], v[7]) for v in shapes if v[1] not in moving and v[1] not in seen and v[1] >= 0]
+    set_alpha(cull, 0.0)
+    if not np.array_equal(camera.render(c).rgb, before):
+        set_alpha(cull, None)
+        return []
+    return sorted({link for _, link, _ in cull})
+
+
+
+@contextmanager
+def culled_links_drawn(client: int, body: int, links: list[int]) -> Iterator[None]:
+    """Draw the culled ``links`` of ``body`` (opaque, their own colour) while the block runs: a view
+    for people (:mod:`kinesym.sim.third_person`) shows the whole robot, the robot's camera does not
+    need to."""
+    if not links:
+        yield
+        return
+    shapes = [v for v in p.getVisualShapeData(body, physicsClientId=client) if v[1] in set(links)]
+
+    def set_alpha(alpha: float) -> None:
+        for v in shapes:
+            p.changeVisualShape(body, v[1], rgbaColor=[*v[7][:3], alpha], physicsClientId=client)
+
+    set_alpha(1.0)
+    try:
+        yield
+    finally:
+        set_alpha(0.0)
+
+
+__all__ = ["BackdropCamera", "cull_unseen_links", "culled_links_drawn", "links_moving_with", "still_links"]

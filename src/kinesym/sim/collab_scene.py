@@ -25,6 +25,7 @@ import pybullet as p
 
 from kinesym.errors import InvalidParameterError
 from kinesym.robots import RobotSpec
+from kinesym.sim.backdrop import BackdropCamera, cull_unseen_links, culled_links_drawn, still_links
 from kinesym.sim.camera import CachedCamera, ChestCamera
 from kinesym.sim.collab_layout import (  # noqa: F401  (re-exported: the scene's public names)
     FAR_X,
@@ -111,13 +112,15 @@ class CollabScene:
             robot, dt=COLLAB_DT if dt is None else dt,
             solver_iterations=COLLAB_SOLVER_ITERATIONS if solver_iterations is None else solver_iterations)
         self.spec: RobotSpec = self.world.spec
-        self.camera = CachedCamera(ChestCamera.for_robot(self.spec, width, height))
         self._couple_fingers()
         self.regions = dict(REGIONS)
         self.partner_regions = dict(PARTNER_REGIONS)
         self._patches = [self._add_patch(r) for r in (*self.regions.values(), *self.partner_regions.values())]
         self._bodies: dict[str, int] = {}
         self.partner = CollabPartner(self.world)
+        #: The robot's links its camera never sees, not drawn (a third-person view draws them).
+        self.culled: list[int] = []
+        self.camera = CachedCamera(self._backdrop_camera(width, height))
         self.carry: Carry | None = None
         self._gripper_target = self.world.robot.finger_limit_m
         self._steps = 0
@@ -133,6 +136,18 @@ class CollabScene:
         self.reset(layout or Layout.random(0))
 
     # --- building ------------------------------------------------------------------------
+
+    def _backdrop_camera(self, width: int, height: int) -> BackdropCamera:
+        """The chest camera with the still scene drawn once (floor, table, region patches, the robot's
+        pedestal and torso, the partner's legs) and the robot's links it never sees not drawn at all
+        (:func:`~kinesym.sim.backdrop.cull_unseen_links`): the frames a full render gives, pixel for
+        pixel (:class:`~kinesym.sim.backdrop.BackdropCamera`), for a fraction of the triangles."""
+        w, human = self.world, self.partner.human
+        camera = ChestCamera.for_robot(self.spec, width, height)
+        self.culled = sorted({*self.culled, *cull_unseen_links(w, camera, hide=[human.body])})
+        still = still_links(w.client, [w.floor, w.table, *self._patches],
+                            {w.robot.body: w.robot.arm, human.body: human.arm})
+        return BackdropCamera(camera, w.client, still)
 
     def _couple_fingers(self) -> None:
         """Gear the two finger joints together (``q_right = gear · q_left``, the spec's
@@ -261,7 +276,8 @@ class CollabScene:
             with self.judging():
                 self.partner.step(self, bodies)
             if self._view is not None and self._steps % self._view_every == 0:
-                self.view_frames.append((self.world.time_s, self._view.render(self.world.client).rgb))
+                with culled_links_drawn(self.world.client, self.world.robot.body, self.culled):
+                    self.view_frames.append((self.world.time_s, self._view.render(self.world.client).rgb))
             if self._watch is not None and self._steps % self._watch_every == 0:
                 self._watch(self.partner.clock, self._watch_camera.render(self.world.client))
 
@@ -278,7 +294,7 @@ class CollabScene:
             return
         if not 1.0 <= hz <= 1.0 / self.world.dt:
             raise InvalidParameterError(f"hz must be in [1, {1.0 / self.world.dt:g}], got {hz!r}")
-        self._watch_camera = ChestCamera.for_robot(self.spec, width, height)
+        self._watch_camera = self._backdrop_camera(width, height)
         self._watch_every = max(1, int(round(1.0 / (hz * self.world.dt))))
         self._watch = on_frame
 

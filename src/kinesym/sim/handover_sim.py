@@ -34,7 +34,7 @@ import pybullet as p
 
 from kinesym.errors import InvalidParameterError, ObjectNotFound
 from kinesym.robots import RobotSpec
-from kinesym.sim.backdrop import BackdropCamera, still_links
+from kinesym.sim.backdrop import BackdropCamera, cull_unseen_links, culled_links_drawn, still_links
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.exchange import HandoverKind, handover_kind
 from kinesym.sim.hand_motion import HandMotion
@@ -106,41 +106,6 @@ class EpisodeConfig:
     hold_s: float = 0.6
     retract_s: float = 0.8
     frames: list = field(default_factory=list)  # filled with RGB images when recording
-
-
-def cull_unseen_links(world: World, camera: ChestCamera, *, hide: list[int]) -> list[int]:
-    """Stop rendering robot links the chest camera can never see (TinyRenderer draws every triangle).
-
-    A link is culled if it does not move with the arm (no arm joint on its chain to the base,
-    :meth:`~kinesym.sim.robot.Robot.arm_links`) and no pixel of it shows in a segmentation render with the arm and the ``hide`` bodies made
-    invisible, i.e. it is outside the view or behind static things. Made invisible (alpha 0)
-    only if a full render is pixel-identical afterwards; returns the culled link indices.
-    """
-    c, robot = world.client, world.robot.body
-    shapes = p.getVisualShapeData(robot, physicsClientId=c)
-    moving = world.robot.arm_links()
-    hidden_bodies = [(b, v[1], v[7]) for b in hide for v in p.getVisualShapeData(b, physicsClientId=c)]
-    hidden_bodies += [(robot, v[1], v[7]) for v in shapes if v[1] in moving]
-
-    def set_alpha(items: list, alpha: float | None) -> None:
-        for body, link, rgba in items:
-            p.changeVisualShape(body, link, rgbaColor=[*rgba[:3], rgba[3] if alpha is None else alpha],
-                                physicsClientId=c)
-
-    before = camera.render(c).rgb
-    set_alpha(hidden_bodies, 0.0)
-    _, _, _, _, seg = p.getCameraImage(camera.width, camera.height, viewMatrix=camera._view,
-                                       projectionMatrix=camera._proj, renderer=p.ER_TINY_RENDERER,
-                                       flags=p.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX, physicsClientId=c)
-    set_alpha(hidden_bodies, None)
-    seg = np.asarray(seg, dtype=np.int64).reshape(camera.height, camera.width)
-    seen = set(((seg[(seg >= 0) & ((seg & 0xFFFFFF) == robot)] >> 24) - 1).tolist())
-    cull = [(robot, v[1], v[7]) for v in shapes if v[1] not in moving and v[1] not in seen and v[1] >= 0]
-    set_alpha(cull, 0.0)
-    if not np.array_equal(camera.render(c).rgb, before):
-        set_alpha(cull, None)
-        return []
-    return sorted({link for _, link, _ in cull})
 
 
 class HandoverScene:
@@ -284,7 +249,8 @@ class HandoverScene:
             elif record and step % every == 0 and t < (retreat or {}).get("t0", np.inf) + cfg.retract_s:
                 log.images.append((t, self.camera.render(world.client).rgb))
             if view is not None and step % view_every == 0:
-                log.views.append((t, view.render(world.client).rgb))
+                with culled_links_drawn(world.client, self.robot.body, self.culled):
+                    log.views.append((t, view.render(world.client).rgb))
             # --- the arm
             if retreat is None:
                 q_cmd, qd_cmd = controller.command(t)
