@@ -28,9 +28,9 @@ import pybullet as p
 
 from kinesym.errors import InvalidParameterError, ObjectNotFound, UnreachableTarget
 from kinesym.robots import RobotSpec
+from kinesym.sim.backdrop import cull_unseen_links
 from kinesym.sim.camera import ChestCamera
 from kinesym.sim.collab_layout import OBJECT_HEIGHT_M, SHAPE_SIZE_M
-from kinesym.sim.backdrop import cull_unseen_links
 from kinesym.sim.human import Human
 from kinesym.sim.partner_primitives import TRAY_BOXES, PartnerTable, PrimitiveMotion, TableTargets
 from kinesym.sim.world import COLORS, TABLE_TOP_Z, World
