@@ -26,8 +26,11 @@ class GroundTruthRead(AssertionError):
     """Robot-side code read the simulator's ground truth."""
 
 
-#: Modules allowed to read poses outside a judge: the render cache (is the image the same?) and the world's own set-up.
-ALLOWED_CALLERS = ("kinesym.sim.world",)
+#: Modules allowed to read poses outside a judge: the simulator making the camera's image — the
+#: render cache (is the image the same?, in the world's own set-up) and the backdrop camera (has a
+#: still link moved, so that its backdrop must be drawn again?). Both give the image a full render
+#: gives, pixel for pixel (tests/sim/test_collab_camera.py); what the robot decides on is that image.
+ALLOWED_CALLERS = ("kinesym.sim.world", "kinesym.sim.backdrop")
 
 
 @pytest.fixture(scope="module")
