@@ -41,14 +41,17 @@ def test_frames_equal_full_renders_while_the_partner_and_the_arm_move(scene):
     assert backdrop.backdrops == 1  # the still scene was drawn once
 
 
-def test_a_reset_keeps_the_backdrop_and_the_frames_exact(scene):
+def test_a_reset_draws_the_backdrop_anew_and_the_frames_stay_exact(scene):
     full = ChestCamera.for_robot(scene.spec, 160, 120)
     drawn = scene.camera.camera.backdrops
     scene.reset(Layout.random(8))
     scene.step(10)
     got, want = scene.render(), full.render(scene.world.client)
     np.testing.assert_array_equal(got.rgb, want.rgb)
-    assert scene.camera.camera.backdrops == drawn
+    # a new episode's images depend on nothing an earlier episode drew (1 and 2 collection workers agree)
+    assert scene.camera.camera.backdrops == drawn + 1
+    scene.render()
+    assert scene.camera.camera.backdrops == drawn + 1
 
 
 def test_the_third_person_view_draws_the_links_the_robot_never_sees(scene):

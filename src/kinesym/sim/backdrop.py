@@ -95,6 +95,10 @@ class BackdropCamera:
             raise AttributeError(name)
         return getattr(self.camera, name)
 
+    def forget(self) -> None:
+        """Draw the backdrop anew at the next frame (a new episode: no image depends on an earlier one)."""
+        self._poses = None
+
     def _still_poses(self) -> np.ndarray:
         c, values = self.client, []
         for body, link, _ in self._still:

@@ -163,6 +163,13 @@ class CachedCamera:
             raise AttributeError(name)
         return getattr(self.camera, name)
 
+    def forget(self) -> None:
+        """Render anew at the next look (and let a camera it wraps forget too: a new episode)."""
+        self._key, self._frame = None, None
+        forget = getattr(self.camera, "forget", None)
+        if forget is not None:
+            forget()
+
     def render(self, client: int, *, segmentation: bool = False) -> RGBDFrame | tuple[RGBDFrame, np.ndarray]:
         """:meth:`ChestCamera.render`, or the last frame if :func:`pose_key` is unchanged."""
         from kinesym.sim.world import pose_key

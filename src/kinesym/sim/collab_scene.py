@@ -211,6 +211,7 @@ class CollabScene:
         self.carry = None
         self._steps = 0  # the partner's clock restarts with the episode: no history carried over
         self.world.restart_clock()  # and so does the world's (skills time their tracking on it)
+        self.camera.forget()  # and the camera's backdrop and last frame: no image depends on an earlier episode
         self.world.settle(0.2)
 
     # --- queries -------------------------------------------------------------------------
