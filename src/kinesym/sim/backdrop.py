@@ -35,6 +35,14 @@ STILL_TOL = 1e-5
 Link = tuple[int, int]
 
 
+def set_alpha(client: int, items: list, alpha: float | None) -> None:
+    """Give each visual shape ``(body, link, rgba)`` of ``items`` its own colour with opacity ``alpha``
+    (None: its own ``rgba``'s; 0 hides it from TinyRenderer)."""
+    for body, link, rgba in items:
+        p.changeVisualShape(body, link, rgbaColor=[*rgba[:3], rgba[3] if alpha is None else alpha],
+                            physicsClientId=client)
+
+
 def links_moving_with(client: int, body: int, joints: list[int] | set[int]) -> set[int]:
     """Link indices of ``body`` that have one of ``joints`` on their chain to the base."""
     parents = {j: p.getJointInfo(body, j, physicsClientId=client)[16]
@@ -109,11 +117,6 @@ class BackdropCamera:
             values += [*pos, *orn]
         return np.asarray(values, dtype=np.float64)
 
-    def _set_alpha(self, items: list, visible: bool) -> None:
-        for body, link, rgba in items:
-            p.changeVisualShape(body, link, rgbaColor=[*rgba[:3], rgba[3] if visible else 0.0],
-                                physicsClientId=self.client)
-
     def _moving(self) -> list:
         """Visible shapes of every body that are not still (drawn each frame)."""
         c, still = self.client, {(b, link) for b, link, _ in self._still}
@@ -134,11 +137,11 @@ class BackdropCamera:
 
     def _refresh(self) -> None:
         moving = self._moving()
-        self._set_alpha(moving, False)
+        set_alpha(self.client, moving, 0.0)
         try:
             self._rgba, self._depth = self._raw()
         finally:
-            self._set_alpha(moving, True)
+            set_alpha(self.client, moving, None)
         self.backdrops += 1
 
     def render(self, client: int, *, segmentation: bool = False) -> RGBDFrame | tuple[RGBDFrame, np.ndarray]:
@@ -149,11 +152,11 @@ class BackdropCamera:
         if self._poses is None or np.max(np.abs(poses - self._poses), initial=0.0) > STILL_TOL:
             self._refresh()
             self._poses = poses
-        self._set_alpha(self._still, False)
+        set_alpha(self.client, self._still, 0.0)
         try:
             rgba, depth = self._raw()
         finally:
-            self._set_alpha(self._still, True)
+            set_alpha(self.client, self._still, None)
         back = self._depth < depth
         rgba = np.where(back[..., None], self._rgba, rgba)
         return self.camera.frame_from_buffers(rgba, np.where(back, self._depth, depth))
@@ -173,26 +176,20 @@ def cull_unseen_links(world: World, camera: ChestCamera, *, hide: list[int]) -> 
     hidden_bodies = [(b, v[1], v[7]) for b in hide for v in p.getVisualShapeData(b, physicsClientId=c)]
     hidden_bodies += [(robot, v[1], v[7]) for v in shapes if v[1] in moving]
 
-    def set_alpha(items: list, alpha: float | None) -> None:
-        for body, link, rgba in items:
-            p.changeVisualShape(body, link, rgbaColor=[*rgba[:3], rgba[3] if alpha is None else alpha],
-                                physicsClientId=c)
-
     before = camera.render(c).rgb
-    set_alpha(hidden_bodies, 0.0)
+    set_alpha(c, hidden_bodies, 0.0)
     _, _, _, _, seg = p.getCameraImage(camera.width, camera.height, viewMatrix=camera._view,
                                        projectionMatrix=camera._proj, renderer=p.ER_TINY_RENDERER,
                                        flags=p.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX, physicsClientId=c)
-    set_alpha(hidden_bodies, None)
+    set_alpha(c, hidden_bodies, None)
     seg = np.asarray(seg, dtype=np.int64).reshape(camera.height, camera.width)
     seen = set(((seg[(seg >= 0) & ((seg & 0xFFFFFF) == robot)] >> 24) - 1).tolist())
     cull = [(robot, v[1], v[7]) for v in shapes if v[1] not in moving and v[1] not in seen and v[1] >= 0]
-    set_alpha(cull, 0.0)
+    set_alpha(c, cull, 0.0)
     if not np.array_equal(camera.render(c).rgb, before):
-        set_alpha(cull, None)
+        set_alpha(c, cull, None)
         return []
     return sorted({link for _, link, _ in cull})
-
 
 
 @contextmanager
@@ -203,17 +200,13 @@ def culled_links_drawn(client: int, body: int, links: list[int]) -> Iterator[Non
     if not links:
         yield
         return
-    shapes = [v for v in p.getVisualShapeData(body, physicsClientId=client) if v[1] in set(links)]
-
-    def set_alpha(alpha: float) -> None:
-        for v in shapes:
-            p.changeVisualShape(body, v[1], rgbaColor=[*v[7][:3], alpha], physicsClientId=client)
-
-    set_alpha(1.0)
+    wanted = set(links)
+    shapes = [(body, v[1], v[7]) for v in p.getVisualShapeData(body, physicsClientId=client) if v[1] in wanted]
+    set_alpha(client, shapes, 1.0)
     try:
         yield
     finally:
-        set_alpha(0.0)
+        set_alpha(client, shapes, 0.0)
 
 
 __all__ = ["BackdropCamera", "cull_unseen_links", "culled_links_drawn", "links_moving_with", "still_links"]
