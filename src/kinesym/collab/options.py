@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from kinesym.collab.state import GLOVE, StateLayout, perceive_centroid
+from kinesym.collab.state import GLOVE, HOLD_RADIUS_M, StateLayout, perceive_centroid
 from kinesym.collab.tasks import ON_TABLE_MAX_Z
 from kinesym.robots import RobotSpec
 from kinesym.sim.collab_scene import PARTNER_REGIONS
@@ -124,10 +124,11 @@ class GiveOption(SkillOption):
 
 
 #: A request: the longest the robot waits for an answer (s of simulated time), how often it looks (s),
-#: and how far the glove must be from the object for the answer to be complete (the hand let go, m).
+#: and how far the glove must be from the object for the answer to be complete: the hand let go, and
+#: the state no longer counts the object as in the partner's hand (m).
 WAIT_S = 12.0
 LOOK_EVERY_S = 1.0
-HAND_CLEAR_M = 0.15
+HAND_CLEAR_M = HOLD_RADIUS_M
 
 
 def answer_seen(frame: Any, color: str, robot: RobotSpec) -> str:
@@ -136,7 +137,7 @@ def answer_seen(frame: Any, color: str, robot: RobotSpec) -> str:
     if pos is None or pos[2] > ON_TABLE_MAX_Z:
         return ""
     glove = perceive_centroid(frame, GLOVE)
-    if glove is not None and np.linalg.norm(glove - pos) < HAND_CLEAR_M:
+    if glove is not None and np.linalg.norm(glove - pos) <= HAND_CLEAR_M:
         return ""
     if robot.in_reach(pos[:2]):
         return "in_reach"

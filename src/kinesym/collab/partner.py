@@ -30,7 +30,7 @@ import numpy as np
 import pybullet as p
 
 from kinesym.errors import InvalidParameterError
-from kinesym.sim.collab_layout import NEAR_X, OBJECT_HEIGHT_M
+from kinesym.sim.collab_layout import OBJECT_HEIGHT_M
 from kinesym.sim.world import TABLE_TOP_Z
 
 PROFILES = ("helpful", "busy", "erratic")
@@ -38,9 +38,13 @@ PROFILES = ("helpful", "busy", "erratic")
 #: and not nearer the robot than :data:`MIN_X` (measured with the human model's IK at table height).
 REACH_RADIUS_M = 0.62
 MIN_X = 0.66
-#: Where the partner stands a passed object for the robot: in the arm's demonstrated zone and the
-#: person's reach (world x, y ranges, m).
-PASS_X, PASS_Y = (0.68, NEAR_X[1]), (-0.30, -0.18)
+#: Where the partner stands a passed object for the robot (world x, y ranges, m): inside the middle of
+#: the arm's demonstrated zone, whose far edge (x 0.69-0.72) the pick misses more often, and in the
+#: person's reach (the hand sets it down from its far side, ~8 cm nearer the person; the object lands
+#: 1-2 cm further towards the robot, dragged behind the hand).
+PASS_X, PASS_Y = (0.64, 0.67), (-0.36, -0.17)
+#: A spot the partner stands an object on keeps this far from every other object's centre (m).
+FREE_M = 0.09
 #: Where an erratic partner stands an object it took back out of a tray (world x, y ranges, m).
 TAKE_BACK_X, TAKE_BACK_Y = (0.86, 0.98), (-0.32, -0.12)
 #: The robot holds an object out when it is this high above the table (its bottom, m) within the partner's reach.
@@ -155,13 +159,18 @@ class PartnerPolicy:
         return np.array([partner.human.position[0], partner.human.rest_hand[1]])
 
     def _free_spot(self, scene, x_range, y_range, exclude: int | None) -> np.ndarray:
+        """A random spot in the ranges at least :data:`FREE_M` from every other object; when none
+        is, the candidate farthest from them (never a spot on top of a neighbour)."""
         others = [self._pos(scene, scene.body(c))[:2] for c in scene.colors if scene.body(c) != exclude]
-        xy = np.array([np.mean(x_range), np.mean(y_range)])
+        best, clearance = np.array([np.mean(x_range), np.mean(y_range)]), -1.0
         for _ in range(100):
             cand = np.array([self.rng.uniform(*x_range), self.rng.uniform(*y_range)])
-            if all(np.linalg.norm(cand - o) >= 0.09 for o in others):
+            gap = min((float(np.linalg.norm(cand - o)) for o in others), default=np.inf)
+            if gap >= FREE_M:
                 return cand
-        return xy
+            if gap > clearance:
+                best, clearance = cand, gap
+        return best
 
     def _tray_spot(self, scene, tray: str, exclude: int | None) -> np.ndarray:
         r = {**scene.regions, **scene.partner_regions}[tray]

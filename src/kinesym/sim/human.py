@@ -306,6 +306,15 @@ class Human:
         if not self.grasp(body):
             raise SimulationError("attach: the object could not be put on the glove")
 
+    def hold_upright(self) -> None:
+        """Turn the held object upright in the hand, keeping its heading (a person sets an object down
+        standing, not as it happened to be grasped); the constraint turns it over the next steps."""
+        if self._constraint is None:
+            return
+        yaw = p.getEulerFromQuaternion(self._grip_orn)[2]
+        self._grip_orn = p.getQuaternionFromEuler([0.0, 0.0, yaw])
+        self._drag()
+
     def release(self) -> None:
         """Open the hand: remove the grasp constraint (no-op if nothing is held)."""
         if self._constraint is not None:

@@ -51,6 +51,11 @@ STANDOFF_M = 0.07
 TAKE_STANDOFF_M = 0.11
 #: Lift of a grasped object and the carrying height of its bottom above the table top (m).
 LIFT_M = 0.10
+#: Setting an object down: the hand holds still until the object has come to rest over the spot
+#: (slower than SETTLE_M_S, m/s, within SETTLE_M of it), at most SETTLE_MAX_S, before it lets go.
+SETTLE_M_S, SETTLE_M, SETTLE_MAX_S = 0.01, 0.01, 0.6
+#: The palm's centre stays this far above the table top (m).
+GLOVE_CLEAR_M = 0.015
 #: Nominal duration of a move: a + b * distance (s at speed 1).
 NOMINAL_A_S, NOMINAL_B_S_PER_M = 0.5, 1.6
 
@@ -258,12 +263,32 @@ class PartnerArm:
         offset = self.human.hand_position() - np.array(p.getBasePositionAndOrientation(body, physicsClientId=self.human.client)[0])
         above = np.array([spot_xy[0], spot_xy[1], table_z + half_height_m + LIFT_M]) + offset
         down = np.array([spot_xy[0], spot_xy[1], table_z + half_height_m + 0.006]) + offset
+        self.human.hold_upright()
         yield from self.move(above)
         yield from self.move(down, pause_s=0.0, lift_m=0.0)
+        rest = down - offset
+        client = self.human.client
+
+        def settled() -> bool:
+            pos = np.array(p.getBasePositionAndOrientation(body, physicsClientId=client)[0])
+            speed = float(np.linalg.norm(p.getBaseVelocity(body, physicsClientId=client)[0]))
+            return speed < SETTLE_M_S and float(np.linalg.norm(pos - rest)) < SETTLE_M
+
+        if not (yield from self.wait(SETTLE_MAX_S, settled)):
+            # the glove props the object up (it rests on the palm's edge): lower the hand by the gap,
+            # as far as the glove clears the table, and let it settle again
+            gap = float(p.getBasePositionAndOrientation(body, physicsClientId=client)[0][2] - rest[2])
+            hand = self.human.hand_position()
+            drop = min(gap, hand[2] - (table_z + GLOVE_CLEAR_M))
+            if drop > 0.0:
+                yield from self.move(hand - np.array([0.0, 0.0, drop]), pause_s=0.0, lift_m=0.0)
+                yield from self.wait(SETTLE_MAX_S, settled)
         self.human.release()
         yield from self.wait(0.15)
-        yield from self.move(self.human.hand_position() + np.array([0.06 * np.sign(self.human.position[0] - spot_xy[0]),
-                                                                    0.0, 0.08]), pause_s=0.0, lift_m=0.0)
+        # draw the glove back off the object's side before lifting it, so it does not drag the object over
+        away = np.array([0.05 * np.sign(self.human.position[0] - spot_xy[0]), 0.0, 0.0])
+        yield from self.move(self.human.hand_position() + away, pause_s=0.0, lift_m=0.0)
+        yield from self.move(self.human.hand_position() + np.array([0.0, 0.0, 0.08]), pause_s=0.0, lift_m=0.0)
         return True
 
     def offer(self, point: np.ndarray, released: Callable[[], bool], patience_s: float) -> Iterator[bool]:

@@ -49,6 +49,7 @@ from kinesym.symbols.density import fit_density, overlaps
 from kinesym.symbols.learn import InitiationClassifier, fit_initiation, training_set
 from kinesym.symbols.model import Symbol, SymbolicModel
 from kinesym.symbols.partition import (
+    CONTEXT_MIN_SPREAD,
     Partition,
     PartitionResult,
     cluster,
@@ -56,6 +57,7 @@ from kinesym.symbols.partition import (
     decides_context,
     partition_options,
     sample_masks,
+    variable_scale,
 )
 from kinesym.symbols.precondition import AbstractCounts, select_factors
 from kinesym.types import Operator, Outcome
@@ -167,7 +169,8 @@ def _effect_context(data: OptionDataset, result: PartitionResult, p: Partition, 
     samples = p.samples
     if not decides_context(data.episode[samples]):
         samples = np.concatenate([q.samples for q in result.partitions if q.option == p.option and q.mask == p.mask])
-    return context_variables(data.s_next[np.ix_(samples, list(variables))], data.episode[samples])
+    spread = CONTEXT_MIN_SPREAD * variable_scale(data)[list(variables)]
+    return context_variables(data.s_next[np.ix_(samples, list(variables))], data.episode[samples], spread)
 
 
 def _add_start_symbols(data: OptionDataset, factors, found: list[dict], floor: np.ndarray, rng) -> None:

@@ -51,6 +51,9 @@ OVERLAP_PURITY = 0.9
 CONTEXT_RATIO = 0.25
 #: Episodes (with two or more samples) needed before a variable can count as context.
 MIN_CONTEXT_EPISODES = 8
+#: A variable spread less than this (in standard deviations over all visited states,
+#: :func:`variable_scale`) is set by the option, however it differs between episodes.
+CONTEXT_MIN_SPREAD = 0.1
 #: Fewest rare samples kept as a partition of a novel effect (:func:`_keep_rare_effects`).
 RARE_MIN_SAMPLES = 2
 
@@ -116,12 +119,17 @@ def decides_context(episodes: np.ndarray) -> bool:
     return bool((counts >= 2).sum() >= MIN_CONTEXT_EPISODES)
 
 
-def context_variables(X: np.ndarray, episodes: np.ndarray | None) -> np.ndarray:
+def context_variables(X: np.ndarray, episodes: np.ndarray | None, min_spread: np.ndarray | float = 0.0) -> np.ndarray:
     """Bool (d,): columns of ``X`` whose values are fixed by the episode, not by the option.
 
     A column is context-determined when its pooled within-episode standard deviation is
     below ``CONTEXT_RATIO`` times its overall one (e.g. the Playroom's ``hand - red``
-    after ``move_hand_light``: constant in an episode, set by the object layout).
+    after ``move_hand_light``: constant in an episode, set by the object layout), and its
+    overall robust spread (1.4826 times the median absolute deviation, so that one outlier, an
+    object that fell off the table, does not widen it) exceeds ``min_spread`` (per column or
+    one for all): a value the option sets as tightly as that (an object put into a fixed tray
+    lands within a centimetre, a little differently per layout) is the option's effect, not
+    the episode's.
     """
     d = X.shape[1]
     if episodes is None or not decides_context(episodes):
@@ -132,7 +140,9 @@ def context_variables(X: np.ndarray, episodes: np.ndarray | None) -> np.ndarray:
     means = sums / counts[:, None]
     within = np.sqrt(((X - means[inverse]) ** 2).sum(axis=0) / max(len(X) - counts.size, 1))
     total = X.std(axis=0)
-    return (total > 1e-9) & (within < CONTEXT_RATIO * total)
+    robust = 1.4826 * np.median(np.abs(X - np.median(X, axis=0)), axis=0)
+    wide = (total > 1e-9) & (robust > min_spread) if np.any(np.asarray(min_spread) > 0) else total > 1e-9
+    return wide & (within < CONTEXT_RATIO * total)
 
 
 def cluster(
@@ -147,7 +157,7 @@ def cluster(
     left out and the recurrence check of the module docstring applies.
     """
     if episodes is not None:
-        X = X[:, ~context_variables(X, episodes)]
+        X = X[:, ~context_variables(X, episodes, CONTEXT_MIN_SPREAD)]
     if X.shape[1] == 0:
         return np.zeros(X.shape[0], dtype=int)
     labels, _ = _dbscan(X, min_samples, rng)
