@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import numpy as np
+import pybullet as pb
 import pytest
 
-from kinesym.collab.partner import BUSY_DELAY_S, BUSY_IGNORE_P, ERRATIC_P, PartnerPolicy
+from kinesym.collab.partner import BUSY_DELAY_S, BUSY_IGNORE_P, ERRATIC_P, FREE_M, PartnerPolicy
 from kinesym.collab.tasks import SORT_TARGETS
 from kinesym.errors import InvalidParameterError
+from kinesym.sim.collab_layout import OBJECT_HEIGHT_M
 from kinesym.sim.collab_scene import CollabScene, Layout, ObjectLayout
+from kinesym.sim.world import TABLE_TOP_Z
 
 LAYOUT = Layout((ObjectLayout("green", "box", 0.965, -0.14), ObjectLayout("blue", "cylinder", 0.62, -0.30),
                  ObjectLayout("yellow", "prism", 0.965, -0.25)), seed=5)
@@ -38,6 +41,60 @@ def test_helpful_partner_sorts_its_side_and_passes_what_is_asked(scene):
     prims = [(a.primitive, a.target) for a in scene.partner.actions]
     assert ("reach", "yellow") in prims and ("place", "partner_tray") in prims and ("reach", "green") in prims
     assert scene.partner.record.outside_exchange() == 0
+
+
+#: blue stands in the middle of the pass zone, so a passed object must go beside it
+CROWDED = Layout((ObjectLayout("green", "box", 0.965, -0.246), ObjectLayout("blue", "cylinder", 0.664, -0.227),
+                  ObjectLayout("yellow", "prism", 0.609, -0.348)), seed=34)
+
+
+def test_a_passed_object_stands_upright_clear_of_its_neighbours(scene):
+    scene.partner.policy = PartnerPolicy("helpful", dict(SORT_TARGETS))
+    scene.reset(CROWDED)
+    scene.signal("request", "green")
+    scene.step(int(8.0 / scene.world.dt))
+    with scene.judging():
+        c = scene.world.client
+        green, blue = (np.array(pb.getBasePositionAndOrientation(scene.body(k), physicsClientId=c)[0]) for k in ("green", "blue"))
+        roll, pitch, _ = pb.getEulerFromQuaternion(pb.getBasePositionAndOrientation(scene.body("green"), physicsClientId=c)[1])
+    assert scene.in_reach(green[:2])
+    assert abs(roll) < 0.2 and abs(pitch) < 0.2 and abs(green[2] - (-0.15)) < 0.01  # set down standing, not dropped
+    assert np.linalg.norm(green[:2] - blue[:2]) > 0.07  # not on top of blue (the spot aims for FREE_M)
+    assert [r.answer for r in scene.partner.policy.requests] == ["passed"]
+
+
+def test_the_partner_lets_go_only_once_the_object_stands_on_the_table(scene):
+    scene.partner.policy = None  # the arm alone: reach for green, set it down in the robot's reach
+    scene.reset(CROWDED)
+    arm, human, body = scene.partner.arm, scene.partner.human, scene.body("green")
+    arm.start("reach", "green", arm.reach(body))
+    while arm.busy:
+        scene.step(1)
+    assert human.holding == body
+    arm.start("place", "robot", arm.place(np.array([0.66, -0.33]), TABLE_TOP_Z, OBJECT_HEIGHT_M / 2))
+    released_z = None
+    while arm.busy:
+        scene.step(1)
+        if released_z is None and human.holding is None:
+            with scene.judging():
+                released_z = scene.object_position("green")[2]
+    stand_z = TABLE_TOP_Z + OBJECT_HEIGHT_M / 2
+    assert released_z is not None and abs(released_z - stand_z) < 0.012  # not dropped from the palm's edge
+    with scene.judging():
+        assert abs(scene.object_position("green")[2] - stand_z) < 0.005
+
+
+def test_with_no_free_spot_the_partner_takes_the_clearest_one(scene):
+    scene.reset(CROWDED)
+    policy = PartnerPolicy("helpful", dict(SORT_TARGETS), seed=2)
+    with scene.judging():
+        others = [scene.object_position(k)[:2] for k in ("blue", "yellow")]
+        # a zone too small to keep FREE_M from blue: the spot is the candidate farthest from it, not the middle
+        x_range, y_range = (0.63, 0.69), (-0.26, -0.20)
+        spot = policy._free_spot(scene, x_range, y_range, scene.body("green"))
+    gap = min(np.linalg.norm(spot - o) for o in others)
+    middle = np.array([np.mean(x_range), np.mean(y_range)])
+    assert gap < FREE_M and gap > min(np.linalg.norm(middle - o) for o in others) + 0.01
 
 
 def test_busy_answers_late_or_never_at_the_stated_rates():

@@ -50,7 +50,7 @@ def _two_tray_data(seed: int = 0) -> OptionDataset:
     for e in range(30):
         offset = rng.normal(0.0, 0.008, 2)
         s = np.array([rng.uniform(0.5, 0.7), rng.uniform(-0.4, -0.2), 0.0])
-        for k in range(6):
+        for _ in range(6):
             if s[2] < 0.5:
                 o, s2 = 0, np.array([0.0, 0.0, 1.0])
             else:
