@@ -31,6 +31,22 @@ def test_overlap_merges_the_same_set_and_separates_distinct_ones():
     assert overlaps(a, b) and not overlaps(a, c)
 
 
+def test_a_stray_sample_does_not_stretch_a_tight_effect_set_over_the_table():
+    """Objects passed into reach land within a few cm; one that fell off the table is a stray."""
+    rng = np.random.default_rng(3)
+    landed = rng.normal([0.66, -0.25, -0.12], [0.015, 0.05, 0.004], size=(35, 3))
+    fell = np.array([[0.93, -0.72, -0.89]])
+    floor = np.array([0.015, 0.018, 0.03])
+    d = fit_density(np.vstack([landed, fell]), floor, rng)
+    assert d.contains(landed).mean() > 0.95
+    far_spot = np.array([[0.965, -0.25, -0.135]])  # where the object was fetched from, 30 cm away
+    assert not d.contains(far_spot)[0]
+    assert not d.contains(fell)[0]
+    # a set that is wide, not strayed (an eighth of it elsewhere), keeps all its samples
+    wide = np.vstack([landed[:28], rng.normal([0.95, -0.2, -0.13], 0.01, size=(5, 3))])
+    assert fit_density(wide, floor, rng).contains(wide[-5:]).all()
+
+
 def test_svm_decision_equals_sklearn_and_platt_fit_is_the_maximum_likelihood():
     rng = np.random.default_rng(2)
     Z = rng.normal(size=(200, 3))

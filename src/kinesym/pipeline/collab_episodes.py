@@ -74,7 +74,7 @@ def execute_episodes(domain, model, problem, names: dict[str, str], config: Coll
         if judged is not None:
             judged.append(verdict)
         episodes.append(CollabEpisode(config.task, seed, domain.layout.to_dict(), planned, p_goal, verdict.success,
-                                      verdict.reason or ep.reason, list(ep.options), list(domain.outcomes),
+                                      _reason(verdict.reason, ep.reason), list(ep.options), list(domain.outcomes),
                                       time.perf_counter() - t0, perceived_goal=bool(ep.success),
                                       partner_actions=verdict.partner_actions, requests=verdict.requests,
                                       contacts_outside_exchange=verdict.contacts_outside_exchange,
@@ -86,6 +86,11 @@ def execute_episodes(domain, model, problem, names: dict[str, str], config: Coll
             film.keep_if_first_success(episodes[-1], i, scene)
         _stage(progress, "plan and execute", i + 1, config.episodes)
     return episodes
+
+
+def _reason(judged: str, executor: str) -> str:
+    """The judge's reason for a failed episode and why the executor stopped (``"goal"`` when it thought it done)."""
+    return f"{judged} (executor: {executor})" if judged else executor
 
 
 #: Partner primitives that are not work on the task (Hoffman's human idle time counts them as idle).

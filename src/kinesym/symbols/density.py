@@ -27,6 +27,10 @@ BANDWIDTHS = (0.4, 0.6, 0.9, 1.3)
 MAX_SAMPLES = 150
 LEVEL_QUANTILE = 0.02
 LEVEL_MARGIN = 3.0
+#: A sample this many robust spreads from an effect's median is a stray (:func:`_without_strays`) ...
+STRAY_MADS = 6.0
+#: ... unless strays are more than this share of the samples (then the set is wide, not strayed).
+STRAY_SHARE = 0.1
 
 
 @dataclass(eq=False)
@@ -99,6 +103,24 @@ def _loo_log_density(d2: np.ndarray, h: float, d: int) -> np.ndarray:
     return logsumexp(K, axis=1) - math.log(m - 1) - 0.5 * d * math.log(2.0 * math.pi * h * h)
 
 
+def _without_strays(X: np.ndarray, scale_floor: np.ndarray) -> np.ndarray:
+    """``X`` without its strays: rows farther than :data:`STRAY_MADS` robust spreads (1.4826 MAD,
+    floored) from the median on some variable, when they are at most :data:`STRAY_SHARE` of the rows.
+
+    An effect set with a stray (an object that fell off the table, one seen lying) would take its
+    standardization from the stray's spread and its level set down to the stray's density: the set
+    of "the object stands in reach" then swallows the far spots it was fetched from (our addition).
+    """
+    if X.shape[0] < 8:
+        return X
+    med = np.median(X, axis=0)
+    spread = np.maximum(1.4826 * np.median(np.abs(X - med), axis=0), scale_floor)
+    stray = (np.abs(X - med) > STRAY_MADS * spread).any(axis=1)
+    if not stray.any() or stray.mean() > STRAY_SHARE:
+        return X
+    return X[~stray]
+
+
 def fit_density(
     X: np.ndarray, scale_floor: np.ndarray, rng: np.random.Generator, *, max_samples: int = MAX_SAMPLES
 ) -> Density:
@@ -116,6 +138,7 @@ def fit_density(
     X = np.asarray(X, float)
     if X.shape[0] > max_samples:
         X = X[np.sort(rng.choice(X.shape[0], size=max_samples, replace=False))]
+    X = _without_strays(X, np.asarray(scale_floor, float))
     center = X.mean(axis=0)
     scale = np.maximum(X.std(axis=0), np.asarray(scale_floor, float))
     Z = (X - center) / scale
