@@ -169,7 +169,8 @@ def _effect_context(data: OptionDataset, result: PartitionResult, p: Partition, 
     samples = p.samples
     if not decides_context(data.episode[samples]):
         samples = np.concatenate([q.samples for q in result.partitions if q.option == p.option and q.mask == p.mask])
-    spread = CONTEXT_MIN_SPREAD * variable_scale(data)[list(variables)]
+    scale = result.scale if result.scale is not None else variable_scale(data)
+    spread = CONTEXT_MIN_SPREAD * scale[list(variables)]
     return context_variables(data.s_next[np.ix_(samples, list(variables))], data.episode[samples], spread)
 
 

@@ -103,9 +103,15 @@ def _loo_log_density(d2: np.ndarray, h: float, d: int) -> np.ndarray:
     return logsumexp(K, axis=1) - math.log(m - 1) - 0.5 * d * math.log(2.0 * math.pi * h * h)
 
 
+def robust_spread(X: np.ndarray) -> np.ndarray:
+    """Per-column robust standard deviation of ``X`` (n, d): 1.4826 times the median absolute
+    deviation (equals the standard deviation for Gaussian data; one outlier does not widen it)."""
+    return 1.4826 * np.median(np.abs(X - np.median(X, axis=0)), axis=0)
+
+
 def _without_strays(X: np.ndarray, scale_floor: np.ndarray) -> np.ndarray:
-    """``X`` without its strays: rows farther than :data:`STRAY_MADS` robust spreads (1.4826 MAD,
-    floored) from the median on some variable, when they are at most :data:`STRAY_SHARE` of the rows.
+    """``X`` without its strays: rows farther than :data:`STRAY_MADS` robust spreads
+    (:func:`robust_spread`, floored) from the median on some variable, when they are at most :data:`STRAY_SHARE` of the rows.
 
     An effect set with a stray (an object that fell off the table, one seen lying) would take its
     standardization from the stray's spread and its level set down to the stray's density: the set
@@ -113,9 +119,8 @@ def _without_strays(X: np.ndarray, scale_floor: np.ndarray) -> np.ndarray:
     """
     if X.shape[0] < 8:
         return X
-    med = np.median(X, axis=0)
-    spread = np.maximum(1.4826 * np.median(np.abs(X - med), axis=0), scale_floor)
-    stray = (np.abs(X - med) > STRAY_MADS * spread).any(axis=1)
+    spread = np.maximum(robust_spread(X), scale_floor)
+    stray = (np.abs(X - np.median(X, axis=0)) > STRAY_MADS * spread).any(axis=1)
     if not stray.any() or stray.mean() > STRAY_SHARE:
         return X
     return X[~stray]

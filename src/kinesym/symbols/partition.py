@@ -39,6 +39,7 @@ from sklearn.neighbors import NearestNeighbors
 from sklearn.tree import DecisionTreeClassifier
 
 from kinesym.symbols.data import OptionDataset
+from kinesym.symbols.density import robust_spread
 
 log = logging.getLogger(__name__)
 MASK_TOL = 1e-9
@@ -125,9 +126,9 @@ def context_variables(X: np.ndarray, episodes: np.ndarray | None, min_spread: np
     A column is context-determined when its pooled within-episode standard deviation is
     below ``CONTEXT_RATIO`` times its overall one (e.g. the Playroom's ``hand - red``
     after ``move_hand_light``: constant in an episode, set by the object layout), and its
-    overall robust spread (1.4826 times the median absolute deviation, so that one outlier, an
-    object that fell off the table, does not widen it) exceeds ``min_spread`` (per column or
-    one for all): a value the option sets as tightly as that (an object put into a fixed tray
+    overall robust spread (:func:`~kinesym.symbols.density.robust_spread`, so that one outlier,
+    an object that fell off the table, does not widen it) is at least ``min_spread`` (per column
+    or one for all): a value the option sets more tightly than that (an object put into a fixed tray
     lands within a centimetre, a little differently per layout) is the option's effect, not
     the episode's.
     """
@@ -140,9 +141,7 @@ def context_variables(X: np.ndarray, episodes: np.ndarray | None, min_spread: np
     means = sums / counts[:, None]
     within = np.sqrt(((X - means[inverse]) ** 2).sum(axis=0) / max(len(X) - counts.size, 1))
     total = X.std(axis=0)
-    robust = 1.4826 * np.median(np.abs(X - np.median(X, axis=0)), axis=0)
-    wide = (total > 1e-9) & (robust > min_spread) if np.any(np.asarray(min_spread) > 0) else total > 1e-9
-    return wide & (within < CONTEXT_RATIO * total)
+    return (total > 1e-9) & (robust_spread(X) >= min_spread) & (within < CONTEXT_RATIO * total)
 
 
 def cluster(
